@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Idempotent setup of what the tests need beyond node_modules: Debian's Chromium and the
+# Python virtual environment. Quick when both are already there.
+#   bash scripts/setup.sh            # both
+#   bash scripts/setup.sh chromium   # only Chromium
+#   bash scripts/setup.sh python     # only the venv
+set -euo pipefail
+cd "$(dirname "$0")/.."
+want="${1:-all}"
+
+setup_chromium() {
+  if [ -x /usr/bin/chromium ]; then return; fi
+  echo "setup: installing Debian's chromium (apt-get)…"
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+}
+
+setup_python() {
+  local stamp=.venv/.requirements.sha256
+  local want_hash
+  want_hash=$(sha256sum models/requirements.txt | cut -d' ' -f1)
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want_hash" ] && [ -x .venv/bin/python ]; then return; fi
+  echo "setup: creating the Python venv from models/requirements.txt (first run takes a few minutes)…"
+  [ -x .venv/bin/python ] || python3 -m venv .venv
+  .venv/bin/pip install -q --upgrade pip
+  .venv/bin/pip install -q -r models/requirements.txt
+  echo "$want_hash" > "$stamp"
+}
+
+case "$want" in
+  all) setup_chromium; setup_python ;;
+  chromium) setup_chromium ;;
+  python) setup_python ;;
+  *) echo "usage: scripts/setup.sh [all|chromium|python]" >&2; exit 2 ;;
+esac
