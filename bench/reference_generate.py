@@ -1,0 +1,199 @@
+"""Python reference of the whole-song generation engine (web/generation/engine.ts).
+
+Same windowing, the same seeded noise (mulberry32 + Box-Muller, bit for bit), the same
+networks run by onnxruntime (CPU). Used by the parity test (TypeScript engines against
+this) and by the generation benchmark (the same song, in the same run).
+
+  reference_generate.py --models DIR --features DIR --out FILE.f32 [--seed N] [--seed-index I]
+
+--features DIR holds features.json + motion.f32 (docs/ARCHITECTURE.md "Feature file").
+Writes positions (frames x joints x 3 float32 LE) to --out and prints one JSON line:
+{frames, joints, windows, firstWindowMs, totalMs, loadMs}.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+
+M32 = 0xFFFFFFFF
+
+
+class Mulberry32:
+    def __init__(self, seed: int) -> None:
+        self.state = seed & M32
+
+    def next_uniform(self) -> float:
+        self.state = (self.state + 0x6D2B79F5) & M32
+        t = self.state
+        t = ((t ^ (t >> 15)) * (t | 1)) & M32
+        t ^= (t + ((t ^ (t >> 7)) * (t | 61))) & M32
+        return ((t ^ (t >> 14)) & M32) / 4294967296.0
+
+
+class GaussianNoise:
+    def __init__(self, seed: int) -> None:
+        self.uniform = Mulberry32(seed)
+        self.spare: float | None = None
+
+    def next(self) -> float:
+        if self.spare is not None:
+            value, self.spare = self.spare, None
+            return value
+        radius = math.sqrt(-2.0 * math.log(1.0 - self.uniform.next_uniform()))
+        angle = 2.0 * math.pi * self.uniform.next_uniform()
+        self.spare = radius * math.sin(angle)
+        return radius * math.cos(angle)
+
+    def array(self, shape: tuple[int, ...]) -> np.ndarray:
+        n = int(np.prod(shape))
+        return np.array([self.next() for _ in range(n)], dtype=np.float32).reshape(shape)
+
+
+def window_count(total: int, T: int, hop: int) -> int:
+    return 1 if total <= T else math.ceil((total - T) / hop) + 1
+
+
+def beat_frames_of(times, fps: float, total: int) -> list[int]:
+    frames = sorted({math.floor(fps * t + 0.5) for t in times if math.isfinite(t)})  # JS Math.round
+    return [f for f in frames if 0 <= f < total]
+
+
+def beats_in_window(frames: list[int], start: int, T: int, K: int) -> list[int]:
+    inside = [f - start for f in frames if 0 <= f - start < T]
+    if len(inside) <= K:
+        return inside
+    stride = math.ceil(len(inside) / K)
+    return inside[::stride]
+
+
+def normalize(poses: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(poses.astype(np.float64), axis=-1, keepdims=True)
+    ok = (n > 1e-8) & np.isfinite(n)
+    out = np.where(ok, poses / np.where(ok, n, 1.0), np.broadcast_to(fallback, poses.shape))
+    return out.astype(np.float32)
+
+
+def forward_kinematics(bones: np.ndarray, lengths: np.ndarray, root: np.ndarray, parents, children) -> np.ndarray:
+    pos = np.zeros(bones.shape[:-2] + (len(parents), 3), np.float32)
+    pos[..., parents.index(-1), :] = root
+    placed = {parents.index(-1)}
+    order = []
+    while len(order) < len(children):
+        for b, c in enumerate(children):
+            if c not in placed and parents[c] in placed:
+                order.append(b)
+                placed.add(c)
+    for b in order:
+        c = children[b]
+        pos[..., c, :] = pos[..., parents[c], :] + bones[..., b, :] * np.float32(lengths[b])
+    return pos
+
+
+class ReferenceEngine:
+    def __init__(self, models: Path, threads: int = 1) -> None:
+        self.spec = json.loads((models / "spec.json").read_text())
+        self.seeds = json.loads((models / "seeds.json").read_text())["seeds"]
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = threads
+        opts.inter_op_num_threads = 1
+        self.sessions = {name: ort.InferenceSession(str(models / self.spec["models"][name]["file"]), opts,
+                                                     providers=["CPUExecutionProvider"])
+                         for name in ("bps", "rps", "traj")}
+
+    def generate(self, motion: np.ndarray, beat_times, seed: int = 0, seed_index: int | None = None,
+                 silence: np.ndarray | None = None):
+        s = self.spec
+        T, S, K, hop, fps = s["windowFrames"], s["seedFrames"], s["maxBeats"], s["hopFrames"], s["fps"]
+        B = len(s["boneChildren"])
+        D = motion.shape[1]
+        total = motion.shape[0]
+        idx = seed % len(self.seeds) if seed_index is None else seed_index
+        entry = self.seeds[idx]
+        seed_poses = np.asarray(entry["poses"], np.float32).reshape(S, B, 3)
+        last_root = np.array([0.0, entry["rootHeight"], 0.0], np.float32)
+        silence = np.zeros(D, np.float32) if silence is None else silence
+        noise = GaussianNoise(seed)
+        frames = beat_frames_of(beat_times, fps, total)
+        count = window_count(total, T, hop)
+        positions = np.zeros((total, len(s["parents"]), 3), np.float32)
+        first_window_s = None
+        t_start = time.perf_counter()
+        for k in range(count):
+            start = k * hop
+            audio = np.tile(silence, (T, 1)).astype(np.float32)
+            rows = motion[start:min(start + T, total)]
+            audio[: len(rows)] = rows
+            beats = beats_in_window(frames, start, T, K)
+            bf = np.zeros((1, K), np.int64)
+            bm = np.zeros((1, K), np.float32)
+            sbm = np.zeros((1, K), np.float32)
+            for i, f in enumerate(beats):
+                bf[0, i], bm[0, i], sbm[0, i] = f, 1.0, 1.0 if f < S else 0.0
+            bps_noise = noise.array((1, K, s["noise"]["bps"]))
+            rps_noise = noise.array((1, T, s["noise"]["rps"]))
+            (beat_poses,) = self.sessions["bps"].run(None, {
+                "audio": audio[None], "beat_frames": bf, "beat_mask": bm, "seed_poses": seed_poses[None],
+                "seed_beat_mask": sbm, "noise": bps_noise})
+            beat_poses = normalize(beat_poses[0], seed_poses[S - 1])
+            X = np.zeros((T, B, 3), np.float32)
+            mask = np.zeros(T, np.float32)
+            X[:S], mask[:S] = seed_poses, 1.0
+            for i, f in enumerate(beats):
+                if f >= S:
+                    X[f], mask[f] = beat_poses[i], 1.0
+            (poses,) = self.sessions["rps"].run(None, {"audio": audio[None], "poses": X[None],
+                                                       "pose_mask": mask[None], "noise": rps_noise})
+            poses = normalize(poses[0], seed_poses[S - 1])
+            (disp,) = self.sessions["traj"].run(None, {"poses": poses[None]})
+            disp = disp[0]
+            first = 0 if k == 0 else S
+            root = np.zeros((T, 3), np.float32)
+            root[max(first - 1, 0)] = last_root
+            for t in range(max(first, 1), T):
+                root[t] = root[t - 1] + disp[t]
+            last_root = root[T - 1].copy()
+            seed_poses = poses[T - S:].copy()
+            kept = min(T - first, total - (start + first))
+            positions[start + first:start + first + kept] = forward_kinematics(
+                poses[first:first + kept], s["boneLengths"], root[first:first + kept], s["parents"], s["boneChildren"])
+            if first_window_s is None:
+                first_window_s = time.perf_counter() - t_start
+        return positions, count, first_window_s or 0.0, time.perf_counter() - t_start
+
+
+def read_features(folder: Path) -> tuple[np.ndarray, list[float]]:
+    meta = json.loads((folder / "features.json").read_text())
+    dims = sum(part["size"] for part in meta["layout"])
+    motion = np.fromfile(folder / meta["files"]["motion"], dtype="<f4").reshape(meta["motionFrames"], dims)
+    return motion, list(meta["beatTimesSeconds"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--models", type=Path, required=True)
+    ap.add_argument("--features", type=Path, required=True)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed-index", type=int, default=None)
+    ap.add_argument("--silence", type=Path, default=None, help="73 float32 LE: the feature row of silence")
+    ap.add_argument("--threads", type=int, default=1)
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    engine = ReferenceEngine(args.models, args.threads)
+    load_s = time.perf_counter() - t0
+    motion, beats = read_features(args.features)
+    silence = np.fromfile(args.silence, dtype="<f4") if args.silence else None
+    positions, count, first_s, total_s = engine.generate(motion, beats, args.seed, args.seed_index, silence)
+    positions.astype("<f4").tofile(args.out)
+    print(json.dumps({"frames": positions.shape[0], "joints": positions.shape[1], "windows": count,
+                      "firstWindowMs": first_s * 1e3, "totalMs": total_s * 1e3, "loadMs": load_s * 1e3}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+// Where the shipped model set comes from: over HTTP (browser, worker) with a Cache
+// Storage copy keyed by each file's sha256, or from a folder (Node: see node-source.ts).
+// Every byte that reaches onnxruntime is checked against spec.json first.
+import { MODEL_NAMES, parseGenerationSpec, verifyModelBytes, type GenerationSpec, type ModelName } from './spec.ts';
+import { parseSeedBank, type SeedBank } from './seeds.ts';
+
+/** Reads the files of a model set by their names in spec.json ("spec.json", "bps.onnx", ...). */
+export interface ModelSource {
+  /** Shown in error messages: the folder or base URL. */
+  readonly location: string;
+  /** How bytes arrive: over the network (worth caching) or from local files. */
+  readonly kind: 'network' | 'file';
+  readText(file: string): Promise<string>;
+  readBytes(file: string): Promise<Uint8Array>;
+}
+
+/** Where each model's bytes came from on this load. */
+export type ModelOrigin = 'cache' | 'network' | 'file';
+
+export interface LoadedModelSet {
+  readonly spec: GenerationSpec;
+  readonly seeds: SeedBank;
+  readonly bytes: Readonly<Record<ModelName, Uint8Array>>;
+  readonly origins: Readonly<Record<ModelName, ModelOrigin>>;
+}
+
+export interface LoadOptions {
+  /** Cache Storage bucket; null turns the cache off. Ignored where `caches` is missing. */
+  readonly cacheName?: string | null;
+}
+
+export const DEFAULT_CACHE_NAME = 'danceanyway-models-v1';
+
+function parseJson(text: string, file: string): unknown {
+  try {
+    return JSON.parse(text);
+  } catch (error) {
+    throw new Error(`${file}: not valid JSON (${error instanceof Error ? error.message : String(error)}). Re-export the model set.`);
+  }
+}
+
+/** Fetches files relative to a base URL; HTTP errors name the URL and status. */
+export function httpModelSource(baseUrl: string): ModelSource {
+  const base = new URL(baseUrl.endsWith('/') ? baseUrl : `${baseUrl}/`, globalThis.location?.href);
+  const get = async (file: string): Promise<Response> => {
+    const url = new URL(file, base);
+    let response: Response;
+    try {
+      response = await fetch(url);
+    } catch (error) {
+      throw new Error(`Could not fetch ${url.href}: ${error instanceof Error ? error.message : String(error)}`);
+    }
+    if (!response.ok) throw new Error(`Could not fetch ${url.href}: HTTP ${response.status}`);
+    return response;
+  };
+  return {
+    location: base.href,
+    kind: 'network',
+    readText: async (file) => (await get(file)).text(),
+    readBytes: async (file) => new Uint8Array(await (await get(file)).arrayBuffer()),
+  };
+}
+
+/** The cache key of a model: its content hash, so a new model never reads an old copy. */
+function cacheKey(sha256: string): string {
+  return new URL(`/__danceanyway-model-cache/${sha256}.onnx`, globalThis.location?.href ?? 'http://localhost/').href;
+}
+
+async function openCache(name: string | null): Promise<Cache | null> {
+  if (name === null || typeof caches === 'undefined') return null;
+  try {
+    return await caches.open(name);
+  } catch {
+    // Opaque origins and some private modes refuse Cache Storage: load without it.
+    return null;
+  }
+}
+
+/** Loads spec.json, seeds.json and the three networks, verifying each network's bytes. */
+export async function loadModelSet(source: ModelSource, options: LoadOptions = {}): Promise<LoadedModelSet> {
+  const spec = parseGenerationSpec(parseJson(await source.readText('spec.json'), 'spec.json'), 'spec.json');
+  const seeds = parseSeedBank(parseJson(await source.readText('seeds.json'), 'seeds.json'), spec, 'seeds.json');
+  const cacheName = options.cacheName === undefined ? DEFAULT_CACHE_NAME : options.cacheName;
+  const cache = source.kind === 'network' ? await openCache(cacheName) : null;
+  const bytes = {} as Record<ModelName, Uint8Array>;
+  const origins = {} as Record<ModelName, ModelOrigin>;
+  for (const name of MODEL_NAMES) {
+    const entry = spec.models[name];
+    const key = cacheKey(entry.sha256);
+    const cached = cache ? await cache.match(key) : undefined;
+    if (cached) {
+      const data = new Uint8Array(await cached.arrayBuffer());
+      try {
+        await verifyModelBytes(name, entry, data);
+        bytes[name] = data;
+        origins[name] = 'cache';
+        continue;
+      } catch {
+        // A damaged cached copy is dropped and fetched again.
+        await cache?.delete(key);
+      }
+    }
+    const data = await source.readBytes(entry.file);
+    await verifyModelBytes(name, entry, data);
+    bytes[name] = data;
+    origins[name] = source.kind;
+    if (cache) {
+      await cache.put(key, new Response(data.slice().buffer, { headers: { 'content-type': 'application/octet-stream' } }));
+    }
+  }
+  return { spec, seeds, bytes, origins };
+}

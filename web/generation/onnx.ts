@@ -1,0 +1,175 @@
+// The only module of the project that imports onnxruntime-web. One specifier,
+// 'onnxruntime-web': in the browser its package exports give the bundle with the
+// WebGPU (JSEP) and WASM backends in one .wasm file; under Node the same specifier
+// resolves to onnxruntime-web's Node build of the WASM backend.
+import * as ort from 'onnxruntime-web';
+import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
+
+export type BackendName = 'webgpu' | 'wasm';
+export const BACKEND_NAMES: readonly BackendName[] = Object.freeze(['webgpu', 'wasm']);
+
+/** Which backend runs the networks, and why each one tried before it was not used. */
+export interface BackendReport {
+  readonly backend: BackendName;
+  readonly fallbacks: readonly { readonly backend: BackendName; readonly reason: string }[];
+}
+
+/** A tensor handed to or returned by a network: plain CPU data, row-major. */
+export interface HostTensor {
+  readonly data: Float32Array | BigInt64Array;
+  readonly dims: readonly number[];
+}
+
+export interface ModelSession {
+  readonly label: string;
+  readonly inputs: readonly TensorSpec[];
+  readonly outputs: readonly TensorSpec[];
+  /** Runs the network; outputs are copied out of the runtime and its tensors disposed. */
+  run(feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>>;
+  dispose(): Promise<void>;
+}
+
+export interface RuntimeOptions {
+  /** Backends in order of preference (default: WebGPU, then WASM). */
+  readonly backends?: readonly BackendName[];
+  /** WASM threads; default 1 (no cross-origin isolation in the app, 2 shared cores here). */
+  readonly wasmThreads?: number;
+}
+
+function errorText(error: unknown): string {
+  return error instanceof Error ? error.message : String(error);
+}
+
+/** Why WebGPU cannot be used here, or null when an adapter is available. */
+async function webgpuUnavailableReason(): Promise<string | null> {
+  const nav = (globalThis as { navigator?: { gpu?: { requestAdapter(): Promise<unknown> } } }).navigator;
+  if (typeof process !== 'undefined' && process.versions?.node && typeof window === 'undefined' && !nav?.gpu) {
+    return 'WebGPU is not available under Node (onnxruntime-web runs WASM there)';
+  }
+  if (!nav?.gpu) return 'navigator.gpu is undefined: this browser or context has no WebGPU';
+  try {
+    const adapter = await nav.gpu.requestAdapter();
+    if (!adapter) return 'navigator.gpu.requestAdapter() returned null: no WebGPU adapter on this machine';
+  } catch (error) {
+    return `navigator.gpu.requestAdapter() failed: ${errorText(error)}`;
+  }
+  return null;
+}
+
+function readMetadata(list: readonly ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
+  return list.map((m) => {
+    if (!m.isTensor) throw new Error(`${label}: value "${m.name}" is not a tensor`);
+    const dtype = m.type as string;
+    return { name: m.name, dtype: dtype as TensorDtype, shape: m.shape.map((d): Dim => d) };
+  });
+}
+
+class OrtModelSession implements ModelSession {
+  readonly inputs: readonly TensorSpec[];
+  readonly outputs: readonly TensorSpec[];
+  private session: ort.InferenceSession | null;
+
+  constructor(
+    readonly label: string,
+    session: ort.InferenceSession,
+  ) {
+    this.session = session;
+    this.inputs = readMetadata(session.inputMetadata, label);
+    this.outputs = readMetadata(session.outputMetadata, label);
+  }
+
+  async run(feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>> {
+    if (!this.session) throw new Error(`${this.label}: session already disposed`);
+    const tensors: Record<string, ort.Tensor> = {};
+    for (const [name, t] of Object.entries(feeds)) {
+      tensors[name] =
+        t.data instanceof BigInt64Array
+          ? new ort.Tensor('int64', t.data, t.dims)
+          : new ort.Tensor('float32', t.data, t.dims);
+    }
+    let results: ort.InferenceSession.OnnxValueMapType | null = null;
+    try {
+      results = await this.session.run(tensors);
+      const out: Record<string, Float32Array> = {};
+      for (const spec of this.outputs) {
+        const value = results[spec.name];
+        if (!value) throw new Error(`${this.label}: output "${spec.name}" missing from the run`);
+        // getData() downloads GPU outputs; the copy outlives the disposed tensor.
+        const data = await value.getData();
+        if (!(data instanceof Float32Array)) throw new Error(`${this.label}: output "${spec.name}" is not float32`);
+        out[spec.name] = new Float32Array(data);
+      }
+      return out;
+    } finally {
+      for (const t of Object.values(tensors)) t.dispose();
+      if (results) for (const t of Object.values(results)) t.dispose();
+    }
+  }
+
+  async dispose(): Promise<void> {
+    const session = this.session;
+    this.session = null;
+    await session?.release();
+  }
+}
+
+/** An onnxruntime-web instance bound to one backend. */
+export class OnnxRuntime {
+  private constructor(
+    readonly report: BackendReport,
+    private readonly executionProvider: BackendName,
+  ) {}
+
+  /**
+   * Picks the first backend that can open and run every model in `probe` (the shipped
+   * networks, so an operator WebGPU lacks is found now, not mid-song). Returns the
+   * runtime and the opened sessions; every failed backend's reason is kept.
+   */
+  static async open(
+    models: readonly { readonly label: string; readonly bytes: Uint8Array; readonly warmup: Readonly<Record<string, HostTensor>> }[],
+    options: RuntimeOptions = {},
+  ): Promise<{ runtime: OnnxRuntime; sessions: ModelSession[] }> {
+    const order = options.backends ?? BACKEND_NAMES;
+    if (order.length === 0) throw new Error(`No backend requested. Should be one or more of: ${BACKEND_NAMES.join(', ')}`);
+    for (const b of order) {
+      if (!BACKEND_NAMES.includes(b)) throw new Error(`Unsupported backend: ${String(b)}. Should be one of: ${BACKEND_NAMES.join(', ')}`);
+    }
+    ort.env.wasm.numThreads = options.wasmThreads ?? 1;
+    ort.env.logLevel = 'error';
+    const fallbacks: { backend: BackendName; reason: string }[] = [];
+    for (const backend of order) {
+      if (backend === 'webgpu') {
+        const reason = await webgpuUnavailableReason();
+        if (reason) {
+          fallbacks.push({ backend, reason });
+          continue;
+        }
+      }
+      const sessions: ModelSession[] = [];
+      try {
+        for (const m of models) {
+          const session = await ort.InferenceSession.create(m.bytes, {
+            executionProviders: [backend],
+            graphOptimizationLevel: 'all',
+          });
+          const wrapped = new OrtModelSession(m.label, session);
+          sessions.push(wrapped);
+          await wrapped.run(m.warmup);
+        }
+        return { runtime: new OnnxRuntime({ backend, fallbacks }, backend), sessions };
+      } catch (error) {
+        await Promise.all(sessions.map((s) => s.dispose()));
+        fallbacks.push({ backend, reason: errorText(error) });
+      }
+    }
+    throw new Error(
+      `No ONNX backend could run the models. ${fallbacks.map((f) => `[${f.backend}] ${f.reason}`).join('; ')}`,
+    );
+  }
+
+  /** Opens one more model on the chosen backend. */
+  async createSession(label: string, bytes: Uint8Array): Promise<ModelSession> {
+    const session = await ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider] });
+    return new OrtModelSession(label, session);
+  }
+}

@@ -1,0 +1,135 @@
+// Pure helpers of whole-song windowing (METHOD.md "Generating a whole song"): which
+// frames a window covers, which beats it holds, and the network inputs built from them.
+// The Python reference (bench/reference_generate.py) mirrors each function.
+
+export interface WindowGeometry {
+  /** T: frames per window (70). */
+  readonly windowFrames: number;
+  /** T_S: seed frames at the start of each window (20). */
+  readonly seedFrames: number;
+  /** Frames between window starts (50 = T − T_S). */
+  readonly hopFrames: number;
+  /** |B|: beat tokens per window (20). */
+  readonly maxBeats: number;
+}
+
+/** Windows needed to cover `totalFrames`: window k covers [hop·k, hop·k + T). */
+export function windowCount(totalFrames: number, g: WindowGeometry): number {
+  if (totalFrames <= g.windowFrames) return 1;
+  return Math.ceil((totalFrames - g.windowFrames) / g.hopFrames) + 1;
+}
+
+/**
+ * Beat times → sorted, distinct frames on the motion grid: frame = round(fps · t),
+ * rounding halves up (Math.round; the Python reference uses floor(x + 0.5) to match).
+ * Beats outside [0, totalFrames) are dropped.
+ */
+export function beatFramesOf(beatTimesSeconds: ArrayLike<number>, fps: number, totalFrames: number): Int32Array {
+  const frames: number[] = [];
+  for (let i = 0; i < beatTimesSeconds.length; i++) {
+    const t = beatTimesSeconds[i];
+    if (!Number.isFinite(t)) continue;
+    const f = Math.round(fps * t);
+    if (f >= 0 && f < totalFrames) frames.push(f);
+  }
+  frames.sort((a, b) => a - b);
+  return Int32Array.from(frames.filter((f, i) => i === 0 || f !== frames[i - 1]));
+}
+
+/**
+ * The beat frames of the window starting at `start`, as frame indices inside it.
+ * More beats than tokens (over 20 in 7 s, i.e. above ~170 BPM) keeps every
+ * ceil(n / maxBeats)-th beat, starting with the first: every other beat up to 40 beats.
+ */
+export function beatsInWindow(beatFrames: Int32Array, start: number, g: WindowGeometry): number[] {
+  const inside: number[] = [];
+  for (let i = 0; i < beatFrames.length; i++) {
+    const f = beatFrames[i] - start;
+    if (f >= 0 && f < g.windowFrames) inside.push(f);
+  }
+  if (inside.length <= g.maxBeats) return inside;
+  const stride = Math.ceil(inside.length / g.maxBeats);
+  return inside.filter((_, i) => i % stride === 0);
+}
+
+/**
+ * Copies song features rows [start, start + T) into `out` (T × D); rows past the song's
+ * end get `silenceRow` (D), so the last window is padded with silence.
+ */
+export function fillWindowAudio(
+  features: Float32Array,
+  totalFrames: number,
+  start: number,
+  silenceRow: Float32Array,
+  g: WindowGeometry,
+  out: Float32Array,
+): void {
+  const D = silenceRow.length;
+  for (let t = 0; t < g.windowFrames; t++) {
+    const f = start + t;
+    if (f < totalFrames) out.set(features.subarray(f * D, (f + 1) * D), t * D);
+    else out.set(silenceRow, t * D);
+  }
+}
+
+/** BPS beat tokens: frames (int64, padding 0), real-beat mask, seed-beat mask (frame < T_S). */
+export function fillBeatTokens(
+  beats: readonly number[],
+  g: WindowGeometry,
+  frames: BigInt64Array,
+  beatMask: Float32Array,
+  seedBeatMask: Float32Array,
+): void {
+  frames.fill(0n);
+  beatMask.fill(0);
+  seedBeatMask.fill(0);
+  beats.forEach((f, i) => {
+    frames[i] = BigInt(f);
+    beatMask[i] = 1;
+    if (f < g.seedFrames) seedBeatMask[i] = 1;
+  });
+}
+
+/**
+ * RPS input X (T × bones × 3) and mask m (T): the seed at frames 0..T_S−1, the BPS pose
+ * of each beat at frames ≥ T_S, zeros elsewhere; m is 1 exactly where X holds a pose.
+ */
+export function fillRepletionInput(
+  seedPoses: Float32Array,
+  beats: readonly number[],
+  beatPoses: Float32Array,
+  boneCount: number,
+  g: WindowGeometry,
+  poses: Float32Array,
+  mask: Float32Array,
+): void {
+  const P = boneCount * 3;
+  poses.fill(0);
+  mask.fill(0);
+  poses.set(seedPoses.subarray(0, g.seedFrames * P), 0);
+  mask.fill(1, 0, g.seedFrames);
+  beats.forEach((f, i) => {
+    if (f < g.seedFrames) return;
+    poses.set(beatPoses.subarray(i * P, (i + 1) * P), f * P);
+    mask[f] = 1;
+  });
+}
+
+/**
+ * Normalizes every bone vector of `poses` (frames × bones × 3) in place. A vector the
+ * network left at zero length (never seen with the shipped models) takes `fallback`'s.
+ */
+export function normalizeBones(poses: Float32Array, fallback: Float32Array): void {
+  for (let i = 0; i < poses.length; i += 3) {
+    const n = Math.hypot(poses[i], poses[i + 1], poses[i + 2]);
+    if (n > 1e-8 && Number.isFinite(n)) {
+      poses[i] /= n;
+      poses[i + 1] /= n;
+      poses[i + 2] /= n;
+    } else {
+      poses[i] = fallback[i % fallback.length];
+      poses[i + 1] = fallback[(i + 1) % fallback.length];
+      poses[i + 2] = fallback[(i + 2) % fallback.length];
+    }
+  }
+}
