@@ -29,9 +29,16 @@ setup_python() {
   echo "$want_hash" > "$stamp"
 }
 
+# `.venv/bin/python -m danceanyway.…` from anywhere: put models/ on the venv's path.
+link_python_package() {
+  local site
+  site=$(.venv/bin/python -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+  [ -f "$site/danceanyway.pth" ] || echo "$PWD/models" > "$site/danceanyway.pth"
+}
+
 case "$want" in
-  all) setup_chromium; setup_python ;;
+  all) setup_chromium; setup_python; link_python_package ;;
   chromium) setup_chromium ;;
-  python) setup_python ;;
+  python) setup_python; link_python_package ;;
   *) echo "usage: scripts/setup.sh [all|chromium|python]" >&2; exit 2 ;;
 esac

@@ -1,0 +1,1 @@
+"""DanceAnyWay training, export and evaluation in Python (the web app runs the exported ONNX)."""

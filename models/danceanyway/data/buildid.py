@@ -1,0 +1,46 @@
+"""The build id: what the dataset depends on, hashed into its folder name."""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+
+# Paths that say where things live, not what is built: left out of the id.
+_LOCATION_FIELDS = ("out", "feature_cache")
+
+
+def _plain(value: object) -> object:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if f.name not in _LOCATION_FIELDS}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def config_json(config: object) -> str:
+    return json.dumps(_plain(config), sort_keys=True, indent=1)
+
+
+def code_version() -> str:
+    """Hash of this package's sources: changed code, new build."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def build_id(files: list[Path], config: object, feature_version: str) -> str:
+    """16 hex digits over the input files' names, sizes and mtimes, config and code."""
+    digest = hashlib.sha256()
+    for path in files:
+        stat = path.stat()
+        digest.update(f"{path.parent.name}/{path.name}:{stat.st_size}:{stat.st_mtime_ns}\n".encode())
+    digest.update(config_json(config).encode())
+    digest.update(code_version().encode())
+    digest.update(feature_version.encode())
+    return digest.hexdigest()[:16]
