@@ -1,0 +1,188 @@
+"""Python reference of whole-song generation with the three ONNX models (onnxruntime).
+
+Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
+- window k covers frames [50k, 50k + 70); the song's features are padded at the end
+  with zero rows (the padded frames are trimmed, and no beat falls in them);
+- window 0's seed is 20 frames of the seed bank (`seeds.json`); window k > 0's seed is
+  the last 20 frames that window k − 1 produced (frames 50k … 50k + 19);
+- per window: BPS on the window's beats (beat frames local to the window, at most 20,
+  padded with 0; `seed_beat_mask` = 1 for beats before frame 20), then RPS on X
+  (seed at frames 0–19, BPS poses at the beat frames ≥ 20, zeros elsewhere; mask m),
+  then the trajectory model on RPS's poses;
+- window 0 keeps all its 70 frames (its frames 0–19 are RPS's rendering of the seed);
+  window k > 0 keeps frames 20–69; the root path continues by summing the kept root
+  displacements from the last kept root position;
+- noise: standard normal from numpy's PCG64 seeded with `noise_seed`, drawn window by
+  window (BPS then RPS), so the same song + seed + seed-bank entry = the same dance.
+  (The TS engine has its own generator: Python and TS dances differ in their noise.)
+
+Switches: `seed_conditioning=False` feeds no seed to any window (zeros, masks 0; BPS
+poses then go into X at every beat, also before frame 20), for the window-join test;
+`use_beat_poses=False` leaves X without BPS poses, as the −BPS ablation was trained.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..data.skeleton import NUM_BONES
+
+MODEL_INPUTS = {
+    "bps": ("audio", "beat_frames", "beat_mask", "seed_poses", "seed_beat_mask", "noise"),
+    "rps": ("audio", "poses", "pose_mask", "noise"),
+    "traj": ("poses",),
+}
+MODEL_OUTPUTS = {"bps": "beat_poses", "rps": "poses_out", "traj": "root_disp"}
+
+
+@dataclass(frozen=True)
+class GenerationConfig:
+    seed_conditioning: bool = True
+    use_beat_poses: bool = True
+    seed_index: int = 0  # entry of the seed bank for window 0
+    threads: int = 1  # onnxruntime intra-op threads
+
+
+@dataclass
+class GeneratedDance:
+    poses: np.ndarray  # (T, 22, 3) unit bone vectors
+    root: np.ndarray  # (T, 3) root positions, metres, starting at root_start
+    window_starts: list[int]  # first frame of every window
+    first_new_frames: list[int]  # first kept frame of every window after window 0 (the joins)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-8)
+
+
+def load_seed_bank(path: Path, seed_frames: int) -> np.ndarray:
+    """seeds.json → (S, seed_frames, 22, 3) unit bones.
+
+    Accepts a list of entries or an object with `seeds`; an entry is the nested or
+    flat pose array itself or an object whose `poses` holds it.
+    """
+    raw = json.loads(path.read_text())
+    entries = raw.get("seeds") if isinstance(raw, dict) else raw
+    if not isinstance(entries, list) or not entries:
+        raise ValueError(f"{path}: expected a non-empty list of seeds (or {{seeds: [...]}})")
+    bank = []
+    for i, entry in enumerate(entries):
+        values = entry.get("poses") if isinstance(entry, dict) else entry
+        array = np.asarray(values, dtype=np.float32)
+        if array.size != seed_frames * NUM_BONES * 3:
+            raise ValueError(f"{path}: seed {i} has {array.size} numbers, expected "
+                             f"{seed_frames}×{NUM_BONES}×3 = {seed_frames * NUM_BONES * 3}")
+        bank.append(_unit(array.reshape(seed_frames, NUM_BONES, 3)))
+    return np.stack(bank)
+
+
+class DanceModel:
+    """The exported BPS, RPS and trajectory models of one folder (spec.json + ONNX + seeds)."""
+
+    def __init__(self, folder: Path, threads: int = 1, require_bps: bool = True) -> None:
+        import onnxruntime as ort  # deferred: the metrics need no onnxruntime
+
+        self.folder = folder
+        spec_path = folder / "spec.json"
+        if not spec_path.is_file():
+            raise FileNotFoundError(f"{spec_path}: no model spec (export the models first)")
+        self.spec = json.loads(spec_path.read_text())
+        for key in ("windowFrames", "seedFrames", "hopFrames", "maxBeats", "noise", "boneLengths", "models"):
+            if key not in self.spec:
+                raise ValueError(f"{spec_path}: missing field {key!r}")
+        self.window = int(self.spec["windowFrames"])
+        self.seed_frames = int(self.spec["seedFrames"])
+        self.hop = int(self.spec["hopFrames"])
+        self.max_beats = int(self.spec["maxBeats"])
+        self.noise_dims = {"bps": int(self.spec["noise"]["bps"]), "rps": int(self.spec["noise"]["rps"])}
+        self.bone_lengths_m = np.asarray(self.spec["boneLengths"], dtype=np.float64)
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = threads
+        options.inter_op_num_threads = 1
+        self.sessions = {}
+        for name in ("bps", "rps", "traj"):
+            entry = self.spec["models"].get(name)
+            if entry is None:
+                if name == "bps" and not require_bps:
+                    continue
+                raise ValueError(f"{spec_path}: models.{name} missing")
+            model_path = folder / entry["file"]
+            session = ort.InferenceSession(str(model_path), options, providers=["CPUExecutionProvider"])
+            inputs = {i.name for i in session.get_inputs()}
+            expected = set(MODEL_INPUTS[name])
+            if inputs != expected:
+                raise ValueError(f"{model_path}: inputs {sorted(inputs)}, expected {sorted(expected)}")
+            self.sessions[name] = session
+        self.seed_bank = load_seed_bank(folder / "seeds.json", self.seed_frames)
+
+    def _run(self, name: str, feeds: dict[str, np.ndarray]) -> np.ndarray:
+        return self.sessions[name].run([MODEL_OUTPUTS[name]], feeds)[0]
+
+    def generate(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
+                 cfg: GenerationConfig = GenerationConfig(),
+                 root_start: np.ndarray | None = None) -> GeneratedDance:
+        """Dance for a whole song: audio (T, 73) raw features, beat frames (K,) on the 10 fps grid."""
+        if audio.ndim != 2 or audio.shape[0] < 1:
+            raise ValueError(f"audio features (T, D) expected, got {audio.shape}")
+        if cfg.use_beat_poses and "bps" not in self.sessions:
+            raise ValueError(f"{self.folder}: no bps model, generate with use_beat_poses=False")
+        frames = audio.shape[0]
+        w, s, hop = self.window, self.seed_frames, self.hop
+        windows = 1 + max(0, int(np.ceil((frames - w) / hop)))
+        padded = (windows - 1) * hop + w
+        song = np.zeros((padded, audio.shape[1]), dtype=np.float32)
+        song[:frames] = audio
+        beats = np.asarray(beat_frames, dtype=np.int64)
+        beats = np.unique(beats[(beats >= 0) & (beats < frames)])
+        rng = np.random.default_rng(noise_seed)
+        poses = np.zeros((padded, NUM_BONES, 3), dtype=np.float32)
+        root = np.zeros((padded, 3), dtype=np.float64)
+        root[0] = np.zeros(3) if root_start is None else root_start
+        seed_index = cfg.seed_index % len(self.seed_bank)
+        starts = [k * hop for k in range(windows)]
+        for k, start in enumerate(starts):
+            seed = self.seed_bank[seed_index] if k == 0 else poses[start : start + s]
+            out_poses, disp = self._window(song[start : start + w], beats[(beats >= start) & (beats < start + w)] - start,
+                                           seed, rng, cfg)
+            first = 0 if k == 0 else s
+            poses[start + first : start + w] = out_poses[first:]
+            for t in range(max(first, 1), w):
+                root[start + t] = root[start + t - 1] + disp[t]
+        return GeneratedDance(poses[:frames], root[:frames], starts, [st + s for st in starts[1:]])
+
+    def _window(self, audio: np.ndarray, local_beats: np.ndarray, seed: np.ndarray,
+                rng: np.random.Generator, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:
+        w, s, kmax = self.window, self.seed_frames, self.max_beats
+        local_beats = local_beats[:kmax]
+        n = len(local_beats)
+        beat_frames = np.zeros((1, kmax), dtype=np.int64)
+        beat_frames[0, :n] = local_beats
+        beat_mask = np.zeros((1, kmax), dtype=np.float32)
+        beat_mask[0, :n] = 1.0
+        seed_poses = np.zeros((1, s, NUM_BONES, 3), dtype=np.float32)
+        seed_beat_mask = np.zeros((1, kmax), dtype=np.float32)
+        if cfg.seed_conditioning:
+            seed_poses[0] = seed
+            seed_beat_mask[0, :n] = (local_beats < s).astype(np.float32)
+        bps_noise = rng.standard_normal((1, kmax, self.noise_dims["bps"])).astype(np.float32)
+        rps_noise = rng.standard_normal((1, w, self.noise_dims["rps"])).astype(np.float32)
+        x = np.zeros((1, w, NUM_BONES, 3), dtype=np.float32)
+        mask = np.zeros((1, w), dtype=np.float32)
+        if cfg.seed_conditioning:
+            x[0, :s] = seed
+            mask[0, :s] = 1.0
+        if cfg.use_beat_poses and n > 0:
+            beat_poses = _unit(self._run("bps", {
+                "audio": audio[None], "beat_frames": beat_frames, "beat_mask": beat_mask,
+                "seed_poses": seed_poses, "seed_beat_mask": seed_beat_mask, "noise": bps_noise,
+            }))
+            for i, frame in enumerate(local_beats):
+                if frame >= s or not cfg.seed_conditioning:
+                    x[0, frame] = beat_poses[0, i]
+                    mask[0, frame] = 1.0
+        out = _unit(self._run("rps", {"audio": audio[None], "poses": x, "pose_mask": mask, "noise": rps_noise}))
+        disp = self._run("traj", {"poses": out.astype(np.float32)})
+        return out[0], disp[0].astype(np.float64)

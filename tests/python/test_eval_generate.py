@@ -1,0 +1,104 @@
+"""The ONNX whole-song generation reference, on tiny real ONNX graphs (eval_fixtures)."""
+import json
+
+import numpy as np
+import pytest
+
+from danceanyway.eval.generate import DanceModel, GenerationConfig, load_seed_bank
+from eval_fixtures import BEAT_OFFSET, write_tiny_export
+
+
+def unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory):
+    return DanceModel(write_tiny_export(tmp_path_factory.mktemp("export")))
+
+
+def song(frames=173, period=6, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.normal(size=(frames, 73)).astype(np.float32), np.arange(2, frames, period)
+
+
+def test_windows_cover_the_song_and_joins_follow_the_hop(model):
+    audio, beats = song(173)
+    dance = model.generate(audio, beats, noise_seed=1)
+    assert dance.poses.shape == (173, 22, 3) and dance.root.shape == (173, 3)
+    assert dance.window_starts == [0, 50, 100, 150]  # 150 + 70 ≥ 173: the last window is padded
+    assert dance.first_new_frames == [70, 120, 170]
+    np.testing.assert_allclose(np.linalg.norm(dance.poses, axis=-1), 1.0, rtol=1e-5)
+
+
+def test_short_song_is_one_padded_window(model):
+    audio, beats = song(33)
+    dance = model.generate(audio, beats, noise_seed=1)
+    assert dance.poses.shape == (33, 22, 3) and dance.window_starts == [0]
+
+
+def test_same_seed_same_dance_other_seed_other_dance(model):
+    audio, beats = song()
+    a = model.generate(audio, beats, noise_seed=5)
+    b = model.generate(audio, beats, noise_seed=5)
+    c = model.generate(audio, beats, noise_seed=6)
+    np.testing.assert_array_equal(a.poses, b.poses)
+    assert np.abs(a.poses - c.poses).max() > 1e-3
+
+
+def test_seed_bank_conditions_window_zero_and_previous_frames_condition_the_rest(model):
+    audio, beats = song()
+    dance = model.generate(audio, beats, noise_seed=2, cfg=GenerationConfig(seed_index=1))
+    # tiny BPS: a beat pose = last seed frame + C; RPS keeps X at the beat frames
+    first_beat = int(beats[beats >= 20][0])
+    np.testing.assert_allclose(dance.poses[first_beat], unit(model.seed_bank[1][19] + BEAT_OFFSET), atol=1e-5)
+    np.testing.assert_allclose(dance.poses[:20], model.seed_bank[1], atol=1e-5)  # RPS keeps the seed frames
+    for start in dance.window_starts[1:]:
+        beat = next(b for b in beats if start + 20 <= b < start + 70 and b < len(dance.poses))
+        expected = unit(dance.poses[start + 19] + BEAT_OFFSET)  # window k's seed ends at frame 50k + 19
+        np.testing.assert_allclose(dance.poses[beat], expected, atol=1e-5)
+
+
+def test_without_seed_conditioning_beats_get_no_seed(model):
+    audio, beats = song()
+    dance = model.generate(audio, beats, noise_seed=2, cfg=GenerationConfig(seed_conditioning=False))
+    for b in beats:  # every beat pose is BPS's answer to a zero seed, before frame 20 too
+        np.testing.assert_allclose(dance.poses[b], unit(BEAT_OFFSET), atol=1e-5)
+    assert np.abs(dance.poses[:20] - model.seed_bank[0]).max() > 0.1
+
+
+def test_without_beat_poses_no_beat_is_pinned(model):
+    audio, beats = song()
+    dance = model.generate(audio, beats, noise_seed=2, cfg=GenerationConfig(use_beat_poses=False))
+    late = beats[beats >= 20]
+    assert np.abs(dance.poses[late] - unit(BEAT_OFFSET)).max() > 0.1
+
+
+def test_root_path_continues_across_windows(model):
+    audio, beats = song()
+    start = np.array([1.0, 0.9, -2.0])
+    dance = model.generate(audio, beats, noise_seed=3, root_start=start)
+    np.testing.assert_allclose(dance.root[0], start)
+    step = np.diff(dance.root, axis=0)
+    np.testing.assert_allclose(step, 0.01 * dance.poses[1:, 0], atol=1e-6)  # tiny traj: 0.01 × bone 0
+
+
+def test_spec_and_io_errors_name_the_file(tmp_path):
+    folder = write_tiny_export(tmp_path / "m")
+    spec = json.loads((folder / "spec.json").read_text())
+    del spec["hopFrames"]
+    (folder / "spec.json").write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match="hopFrames"):
+        DanceModel(folder)
+    with pytest.raises(FileNotFoundError, match="spec.json"):
+        DanceModel(tmp_path / "absent")
+
+
+def test_seed_bank_shapes(tmp_path):
+    flat = tmp_path / "flat.json"
+    flat.write_text(json.dumps([list(np.ones(20 * 22 * 3))]))
+    assert load_seed_bank(flat, 20).shape == (1, 20, 22, 3)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"seeds": [[1.0, 2.0]]}))
+    with pytest.raises(ValueError, match="seed 0 has 2 numbers"):
+        load_seed_bank(bad, 20)
