@@ -18,8 +18,8 @@ import sys
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Callable
 
-import numpy as np
 from tqdm import tqdm
 
 from . import aist, dwm
@@ -63,7 +63,7 @@ class Loaded:
     splits: dict[str, list[str]]
 
 
-def _sources(config: BuildConfig) -> tuple[str, list[tuple[str, object]]]:
+def _sources(config: BuildConfig) -> tuple[str, list[tuple[str, Callable[[], RawSequence]]]]:
     """(format, [(name, loader)]) for every sequence the data folder holds."""
     root = config.data.expanduser()
     if aist.is_aist_root(root):
@@ -116,8 +116,9 @@ def measurements(loaded: Loaded) -> tuple[dict, dict, dict]:
 
 
 def input_files(config: BuildConfig) -> list[Path]:
-    root = config.data.expanduser()
-    return sorted(p for p in root.rglob("*") if p.is_file())
+    """Every file the build may read: the data folder and, for AIST++, the music folder."""
+    roots = [config.data.expanduser()] + ([config.music.expanduser()] if config.music else [])
+    return sorted(p for root in roots if root.is_dir() for p in root.rglob("*") if p.is_file())
 
 
 def build(config: BuildConfig, force: bool = False, progress: bool = True) -> Path:

@@ -78,8 +78,10 @@ def side_verdict(checks: dict[str, dict]) -> dict:
     """Summary over sequences: the naming holds when every sequence's toes point forward."""
     toe = np.array([c["toeForward"] for c in checks.values()]) if checks else np.zeros(0)
     knee = np.array([c["kneeForward"] for c in checks.values()]) if checks else np.zeros(0)
+    head = np.array([c["headLeftCm"] for c in checks.values()]) if checks else np.zeros(0)
     ok = bool(len(toe)) and bool((toe > 0.75).all())
     return {"sequences": len(toe), "toeForwardMin": float(toe.min()) if len(toe) else None,
             "toeForwardMean": round(float(toe.mean()), 4) if len(toe) else None,
             "kneeForwardMean": round(float(knee.mean()), 4) if len(knee) else None,
+            "headLeftCmMean": round(float(head.mean()), 2) if len(head) else None,
             "namingConfirmed": ok}
