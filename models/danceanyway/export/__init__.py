@@ -1,0 +1,1 @@
+"""ONNX export of the networks plus the spec, seed bank and parity fixture the web app loads."""

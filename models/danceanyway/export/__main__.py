@@ -1,0 +1,50 @@
+"""Export to public/models/: python -m danceanyway.export --run-name cpu
+
+`--untrained --config cpu` exports random-weight networks with the real spec, so the
+web app can be built before training ends (spec.training.data = "untrained").
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+
+from danceanyway.train.configs import PRESETS
+from danceanyway.train.data import DEFAULT_DATASET
+from danceanyway.train.loop import DEFAULT_RUNS
+
+from .pipeline import export_set, fixture_window, load_trained, seed_bank, untrained
+
+REPO_MODELS = Path(__file__).resolve().parents[3] / "public" / "models"
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="python -m danceanyway.export", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--run-name", default="cpu")
+    p.add_argument("--runs-dir", type=Path, default=DEFAULT_RUNS)
+    p.add_argument("--untrained", action="store_true")
+    p.add_argument("--config", default="cpu", choices=sorted(PRESETS), help="with --untrained")
+    p.add_argument("--data", type=Path, default=DEFAULT_DATASET, help="dataset build for seeds and the fixture")
+    p.add_argument("--no-data", action="store_true", help="synthetic seeds and placeholder bone lengths")
+    p.add_argument("--out", type=Path, default=REPO_MODELS)
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(argv)
+    torch.set_num_threads(1)
+    data_root = None if args.no_data else args.data
+    nets = untrained(args.config, data_root) if args.untrained else load_trained(args.runs_dir, args.run_name)
+    data_root = nets.data_root if not args.no_data else None
+    seeds, source = seed_bank(data_root)
+    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root))
+    total = sum(m["bytes"] for m in spec["models"].values())
+    for name, m in spec["models"].items():
+        print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")
+    print(f"total {total / 1e6:.2f} MB; {len(seeds)} seeds ({source}); training: {spec['training']['data']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""Beat Pose Synthesis: the poses at the music's beat frames, all beats in one pass.
+
+One token per beat slot: [audio features at the beat ‖ seed pose features (or zeros) ‖
+seed mask ‖ noise], projected to the transformer width, plus a positional encoding of
+the beat's frame index (beats are irregularly spaced). Padded beat slots are masked out
+of attention; their outputs are meaningless and ignored downstream.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+from torch import nn
+
+from .graph import Skeleton
+from .layers import (
+    AudioEncoder, AudioEncoderConfig, TransformerConfig, TransformerStack,
+    key_bias, one_hot, sinusoid_table, unit_bones,
+)
+from .pose_encoder import PoseEncoder, PoseEncoderConfig
+
+
+@dataclass
+class BpsConfig:
+    window_frames: int = 70
+    seed_frames: int = 20
+    max_beats: int = 20
+    noise_dim: int = 30  # N_b, as the authors' code
+    audio: AudioEncoderConfig = field(default_factory=lambda: AudioEncoderConfig(chroma_dim=4))
+    pose: PoseEncoderConfig = field(default_factory=PoseEncoderConfig)
+    transformer: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=4, blocks=6))
+
+
+class BeatPoseSynthesis(nn.Module):
+    def __init__(self, skeleton: Skeleton, cfg: BpsConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.bones = skeleton.num_bones
+        w = cfg.transformer.width
+        self.audio_enc = AudioEncoder(cfg.audio)
+        self.pose_enc = PoseEncoder(skeleton, cfg.pose)
+        token_dim = self.audio_enc.out_dim + cfg.pose.out_dim + 1 + cfg.noise_dim
+        self.token = nn.Linear(token_dim, w)
+        self.register_buffer("pos_table", sinusoid_table(cfg.window_frames, w))  # (T, W)
+        self.register_buffer("window_range", torch.arange(cfg.window_frames))
+        self.register_buffer("seed_range", torch.arange(cfg.seed_frames))
+        self.encoder = TransformerStack(cfg.transformer)
+        self.out = nn.Linear(w, self.bones * 3)
+
+    def forward(
+        self,
+        audio: torch.Tensor,  # (B, T, 73) raw features
+        beat_frames: torch.Tensor,  # (B, K) int64 frame index in the window, padding 0
+        beat_mask: torch.Tensor,  # (B, K) 1 = real beat
+        seed_poses: torch.Tensor,  # (B, T_S, bones, 3) the seed frames
+        seed_beat_mask: torch.Tensor,  # (B, K) 1 = this beat carries a seed pose (frame < T_S)
+        noise: torch.Tensor,  # (B, K, N_b)
+    ) -> torch.Tensor:
+        b, k = beat_frames.shape
+        at_beat = one_hot(beat_frames, self.window_range) * beat_mask.unsqueeze(-1)  # (B, K, T)
+        audio_at_beat = at_beat @ self.audio_enc(audio)  # (B, K, D_M + D_C)
+        at_seed = one_hot(beat_frames, self.seed_range) * seed_beat_mask.unsqueeze(-1)  # (B, K, T_S)
+        seed_feat = at_seed @ self.pose_enc(seed_poses)  # (B, K, D_P), zeros for non-seed beats
+        tokens = torch.cat([audio_at_beat, seed_feat, seed_beat_mask.unsqueeze(-1), noise], dim=-1)
+        x = self.token(tokens) + at_beat @ self.pos_table  # (B, K, W)
+        x = self.encoder(x, self_bias=key_bias(beat_mask))  # (B, K, W)
+        return unit_bones(self.out(x).reshape(b, k, self.bones, 3))  # (B, K, bones, 3)

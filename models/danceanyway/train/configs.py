@@ -1,0 +1,155 @@
+"""Training configurations: one dataclass per concern, composed into presets.
+
+- paper: the paper's optimizer settings and epochs, wider networks; for a GPU.
+- cpu:   narrower networks and fewer epochs, sized from measured step times to train
+         all three networks in about 2.5 hours on a 2-core machine (MODEL_CARD.md).
+- tiny:  a few-thousand-parameter version for CI tests (seconds).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from danceanyway.nets import (
+    AudioEncoderConfig, BpsConfig, DiscriminatorConfig, PoseEncoderConfig, RpsConfig, TrajConfig, TransformerConfig,
+)
+
+STAGES = ("bps", "rps", "traj")
+
+
+@dataclass
+class OptimConfig:
+    lr: float = 1e-4
+    betas: tuple[float, float] = (0.5, 0.99)
+    batch_size: int = 8
+    epochs: int = 500
+    grad_clip: float = 1.0
+
+
+@dataclass
+class LossConfig:
+    leg_weight: float = 0.3
+    rec_weight: float = 1.0  # λ_rec; with λ_adv keeps the authors' 100 : 1 ratio (500 : 5)
+    adv_weight: float = 0.01  # λ_adv
+    rtc_weight: float = 0.05  # λ_RTC, not published
+    rtc_segment: int = 25  # m
+    rtc_stride: int = 5  # d
+    disc_every: int = 2  # one discriminator step per this many generator steps
+
+
+@dataclass
+class AblationConfig:
+    use_bps: bool = True  # False: '− BPS', X holds only the seed poses
+    use_rtc: bool = True  # False: '− RTC'
+    randomized_rtc: bool = True  # False: '− rand.', n fixed to 0
+
+    @staticmethod
+    def from_name(name: str) -> "AblationConfig":
+        choices = {"none": AblationConfig(), "no-bps": AblationConfig(use_bps=False),
+                   "no-rtc": AblationConfig(use_rtc=False), "no-rand": AblationConfig(randomized_rtc=False)}
+        if name not in choices:
+            raise ValueError(f"unknown ablation {name!r}; should be one of {', '.join(choices)}")
+        return choices[name]
+
+
+@dataclass
+class RunConfig:
+    seed: int = 0
+    save_every_minutes: float = 10.0
+    log_every_steps: int = 10
+    threads: int = 1
+
+
+@dataclass
+class TrainConfig:
+    name: str
+    bps: BpsConfig
+    rps: RpsConfig
+    disc: DiscriminatorConfig
+    traj: TrajConfig
+    bps_optim: OptimConfig
+    rps_optim: OptimConfig
+    traj_optim: OptimConfig
+    loss: LossConfig = field(default_factory=LossConfig)
+    ablation: AblationConfig = field(default_factory=AblationConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+
+    def optim(self, stage: str) -> OptimConfig:
+        return {"bps": self.bps_optim, "rps": self.rps_optim, "traj": self.traj_optim}[stage]
+
+    def replace(self, **changes: object) -> "TrainConfig":
+        return dataclasses.replace(self, **changes)
+
+
+def paper() -> TrainConfig:
+    pose = PoseEncoderConfig(joint_channels=(64, 64), part_channels=64, out_dim=16)
+    return TrainConfig(
+        name="paper",
+        bps=BpsConfig(audio=AudioEncoderConfig(chroma_dim=4, hidden=64), pose=pose,
+                      transformer=TransformerConfig(width=128, heads=4, blocks=6, mlp_ratio=4)),
+        rps=RpsConfig(audio=AudioEncoderConfig(chroma_dim=6, hidden=64), pose=pose,
+                      encoder=TransformerConfig(width=192, heads=8, blocks=6, mlp_ratio=4),
+                      latent=TransformerConfig(width=192, heads=3, blocks=8, mlp_ratio=4),
+                      motion=TransformerConfig(width=192, heads=3, blocks=4, mlp_ratio=4)),
+        disc=DiscriminatorConfig(pose=pose, gru_hidden=64, frame_hidden=16),
+        traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=128, heads=4, blocks=6, mlp_ratio=4),
+                        decoder=TransformerConfig(width=128, heads=1, blocks=8, mlp_ratio=4)),
+        bps_optim=OptimConfig(lr=1e-4, betas=(0.5, 0.99), batch_size=8, epochs=500),
+        rps_optim=OptimConfig(lr=1e-4, betas=(0.5, 0.99), batch_size=8, epochs=250),
+        traj_optim=OptimConfig(lr=1e-5, betas=(0.8, 0.99), batch_size=8, epochs=700),
+    )
+
+
+def cpu() -> TrainConfig:
+    """Widths 64/72/64 (≈ 8 MB of ONNX together); epochs from measured step times.
+
+    The pose encoder is the costliest part per frame on a CPU, so its joint level is
+    16 channels with a 3-frame temporal kernel (the paper config: 64, kernel 5).
+    """
+    pose = PoseEncoderConfig(joint_channels=(16, 16), part_channels=32, out_dim=16, temporal_kernel=3)
+    return TrainConfig(
+        name="cpu",
+        bps=BpsConfig(pose=pose, transformer=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2)),
+        rps=RpsConfig(pose=pose,
+                      encoder=TransformerConfig(width=72, heads=8, blocks=6, mlp_ratio=2),
+                      latent=TransformerConfig(width=72, heads=3, blocks=8, mlp_ratio=2),
+                      motion=TransformerConfig(width=72, heads=3, blocks=4, mlp_ratio=2)),
+        disc=DiscriminatorConfig(pose=pose, gru_hidden=32, frame_hidden=8),
+        traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2),
+                        decoder=TransformerConfig(width=64, heads=1, blocks=8, mlp_ratio=2)),
+        # Larger batches and learning rates than the paper's: fewer, cheaper steps per epoch.
+        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=60),
+        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=12),
+        traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=20),
+    )
+
+
+def tiny() -> TrainConfig:
+    pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
+    audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
+    audio_r = AudioEncoderConfig(mfcc_dim=8, chroma_dim=6, hidden=8)
+    return TrainConfig(
+        name="tiny",
+        bps=BpsConfig(noise_dim=4, audio=audio_b, pose=pose,
+                      transformer=TransformerConfig(width=16, heads=4, blocks=1, dropout=0.0)),
+        rps=RpsConfig(noise_dim=4, audio=audio_r, pose=pose,
+                      encoder=TransformerConfig(width=24, heads=8, blocks=1, dropout=0.0),
+                      latent=TransformerConfig(width=24, heads=3, blocks=1, dropout=0.0),
+                      motion=TransformerConfig(width=24, heads=3, blocks=1, dropout=0.0)),
+        disc=DiscriminatorConfig(pose=pose, gru_hidden=8, frame_hidden=2),
+        traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=16, heads=4, blocks=1, dropout=0.0),
+                        decoder=TransformerConfig(width=16, heads=1, blocks=1, dropout=0.0)),
+        bps_optim=OptimConfig(lr=3e-3, batch_size=8, epochs=30),
+        rps_optim=OptimConfig(lr=3e-3, batch_size=8, epochs=30),
+        traj_optim=OptimConfig(lr=3e-3, betas=(0.8, 0.99), batch_size=8, epochs=30),
+        run=RunConfig(log_every_steps=1),
+    )
+
+
+PRESETS = {"paper": paper, "cpu": cpu, "tiny": tiny}
+
+
+def preset(name: str) -> TrainConfig:
+    if name not in PRESETS:
+        raise ValueError(f"unknown config {name!r}; should be one of {', '.join(PRESETS)}")
+    return PRESETS[name]()

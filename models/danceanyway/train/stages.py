@@ -1,0 +1,159 @@
+"""One object per training stage: its networks, optimizers and one training step.
+
+The loop (loop.py) owns data order, checkpoints, logging and distribution; a stage
+only knows how to turn a batch of windows into losses and parameter updates.
+`self.run[name]` is the module to call: the network itself, or its DDP wrapper.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import torch
+from torch import nn
+
+from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, TrajectoryPredictor
+from danceanyway.nets.layers import FeatureNorm
+
+from . import losses as L
+from .configs import OptimConfig, TrainConfig
+from .data import Dataset, Windows, beat_mask, beat_targets, sparse_poses
+
+
+def _adam(module: nn.Module, cfg: OptimConfig) -> torch.optim.Adam:
+    return torch.optim.Adam(module.parameters(), lr=cfg.lr, betas=cfg.betas)
+
+
+def set_audio_stats(module: nn.Module, data: Dataset) -> None:
+    for sub in module.modules():
+        if isinstance(sub, FeatureNorm):
+            sub.set_stats(torch.from_numpy(data.audio_mean), torch.from_numpy(data.audio_std))
+
+
+def _update(loss: torch.Tensor, module: nn.Module, optim: torch.optim.Optimizer, clip: float) -> None:
+    optim.zero_grad(set_to_none=True)
+    loss.backward()
+    if clip > 0:
+        nn.utils.clip_grad_norm_(module.parameters(), clip)
+    optim.step()
+
+
+class Stage(ABC):
+    name: str
+    models: dict[str, nn.Module]
+    optimizers: dict[str, torch.optim.Optimizer]
+
+    def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
+        self.cfg = cfg
+        self.optim_cfg = cfg.optim(self.name)
+        self.legs = data.skeleton.leg_bones()
+        self.run: dict[str, nn.Module] = {}
+
+    @abstractmethod
+    def train_step(self, w: Windows, step: int) -> dict[str, float]:
+        """One optimization step on a batch; returns the losses to log."""
+
+    @abstractmethod
+    def val_losses(self, w: Windows) -> dict[str, float]:
+        """Losses on a validation batch (called under no_grad, in eval mode)."""
+
+
+class BpsStage(Stage):
+    name = "bps"
+
+    def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
+        super().__init__(cfg, data)
+        self.net = BeatPoseSynthesis(data.skeleton, cfg.bps)
+        set_audio_stats(self.net, data)
+        self.models = {"bps": self.net}
+        self.optimizers = {"bps": _adam(self.net, self.optim_cfg)}
+
+    def _loss(self, w: Windows) -> torch.Tensor:
+        c = self.cfg.bps
+        mask = beat_mask(w)  # (B, K)
+        seed_mask = mask * (w.beat_frames < c.seed_frames).float()
+        noise = torch.randn(len(w), c.max_beats, c.noise_dim, device=mask.device)
+        pred = self.run["bps"](w.audio, w.beat_frames, mask, w.poses[:, :c.seed_frames], seed_mask, noise)
+        return L.reconstruction_loss(pred, beat_targets(w), mask, self.legs, self.cfg.loss.leg_weight)
+
+    def train_step(self, w: Windows, step: int) -> dict[str, float]:
+        loss = self._loss(w)
+        _update(loss, self.net, self.optimizers["bps"], self.optim_cfg.grad_clip)
+        return {"loss": loss.item()}
+
+    def val_losses(self, w: Windows) -> dict[str, float]:
+        return {"loss": self._loss(w).item()}
+
+
+class RpsStage(Stage):
+    name = "rps"
+
+    def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
+        super().__init__(cfg, data)
+        self.gen = RepletionGenerator(data.skeleton, cfg.rps)
+        self.disc = Discriminator(data.skeleton, cfg.disc)
+        set_audio_stats(self.gen, data)
+        self.models = {"rps": self.gen, "disc": self.disc}
+        self.optimizers = {"rps": _adam(self.gen, self.optim_cfg), "disc": _adam(self.disc, self.optim_cfg)}
+        self.last_d_loss = float("nan")  # logged on the steps without a discriminator update
+
+    def _generate(self, w: Windows) -> tuple[torch.Tensor, torch.Tensor]:
+        x, m = sparse_poses(w, self.cfg.bps.seed_frames, with_beats=self.cfg.ablation.use_bps)
+        noise = torch.randn(len(w), x.shape[1], self.cfg.rps.noise_dim, device=x.device)
+        return self.run["rps"](w.audio, x, m, noise)
+
+    def _rec(self, pred: torch.Tensor, w: Windows) -> torch.Tensor:
+        every = torch.ones(pred.shape[:2], device=pred.device)
+        return L.reconstruction_loss(pred, w.poses, every, self.legs, self.cfg.loss.leg_weight)
+
+    def train_step(self, w: Windows, step: int) -> dict[str, float]:
+        lc, ab = self.cfg.loss, self.cfg.ablation
+        pred, z = self._generate(w)
+        rec = self._rec(pred, w)
+        adv = L.generator_adv_loss(self.run["disc"](pred))
+        total = lc.rec_weight * rec + lc.adv_weight * adv
+        out = {"rec": rec.item(), "adv": adv.item()}
+        if ab.use_rtc:
+            rtc, _, _ = L.rtc_loss(z, w.poses, lc.rtc_segment, lc.rtc_stride, None, ab.randomized_rtc)
+            total = total + lc.rtc_weight * rtc
+            out["rtc"] = rtc.item()
+        _update(total, self.gen, self.optimizers["rps"], self.optim_cfg.grad_clip)
+        out["g_total"] = total.item()
+        if step % lc.disc_every == 0:
+            # Real and fake in one forward pass: one DDP forward per backward.
+            logits = self.run["disc"](torch.cat([w.poses, pred.detach()]))
+            d_loss = L.discriminator_loss(logits[:len(w)], logits[len(w):])
+            _update(d_loss, self.disc, self.optimizers["disc"], self.optim_cfg.grad_clip)
+            self.last_d_loss = d_loss.item()
+        out["d"] = self.last_d_loss
+        return out
+
+    def val_losses(self, w: Windows) -> dict[str, float]:
+        pred, _ = self._generate(w)
+        return {"rec": self._rec(pred, w).item()}
+
+
+class TrajStage(Stage):
+    name = "traj"
+
+    def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
+        super().__init__(cfg, data)
+        self.net = TrajectoryPredictor(data.skeleton, cfg.traj)
+        self.net.set_stats(torch.from_numpy(data.disp_std))
+        self.models = {"traj": self.net}
+        self.optimizers = {"traj": _adam(self.net, self.optim_cfg)}
+
+    def _loss(self, w: Windows) -> torch.Tensor:
+        model = self.run["traj"]
+        pred = model(w.poses) / self.net.disp_std  # (B, T, 3) std units
+        return L.trajectory_loss(pred, w.root_disp / self.net.disp_std)
+
+    def train_step(self, w: Windows, step: int) -> dict[str, float]:
+        loss = self._loss(w)
+        _update(loss, self.net, self.optimizers["traj"], self.optim_cfg.grad_clip)
+        return {"loss": loss.item()}
+
+    def val_losses(self, w: Windows) -> dict[str, float]:
+        return {"loss": self._loss(w).item()}
+
+
+STAGE_TYPES: dict[str, type[Stage]] = {"bps": BpsStage, "rps": RpsStage, "traj": TrajStage}

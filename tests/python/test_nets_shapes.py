@@ -1,0 +1,106 @@
+"""Shapes, unit outputs and masking of the networks, and the skeleton graphs they use."""
+import numpy as np
+import pytest
+import torch
+
+from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, Skeleton, TrajectoryPredictor
+from danceanyway.nets.graph import BODY_PARTS, joint_graph, part_pooling
+from danceanyway.train.configs import tiny
+
+torch.set_num_threads(1)
+SKELETON = Skeleton.canonical()
+CFG = tiny()
+
+
+def _bps_inputs(bsz: int, beats: int, g: torch.Generator) -> dict[str, torch.Tensor]:
+    k = CFG.bps.max_beats
+    frames = torch.sort(torch.randint(0, 70, (bsz, k), generator=g), dim=1).values
+    mask = (torch.arange(k)[None] < beats).float().expand(bsz, k).contiguous()
+    frames = frames * mask.long()  # padding 0
+    return {"audio": torch.randn(bsz, 70, 73, generator=g), "beat_frames": frames, "beat_mask": mask,
+            "seed_poses": torch.randn(bsz, 20, 22, 3, generator=g), "seed_beat_mask": mask * (frames < 20).float(),
+            "noise": torch.randn(bsz, k, CFG.bps.noise_dim, generator=g)}
+
+
+@pytest.mark.parametrize("beats", range(0, 21))
+def test_bps_any_number_of_beats(beats: int) -> None:
+    torch.manual_seed(0)
+    net = BeatPoseSynthesis(SKELETON, CFG.bps).eval()
+    out = net(**_bps_inputs(2, beats, torch.Generator().manual_seed(beats)))
+    assert out.shape == (2, 20, 22, 3)
+    assert torch.isfinite(out).all()
+    assert torch.allclose(out.norm(dim=-1), torch.ones(2, 20, 22), atol=1e-5)
+
+
+def test_bps_padded_slots_do_not_change_real_beats() -> None:
+    torch.manual_seed(0)
+    net = BeatPoseSynthesis(SKELETON, CFG.bps).eval()
+    x = _bps_inputs(1, 5, torch.Generator().manual_seed(3))
+    ref = net(**x)
+    x["beat_frames"][:, 5:] = 33  # garbage in the padded slots
+    x["noise"][:, 5:] = 100.0
+    assert torch.allclose(net(**x)[:, :5], ref[:, :5], atol=1e-5)
+    x["noise"][:, 2] += 1.0  # but a real token's noise matters
+    assert not torch.allclose(net(**x)[:, :5], ref[:, :5], atol=1e-4)
+
+
+def test_rps_generator_and_discriminator_shapes() -> None:
+    torch.manual_seed(0)
+    gen, disc = RepletionGenerator(SKELETON, CFG.rps).eval(), Discriminator(SKELETON, CFG.disc).eval()
+    poses, z = gen(torch.randn(3, 70, 73), torch.randn(3, 70, 22, 3), torch.ones(3, 70), torch.randn(3, 70, 4))
+    assert poses.shape == (3, 70, 22, 3) and z.shape == (3, 70, CFG.rps.latent.width)
+    assert torch.allclose(poses.norm(dim=-1), torch.ones(3, 70, 22), atol=1e-5)
+    assert disc(poses).shape == (3,)
+
+
+def test_rps_depends_on_noise_and_audio() -> None:
+    torch.manual_seed(0)
+    gen = RepletionGenerator(SKELETON, CFG.rps).eval()
+    args = [torch.randn(1, 70, 73), torch.randn(1, 70, 22, 3), torch.ones(1, 70), torch.randn(1, 70, 4)]
+    ref = gen(*args)[0]
+    for i in (0, 3):
+        changed = list(args)
+        changed[i] = changed[i] + 1.0
+        assert not torch.allclose(gen(*changed)[0], ref, atol=1e-4)
+
+
+def test_trajectory_frame_zero_is_zero_and_scaled_to_metres() -> None:
+    torch.manual_seed(0)
+    traj = TrajectoryPredictor(SKELETON, CFG.traj).eval()
+    poses = torch.randn(2, 70, 22, 3)
+    unit = traj(poses)
+    traj.set_stats(torch.tensor([0.5, 0.1, 2.0]))
+    scaled = traj(poses)
+    assert scaled.shape == (2, 70, 3)
+    assert torch.equal(scaled[:, 0], torch.zeros(2, 3))
+    assert torch.allclose(scaled, unit * torch.tensor([0.5, 0.1, 2.0]), atol=1e-6)
+
+
+def test_trajectory_follows_the_pose_of_each_frame() -> None:
+    torch.manual_seed(0)
+    traj = TrajectoryPredictor(SKELETON, CFG.traj).eval()
+    poses = torch.randn(1, 70, 22, 3)
+    changed = poses.clone()
+    changed[:, 40] += 1.0
+    diff = (traj(changed) - traj(poses)).abs().sum(dim=-1)[0]
+    assert diff[40] > 1e-4
+
+
+def test_joint_graph_partitions() -> None:
+    a = joint_graph(SKELETON)  # (3, J, J)
+    j = SKELETON.num_joints
+    assert a.shape == (3, j, j)
+    assert (np.diag(a[0]) > 0).all() and np.allclose(np.diag(a[1]), 0) and np.allclose(np.diag(a[2]), 0)
+    knee, hip = SKELETON.joint("right_knee"), SKELETON.joint("right_hip")
+    assert a[1, hip, knee] > 0 and a[2, knee, hip] > 0  # hip is closer to the root than the knee
+    assert a[:, SKELETON.joint("right_ankle"), hip].sum() > 0  # two hops
+    assert a[:, SKELETON.joint("right_heel"), hip].sum() == 0  # three hops: not a neighbour
+    assert np.allclose(a.sum(axis=(0, 1)), 1.0)  # every node averages over its neighbours
+
+
+def test_body_parts_cover_the_skeleton() -> None:
+    pool = part_pooling(SKELETON)
+    assert pool.shape == (SKELETON.num_joints, len(BODY_PARTS))
+    assert (pool > 0).sum(axis=1).tolist() == [1] * SKELETON.num_joints
+    assert SKELETON.body_part(SKELETON.joint("left_toe")) == "left_leg"
+    assert SKELETON.body_part(SKELETON.joint("right_hand_extra")) == "right_arm"
