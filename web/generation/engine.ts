@@ -87,21 +87,24 @@ export class GenerationEngine {
   static async create(models: LoadedModelSet, options: RuntimeOptions = {}): Promise<GenerationEngine> {
     const { spec } = models;
     const { runtime, sessions } = await OnnxRuntime.open(
-      MODEL_NAMES.map((name) => ({ label: spec.models[name].file, bytes: models.bytes[name], warmup: warmupFeeds(spec, name) })),
+      MODEL_NAMES.map((name) => {
+        const entry = spec.models[name];
+        return {
+          label: entry.file,
+          bytes: models.bytes[name],
+          warmup: warmupFeeds(spec, name),
+          verify: (session: ModelSession) => {
+            checkTensorList(entry.file, `models.${name}.inputs (the ONNX graph)`, entry.inputs, session.inputs);
+            checkTensorList(entry.file, `models.${name}.outputs (the ONNX graph)`, entry.outputs, session.outputs);
+          },
+        };
+      }),
       options,
     );
     const byName = {} as Record<ModelName, ModelSession>;
-    try {
-      MODEL_NAMES.forEach((name, i) => {
-        const file = spec.models[name].file;
-        checkTensorList(file, `models.${name}.inputs (the ONNX graph)`, spec.models[name].inputs, sessions[i].inputs);
-        checkTensorList(file, `models.${name}.outputs (the ONNX graph)`, spec.models[name].outputs, sessions[i].outputs);
-        byName[name] = sessions[i];
-      });
-    } catch (error) {
-      await Promise.all(sessions.map((s) => s.dispose()));
-      throw error;
-    }
+    MODEL_NAMES.forEach((name, i) => {
+      byName[name] = sessions[i];
+    });
     return new GenerationEngine(spec, models.seeds, runtime.report, byName);
   }
 

@@ -113,6 +113,13 @@ class OrtModelSession implements ModelSession {
   }
 }
 
+/** Wraps a model's contract violation so that `open` rethrows it instead of trying another backend. */
+class ContractError extends Error {
+  constructor(override readonly cause: unknown) {
+    super(errorText(cause));
+  }
+}
+
 /** An onnxruntime-web instance bound to one backend. */
 export class OnnxRuntime {
   private constructor(
@@ -126,7 +133,13 @@ export class OnnxRuntime {
    * runtime and the opened sessions; every failed backend's reason is kept.
    */
   static async open(
-    models: readonly { readonly label: string; readonly bytes: Uint8Array; readonly warmup: Readonly<Record<string, HostTensor>> }[],
+    models: readonly {
+      readonly label: string;
+      readonly bytes: Uint8Array;
+      readonly warmup: Readonly<Record<string, HostTensor>>;
+      /** Checks the opened graph (names, shapes); its error is final, not a reason to fall back. */
+      readonly verify: (session: ModelSession) => void;
+    }[],
     options: RuntimeOptions = {},
   ): Promise<{ runtime: OnnxRuntime; sessions: ModelSession[] }> {
     const order = options.backends ?? BACKEND_NAMES;
@@ -154,11 +167,17 @@ export class OnnxRuntime {
           });
           const wrapped = new OrtModelSession(m.label, session);
           sessions.push(wrapped);
+          try {
+            m.verify(wrapped);
+          } catch (error) {
+            throw new ContractError(error);
+          }
           await wrapped.run(m.warmup);
         }
         return { runtime: new OnnxRuntime({ backend, fallbacks }, backend), sessions };
       } catch (error) {
         await Promise.all(sessions.map((s) => s.dispose()));
+        if (error instanceof ContractError) throw error.cause;
         fallbacks.push({ backend, reason: errorText(error) });
       }
     }
