@@ -3,7 +3,8 @@
 Formats (ARCHITECTURE.md "Models (ONNX, opset ≥ 17) and spec JSON"):
 - spec.json: the set's contract, checked on load.
 - seeds.json: `{version, fps, seedFrames, source, seeds: [{name, genre, poses (20,22,3),
-  rootHeight (20,) m, rootDisp (20,3) m/frame}]}`.
+  rootHeight (m, the root's height above the floor at the seed's first frame),
+  rootDisp (20,3) m/frame}]}`.
 - fixture.json: `{version, tolerance, models: {bps|rps|traj: {inputs, outputs}}}`, each
   tensor `{name, dtype, shape, data (flat, row-major)}`; the window chains BPS → RPS →
   trajectory the way the generation engine does.
@@ -24,7 +25,7 @@ from danceanyway.nets.layers import CHROMA_SLICE, FeatureNorm, ONSET_INDEX
 
 from .onnx_export import ModelSignature
 
-SPEC_VERSION = 1
+SPEC_VERSION = "1.0"
 FEATURE_LAYOUT = [
     {"name": "mfcc", "offset": 0, "size": 20}, {"name": "mfcc_delta", "offset": 20, "size": 20},
     {"name": "mfcc_delta2", "offset": 40, "size": 20},
@@ -84,7 +85,7 @@ class SeedClip:
     name: str
     genre: str
     poses: np.ndarray  # (T_S, bones, 3)
-    root_height: np.ndarray  # (T_S,) metres
+    root_height: float  # metres above the floor at the first seed frame
     root_disp: np.ndarray  # (T_S, 3) metres/frame
 
 
@@ -97,7 +98,7 @@ def seeds_json(seeds: list[SeedClip], source: str) -> dict:
         raise ValueError("seeds: the seed bank is empty")
     return {
         "version": SPEC_VERSION, "fps": 10, "seedFrames": int(seeds[0].poses.shape[0]), "source": source,
-        "seeds": [{"name": s.name, "genre": s.genre, "poses": _rounded(s.poses), "rootHeight": _rounded(s.root_height, 4),
+        "seeds": [{"name": s.name, "genre": s.genre, "poses": _rounded(s.poses), "rootHeight": round(float(s.root_height), 4),
                    "rootDisp": _rounded(s.root_disp, 5)} for s in seeds],
     }
 

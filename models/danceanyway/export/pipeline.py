@@ -101,7 +101,7 @@ def seed_bank(data_root: Path | None, count: int = 8) -> tuple[list[A.SeedClip],
     if data_root is None:
         w = synthetic_windows(count, np.random.default_rng(0))
         return [A.SeedClip(f"synthetic_{i}", "synthetic", w["poses"][i, :20],
-                           w["root_start"][i, 1] + np.cumsum(w["root_disp"][i, :20, 1]), w["root_disp"][i, :20])
+                           float(w["root_start"][i, 1]), w["root_disp"][i, :20])
                 for i in range(count)], "synthetic (no dataset yet)"
     train = load_windows(data_root, "train")
     names = [str(n) for n in train.get("sequence_names", [])]
@@ -112,7 +112,7 @@ def seed_bank(data_root: Path | None, count: int = 8) -> tuple[list[A.SeedClip],
     clips = []
     for i in picks:
         seq = names[train["seq_index"][i]] if names else f"seq{train['seq_index'][i]}"
-        height = train["root_start"][i, 1] + np.cumsum(train["root_disp"][i, :20, 1])
+        height = float(train["root_start"][i, 1])
         genre = {"C": "cha-cha", "R": "rumba", "T": "tango", "W": "waltz"}.get(seq.split("_")[1] if "_" in seq else "", "")
         clips.append(A.SeedClip(f"{seq}@{int(train['start_frame'][i])}", genre, train["poses"][i, :20], height,
                                 train["root_disp"][i, :20]))
