@@ -233,6 +233,12 @@ export class GenerationEngine {
     return motion;
   }
 
+  /** Runs one network directly (parity checks against the exported fixture). */
+  async runNetwork(name: ModelName, feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>> {
+    if (this.disposed) throw new Error('GenerationEngine: already disposed');
+    return this.sessions[name].run(feeds);
+  }
+
   async dispose(): Promise<void> {
     if (this.disposed) return;
     this.disposed = true;

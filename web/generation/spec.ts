@@ -34,7 +34,7 @@ export interface FeatureSpec {
 }
 
 export interface GenerationSpec {
-  readonly version: string;
+  readonly version: string | number;
   readonly createdAt: string;
   readonly fps: number;
   readonly windowFrames: number;
@@ -277,7 +277,7 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
   const models = {} as Record<ModelName, ModelFileSpec>;
   for (const name of MODEL_NAMES) models[name] = readModelFile(mr.object(name));
   const spec: GenerationSpec = {
-    version: r.string('version'),
+    version: typeof r.raw('version') === 'number' ? r.number('version') : r.string('version'),
     createdAt: r.string('createdAt'),
     fps: r.number('fps', { min: 1 }),
     windowFrames: r.number('windowFrames', { integer: true, min: 2 }),
