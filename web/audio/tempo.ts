@@ -1,0 +1,215 @@
+// Tempo: librosa.feature.tempo's autocorrelation tempogram (8 s Hann windows over the
+// onset envelope, linear-ramp padded, each lag profile normalized by its maximum) and its
+// log-normal prior around 120 BPM (σ = 1 octave, nothing above 320 BPM):
+//   period = argmax_lag log1p(10⁶ · tempogram[lag]) + prior(lag).
+// The global tempo aggregates the tempogram by mean over the song, as librosa does.
+// For songs whose tempo changes, the same rule is applied to the tempogram of each
+// stretch of the song (every DECIMATION frames), and the resulting curve is cut into
+// piecewise-constant segments by tempoSegments() below.
+import FFT from 'fft.js';
+import { ANALYSIS_SAMPLE_RATE_HZ, HOP } from './constants.ts';
+
+/** librosa: time_to_frames(8.0) = floor(8 · 22050 / 512). */
+export const TEMPOGRAM_FRAMES = Math.floor((8 * ANALYSIS_SAMPLE_RATE_HZ) / HOP);
+const AC_FFT_SIZE = 1024; // ≥ 2·344 − 1: linear (not circular) autocorrelation
+const START_BPM = 120;
+const STD_OCTAVES = 1;
+const MAX_BPM = 320;
+/** Local tempo is read every 8 frames (~0.19 s): the 8 s window makes it smooth anyway. */
+export const LOCAL_TEMPO_DECIMATION = 8;
+
+export function lagToBpm(lag: number): number {
+  return (60 * ANALYSIS_SAMPLE_RATE_HZ) / (HOP * lag);
+}
+
+/** log prior per lag, −Infinity for lag 0 and for lags faster than MAX_BPM. */
+function logPrior(): Float64Array {
+  const prior = new Float64Array(TEMPOGRAM_FRAMES);
+  let first = 1;
+  while (lagToBpm(first) >= MAX_BPM) first++;
+  for (let lag = 0; lag < TEMPOGRAM_FRAMES; lag++) {
+    if (lag < first) prior[lag] = -Infinity;
+    else prior[lag] = -0.5 * ((Math.log2(lagToBpm(lag)) - Math.log2(START_BPM)) / STD_OCTAVES) ** 2;
+  }
+  return prior;
+}
+
+const LOG_PRIOR = logPrior();
+
+/**
+ * The peak's lag to a fraction of a frame (a parabola through the profile at lag − 1,
+ * lag, lag + 1): whole lags are ~5% apart at 130 BPM, too coarse to report a tempo.
+ */
+function refineLag(profile: Float64Array, lag: number): number {
+  if (lag <= 1 || lag >= TEMPOGRAM_FRAMES - 1) return lag;
+  const a = profile[lag - 1];
+  const b = profile[lag];
+  const c = profile[lag + 1];
+  const curvature = a - 2 * b + c;
+  if (!(curvature < 0)) return lag;
+  const offset = (0.5 * (a - c)) / curvature;
+  return Math.abs(offset) <= 0.5 ? lag + offset : lag;
+}
+
+function bestLag(profile: Float64Array): number {
+  let best = 1;
+  let bestScore = -Infinity;
+  for (let lag = 1; lag < TEMPOGRAM_FRAMES; lag++) {
+    const score = Math.log1p(1e6 * profile[lag]) + LOG_PRIOR[lag];
+    if (score > bestScore) {
+      bestScore = score;
+      best = lag;
+    }
+  }
+  return best;
+}
+
+export interface TempoEstimate {
+  /** librosa's global tempo, its lag refined to a fraction of a frame, BPM; 0 when the envelope is all zeros. */
+  globalBpm: number;
+  /** (ceil(frames / DECIMATION),) refined best lag of the tempogram at frames 0, D, 2D, ... */
+  localLags: Float32Array;
+}
+
+export function estimateTempo(onset: Float32Array): TempoEstimate {
+  const n = onset.length;
+  const win = TEMPOGRAM_FRAMES;
+  const half = Math.floor(win / 2);
+  // np.pad(mode="linear_ramp", end_values=0) by win/2 on both sides.
+  const padded = new Float64Array(n + 2 * half);
+  const first = n > 0 ? onset[0] : 0;
+  const last = n > 0 ? onset[n - 1] : 0;
+  for (let i = 0; i < half; i++) {
+    padded[i] = (first * i) / half;
+    padded[n + half + i] = (last * (half - 1 - i)) / half;
+  }
+  for (let i = 0; i < n; i++) padded[half + i] = onset[i];
+
+  const window = new Float64Array(win);
+  for (let i = 0; i < win; i++) window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * i) / win); // periodic Hann
+  const fft = new FFT(AC_FFT_SIZE);
+  const frame = new Float64Array(AC_FFT_SIZE);
+  const spectrum = new Float64Array(2 * AC_FFT_SIZE);
+  const power = new Float64Array(AC_FFT_SIZE);
+  const acOut = new Float64Array(2 * AC_FFT_SIZE);
+  const profile = new Float64Array(win);
+  const meanProfile = new Float64Array(win);
+  const localLags = new Float32Array(Math.ceil(n / LOCAL_TEMPO_DECIMATION));
+
+  for (let t = 0; t < n; t++) {
+    for (let i = 0; i < win; i++) frame[i] = padded[t + i] * window[i];
+    fft.realTransform(spectrum, frame);
+    for (let k = 0; k <= AC_FFT_SIZE / 2; k++) {
+      const re = spectrum[2 * k];
+      const im = spectrum[2 * k + 1];
+      power[k] = re * re + im * im;
+    }
+    for (let k = AC_FFT_SIZE / 2 + 1; k < AC_FFT_SIZE; k++) power[k] = power[AC_FFT_SIZE - k];
+    // The power spectrum is real and even, so its inverse DFT is its forward DFT / N.
+    fft.realTransform(acOut, power);
+    let max = 0;
+    for (let lag = 0; lag < win; lag++) {
+      const v = acOut[2 * lag] / AC_FFT_SIZE;
+      profile[lag] = v;
+      const a = Math.abs(v);
+      if (a > max) max = a;
+    }
+    const scale = max > 1.1754943508222875e-38 ? 1 / max : 1;
+    for (let lag = 0; lag < win; lag++) {
+      profile[lag] *= scale;
+      meanProfile[lag] += profile[lag];
+    }
+    if (t % LOCAL_TEMPO_DECIMATION === 0) localLags[t / LOCAL_TEMPO_DECIMATION] = refineLag(profile, bestLag(profile));
+  }
+  let any = false;
+  for (let i = 0; i < n && !any; i++) any = onset[i] !== 0;
+  if (!any) return { globalBpm: 0, localLags };
+  for (let lag = 0; lag < win; lag++) meanProfile[lag] /= n;
+  return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags };
+}
+
+export interface TempoSegment {
+  startFrame: number;
+  bpm: number;
+}
+
+/** Segments must last this long to count as a tempo change (shorter ones are estimation noise). */
+const MIN_SEGMENT_SECONDS = 6;
+/** Local tempi within this ratio of each other belong to one segment. */
+const SAME_TEMPO_RATIO = 1.06;
+
+function median(values: number[]): number {
+  const sorted = [...values].sort((a, b) => a - b);
+  const mid = sorted.length >> 1;
+  return sorted.length % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
+}
+
+/**
+ * The tempo as a step function over the song. A steady song gives one segment at the
+ * global tempo (exactly librosa's). A song whose local tempo moves to a new value and
+ * stays there for MIN_SEGMENT_SECONDS gets a new segment starting at the change point,
+ * placed midway through the tempogram's transition (where the two tempi weigh equally
+ * in the 8 s window). Local tempi an octave away from their neighbours are folded onto
+ * the neighbour's metrical level first, so octave flips are not taken for changes.
+ */
+export function tempoSegments(estimate: TempoEstimate, frameCount: number): TempoSegment[] {
+  if (estimate.globalBpm === 0) return [{ startFrame: 0, bpm: 0 }];
+  const framesPerSecond = ANALYSIS_SAMPLE_RATE_HZ / HOP;
+  const minPoints = Math.max(1, Math.round((MIN_SEGMENT_SECONDS * framesPerSecond) / LOCAL_TEMPO_DECIMATION));
+  const global = estimate.globalBpm;
+  // Fold each local tempo onto the global's metrical level when it is an octave off.
+  const local = Array.from(estimate.localLags, (lag) => {
+    let bpm = lagToBpm(lag);
+    for (const factor of [2, 0.5, 3, 1 / 3, 1.5, 2 / 3]) {
+      const folded = bpm / factor;
+      const ratio = folded > global ? folded / global : global / folded;
+      const direct = bpm > global ? bpm / global : global / bpm;
+      if (ratio < SAME_TEMPO_RATIO && direct >= SAME_TEMPO_RATIO) {
+        bpm = folded;
+        break;
+      }
+    }
+    return bpm;
+  });
+  // Median filter (edge-preserving) over ± half a segment.
+  const radius = minPoints >> 1;
+  const smooth = local.map((_, i) => median(local.slice(Math.max(0, i - radius), Math.min(local.length, i + radius + 1))));
+  // Greedy runs of similar tempo.
+  const runs: { start: number; end: number }[] = [];
+  let start = 0;
+  for (let i = 1; i <= smooth.length; i++) {
+    const runTempo = median(smooth.slice(start, i));
+    if (i === smooth.length || Math.max(smooth[i] / runTempo, runTempo / smooth[i]) >= SAME_TEMPO_RATIO) {
+      runs.push({ start, end: i });
+      start = i;
+    }
+  }
+  // Merge short runs into the neighbour whose tempo is closer.
+  let merged = true;
+  while (merged && runs.length > 1) {
+    merged = false;
+    let shortest = -1;
+    for (let r = 0; r < runs.length; r++) {
+      const length = runs[r].end - runs[r].start;
+      if (length < minPoints && (shortest < 0 || length < runs[shortest].end - runs[shortest].start)) shortest = r;
+    }
+    if (shortest >= 0) {
+      const target = shortest === 0 ? 1 : shortest === runs.length - 1 ? shortest - 1 : closerNeighbour(runs, smooth, shortest);
+      const lo = Math.min(shortest, target);
+      runs.splice(lo, 2, { start: runs[lo].start, end: runs[lo + 1].end });
+      merged = true;
+    }
+  }
+  if (runs.length === 1) return [{ startFrame: 0, bpm: global }];
+  return runs.map((run, r) => ({
+    startFrame: r === 0 ? 0 : Math.min(frameCount - 1, run.start * LOCAL_TEMPO_DECIMATION),
+    bpm: median(local.slice(run.start, run.end)),
+  }));
+}
+
+function closerNeighbour(runs: { start: number; end: number }[], curve: number[], index: number): number {
+  const tempo = median(curve.slice(runs[index].start, runs[index].end));
+  const before = median(curve.slice(runs[index - 1].start, runs[index - 1].end));
+  const after = median(curve.slice(runs[index + 1].start, runs[index + 1].end));
+  return Math.abs(Math.log(tempo / before)) <= Math.abs(Math.log(tempo / after)) ? index - 1 : index + 1;
+}
