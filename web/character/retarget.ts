@@ -1,0 +1,331 @@
+// Joint positions → bone rotations for any humanoid rig.
+//
+// Everything is computed in world space and converted to each bone's parent space at the
+// end, so armature nodes with scale or rotation (FBX→glTF's 0.01 Armature, VRM 0.x's
+// flipped root) need no special case. Each driven bone gets the world rotation that maps
+// its rest frame (aim = towards its child bone, hint = a second body axis) onto the frame
+// the motion gives: aim along the generated bone direction, hint from the limb plane.
+import { Matrix4, Quaternion, Vector3, type Object3D } from 'three';
+import type { SkeletonDefinition } from '../motion/types.ts';
+import type { HumanoidRig, HumanoidRole } from './humanoid.ts';
+
+/** Motion joints the retargeter reads, by name. */
+const JOINTS = [
+  'spine', 'head_a', 'head_b',
+  'left_shoulder', 'left_elbow', 'left_wrist', 'left_hand', 'right_shoulder', 'right_elbow', 'right_wrist', 'right_hand',
+  'left_hip', 'left_knee', 'left_ankle', 'left_heel', 'left_toe', 'right_hip', 'right_knee', 'right_ankle', 'right_heel', 'right_toe',
+] as const;
+type JointName = (typeof JOINTS)[number];
+
+/** Index of each joint the retargeter needs; an error names the ones missing. */
+export function motionJointIndices(skeleton: SkeletonDefinition): Readonly<Record<JointName, number>> {
+  const indices = {} as Record<JointName, number>;
+  const missing = JOINTS.filter((name) => {
+    indices[name] = skeleton.jointNames.indexOf(name);
+    return indices[name] < 0;
+  });
+  if (missing.length > 0) throw new Error(`the motion's skeleton lacks the joints ${missing.join(', ')}; expected the canonical 23-joint skeleton (docs/ARCHITECTURE.md)`);
+  return indices;
+}
+
+type Side = 'left' | 'right';
+type Drive =
+  | { kind: 'hips' }
+  | { kind: 'spine'; fraction: number }
+  | { kind: 'limb'; side: Side; limb: 'arm' | 'leg'; segment: 0 | 1 | 2 }
+  | { kind: 'head' }
+  | { kind: 'follow' }; // not driven: keeps its local rotation
+
+interface Node {
+  readonly object: Object3D;
+  readonly parent: number; // index into nodes, -1 for the top
+  readonly drive: Drive;
+  readonly restWorld: Quaternion;
+  /** Inverse of the rest (aim, hint) frame, world; for driven aim bones. */
+  readonly restFrameInverse: Quaternion;
+  readonly restAim: Vector3;
+  readonly restHint: Vector3;
+  readonly world: Quaternion; // this frame's world rotation
+}
+
+const UP = new Vector3(0, 1, 0);
+// Below this sine of the bend angle the limb plane is noise: fall back to the rest twist.
+const STRAIGHT_SIN_LOW = Math.sin((8 * Math.PI) / 180);
+const STRAIGHT_SIN_HIGH = Math.sin((25 * Math.PI) / 180);
+
+// Per-frame scratch (the retargeter allocates nothing per frame).
+const m4 = new Matrix4();
+const qa = new Quaternion();
+const qb = new Quaternion();
+const qParent = new Quaternion();
+const va = new Vector3();
+const vb = new Vector3();
+const vc = new Vector3();
+const vd = new Vector3();
+const frameX = new Vector3();
+const frameY = new Vector3();
+const frameZ = new Vector3();
+
+/** Rotation of the frame (x = aim, z = hint made orthogonal, y = z × x). */
+function frameRotation(aim: Vector3, hint: Vector3, out: Quaternion): Quaternion {
+  frameX.copy(aim).normalize();
+  frameZ.copy(hint).addScaledVector(frameX, -hint.dot(frameX));
+  // Hint along the aim: any perpendicular will do (only reached on degenerate input).
+  if (frameZ.lengthSq() < 1e-12) frameZ.set(frameX.y, -frameX.x, 0);
+  if (frameZ.lengthSq() < 1e-12) frameZ.set(0, frameX.z, -frameX.y);
+  frameZ.normalize();
+  frameY.crossVectors(frameZ, frameX);
+  m4.makeBasis(frameX, frameY, frameZ);
+  return out.setFromRotationMatrix(m4);
+}
+
+function smoothstep(lo: number, hi: number, x: number): number {
+  const t = Math.min(Math.max((x - lo) / (hi - lo), 0), 1);
+  return t * t * (3 - 2 * t);
+}
+
+const LIMB_ROLES: Readonly<Record<'arm' | 'leg', readonly [string, string, string]>> = {
+  arm: ['UpperArm', 'LowerArm', 'Hand'],
+  leg: ['UpperLeg', 'LowerLeg', 'Foot'],
+};
+
+export interface RetargeterOptions {
+  /** Where the motion's floor is (metres, motion space); the rig's floor is world y = 0. */
+  motionFloorY?: number;
+}
+
+export class Retargeter {
+  /** Rig size over motion size (rig leg length / motion leg length). */
+  readonly scale: number;
+  /** Rig leg length (hip to ankle, world metres at rest). */
+  readonly rigLegLength: number;
+  motionFloorY: number;
+  private readonly rig: HumanoidRig;
+  private readonly j: Readonly<Record<JointName, number>>;
+  private readonly nodes: Node[];
+  private readonly hipsRestFrameInverse = new Quaternion();
+  private readonly chestRestFrameInverse = new Quaternion();
+  private readonly restLeft = new Vector3();
+  /** Rest offset from mid upper legs to the hips bone, world. */
+  private readonly hipsFromPelvis = new Vector3();
+  private readonly hipsDelta = new Quaternion();
+  private readonly chestDelta = new Quaternion();
+  private readonly limbHint: Record<`${Side}-${'arm' | 'leg'}` | `${Side}-foot`, Vector3> = {
+    'left-arm': new Vector3(), 'right-arm': new Vector3(), 'left-leg': new Vector3(), 'right-leg': new Vector3(),
+    'left-foot': new Vector3(), 'right-foot': new Vector3(),
+  };
+  private readonly parentInverse = new Matrix4();
+  private readonly neck = new Vector3(); // mid-shoulders of the current pose
+
+  /** Captures the rig's current pose as its rest pose: build it before animating. */
+  constructor(rig: HumanoidRig, skeleton: SkeletonDefinition, motionLegLength: number, options: RetargeterOptions = {}) {
+    this.rig = rig;
+    this.j = motionJointIndices(skeleton);
+    this.motionFloorY = options.motionFloorY ?? 0;
+    const b = rig.bones;
+    b.hips.updateWorldMatrix(true, true);
+    const pos = (o: Object3D) => o.getWorldPosition(new Vector3());
+    const legLength = (side: Side) =>
+      pos(b[`${side}UpperLeg`]).distanceTo(pos(b[`${side}LowerLeg`])) + pos(b[`${side}LowerLeg`]).distanceTo(pos(b[`${side}Foot`]));
+    this.rigLegLength = (legLength('left') + legLength('right')) / 2;
+    if (!(motionLegLength > 0)) throw new Error(`motion leg length must be positive, got ${motionLegLength}`);
+    this.scale = this.rigLegLength / motionLegLength;
+
+    this.restLeft.subVectors(pos(b.leftUpperLeg), pos(b.rightUpperLeg)).normalize();
+    const forward = new Vector3().crossVectors(this.restLeft, UP).normalize();
+    const pelvis = pos(b.leftUpperLeg).add(pos(b.rightUpperLeg)).multiplyScalar(0.5);
+    this.hipsFromPelvis.subVectors(pos(b.hips), pelvis);
+    frameRotation(this.restLeft, UP, this.hipsRestFrameInverse).invert();
+    const shoulderLine = pos(b.leftUpperArm).sub(pos(b.rightUpperArm));
+    frameRotation(shoulderLine, UP, this.chestRestFrameInverse).invert();
+
+    const drives = new Map<Object3D, { drive: Drive; role: HumanoidRole }>();
+    const spineRoles = (['spine', 'chest', 'upperChest'] as const).filter((r) => b[r]);
+    spineRoles.forEach((role, i) => drives.set(b[role]!, { role, drive: { kind: 'spine', fraction: (i + 1) / spineRoles.length } }));
+    drives.set(b.hips, { role: 'hips', drive: { kind: 'hips' } });
+    drives.set(b.neck, { role: 'neck', drive: { kind: 'head' } });
+    drives.set(b.head, { role: 'head', drive: { kind: 'head' } });
+    for (const side of ['left', 'right'] as const) {
+      for (const limb of ['arm', 'leg'] as const) {
+        LIMB_ROLES[limb].forEach((name, segment) => {
+          const role = `${side}${name}` as HumanoidRole;
+          drives.set(b[role]!, { role, drive: { kind: 'limb', side, limb, segment: segment as 0 | 1 | 2 } });
+        });
+      }
+    }
+    // Every node from the hips down to each driven bone, parents first.
+    const wanted = new Set<Object3D>();
+    for (const object of drives.keys()) {
+      for (let o: Object3D | null = object; o && o !== b.hips.parent; o = o.parent) wanted.add(o);
+    }
+    this.nodes = [];
+    const index = new Map<Object3D, number>();
+    b.hips.traverse((o) => {
+      if (!wanted.has(o)) return;
+      const entry = drives.get(o);
+      const restWorld = o.getWorldQuaternion(new Quaternion());
+      const restAim = new Vector3();
+      const restHint = new Vector3();
+      const restFrameInverse = new Quaternion();
+      if (entry && entry.drive.kind !== 'hips' && entry.drive.kind !== 'spine') {
+        const child = this.aimChild(entry.role);
+        if (child) restAim.subVectors(pos(child), pos(o)).normalize();
+        else restAim.copy(this.nodes[index.get(o.parent!)!]?.restAim ?? UP); // along the parent bone
+        if (entry.drive.kind === 'head') restHint.copy(this.restLeft);
+        else if (entry.drive.kind === 'limb' && entry.drive.segment === 2 && entry.drive.limb === 'leg') {
+          restHint.copy(this.restLeft).negate(); // foot: lateral axis, as cross(toe − heel, ankle − heel)
+        } else if (entry.drive.kind === 'limb') {
+          // The bend plane's normal: elbows flex forwards, knees backwards.
+          const limbAim = entry.drive.segment === 2 ? this.nodes[index.get(o.parent!)!].restAim : restAim;
+          const bendTowards = entry.drive.limb === 'arm' ? forward : vd.copy(forward).negate();
+          restHint.crossVectors(limbAim, bendTowards).normalize();
+        }
+        frameRotation(restAim, restHint, restFrameInverse).invert();
+      }
+      index.set(o, this.nodes.length);
+      this.nodes.push({
+        object: o, parent: o === b.hips ? -1 : index.get(o.parent!)!, drive: entry?.drive ?? { kind: 'follow' },
+        restWorld, restFrameInverse, restAim, restHint, world: new Quaternion(),
+      });
+    });
+  }
+
+  /** The child bone a driven bone points at (null: none, use the parent's direction). */
+  private aimChild(role: HumanoidRole): Object3D | null {
+    const b = this.rig.bones;
+    const next: Partial<Record<HumanoidRole, HumanoidRole>> = {
+      neck: 'head', head: 'headTop',
+      leftUpperArm: 'leftLowerArm', leftLowerArm: 'leftHand', leftHand: 'leftMiddleProximal',
+      rightUpperArm: 'rightLowerArm', rightLowerArm: 'rightHand', rightHand: 'rightMiddleProximal',
+      leftUpperLeg: 'leftLowerLeg', leftLowerLeg: 'leftFoot', leftFoot: 'leftToes',
+      rightUpperLeg: 'rightLowerLeg', rightLowerLeg: 'rightFoot', rightFoot: 'rightToes',
+    };
+    const childRole = next[role];
+    return (childRole && b[childRole]) || null;
+  }
+
+  /** Rig world position (metres) of a motion point; used for root and foot targets. */
+  toRigWorld(pose: Float32Array, joint: number, out: Vector3): Vector3 {
+    const s = this.scale;
+    return out.set(pose[joint * 3] * s, (pose[joint * 3 + 1] - this.motionFloorY) * s, pose[joint * 3 + 2] * s);
+  }
+
+  /** Poses the rig from one frame of joint positions (joints × 3, motion metres). */
+  apply(pose: Float32Array): void {
+    const j = this.j;
+    const at = (name: JointName, out: Vector3) => out.fromArray(pose, j[name] * 3);
+    // Body frames: hips from the hip line and spine − mid-hips, chest from the shoulder line.
+    const hipLine = at('left_hip', va).sub(at('right_hip', vb));
+    const midHips = at('left_hip', vb).add(at('right_hip', vc)).multiplyScalar(0.5);
+    const hipsUp = at('spine', vc).sub(midHips);
+    frameRotation(hipLine, hipsUp, this.hipsDelta).multiply(this.hipsRestFrameInverse);
+    const shoulderLine = at('left_shoulder', va).sub(at('right_shoulder', vb));
+    const neck = at('left_shoulder', this.neck).add(at('right_shoulder', vc)).multiplyScalar(0.5);
+    const chestUp = vc.copy(neck).sub(at('spine', vd));
+    frameRotation(shoulderLine, chestUp, this.chestDelta).multiply(this.chestRestFrameInverse);
+    for (const side of ['left', 'right'] as const) {
+      this.limbPlaneNormal(pose, side, 'arm');
+      this.limbPlaneNormal(pose, side, 'leg');
+      // Foot lateral axis from the heel, toe and ankle.
+      const heel = at(`${side}_heel`, va);
+      const toe = at(`${side}_toe`, vb).sub(heel);
+      const ankle = at(`${side}_ankle`, vc).sub(heel);
+      this.limbHint[`${side}-foot`].crossVectors(toe, ankle);
+    }
+
+    const top = this.rig.bones.hips.parent;
+    if (top) {
+      top.updateWorldMatrix(true, false);
+      top.getWorldQuaternion(qParent);
+    } else qParent.identity();
+    const nodes = this.nodes;
+    for (let n = 0; n < nodes.length; n++) {
+      const node = nodes[n];
+      const parentWorld = node.parent < 0 ? qParent : nodes[node.parent].world;
+      const drive = node.drive;
+      switch (drive.kind) {
+        case 'follow':
+          node.world.multiplyQuaternions(parentWorld, node.object.quaternion);
+          continue;
+        case 'hips':
+          node.world.multiplyQuaternions(this.hipsDelta, node.restWorld);
+          break;
+        case 'spine':
+          node.world.slerpQuaternions(this.hipsDelta, this.chestDelta, drive.fraction).multiply(node.restWorld);
+          break;
+        case 'head': {
+          const headMid = at('head_a', va).add(at('head_b', vb)).multiplyScalar(0.5).sub(neck);
+          const hint = vb.copy(this.restLeft).applyQuaternion(this.chestDelta);
+          this.aimedWorld(node, headMid, hint);
+          break;
+        }
+        case 'limb':
+          this.limbWorld(node, parentWorld, pose, drive.side, drive.limb, drive.segment);
+          break;
+      }
+      node.object.quaternion.copy(qa.copy(parentWorld).invert().multiply(node.world));
+    }
+
+    // Root: mid upper legs onto the scaled mid-hips, floors matched.
+    const hips = this.rig.bones.hips;
+    const target = this.toRigWorld(pose, j.left_hip, va).add(this.toRigWorld(pose, j.right_hip, vb)).multiplyScalar(0.5);
+    target.add(vb.copy(this.hipsFromPelvis).applyQuaternion(this.hipsDelta));
+    if (top) target.applyMatrix4(this.parentInverse.copy(top.matrixWorld).invert());
+    hips.position.copy(target);
+    hips.updateMatrixWorld(true);
+  }
+
+  /** Normal of the upper/lower segment plane of one limb, blended to rest twist when straight. */
+  private limbPlaneNormal(pose: Float32Array, side: Side, limb: 'arm' | 'leg'): void {
+    const names = limb === 'arm' ? (['shoulder', 'elbow', 'wrist'] as const) : (['hip', 'knee', 'ankle'] as const);
+    const j = this.j;
+    const a = j[`${side}_${names[0]}`] * 3;
+    const m = j[`${side}_${names[1]}`] * 3;
+    const e = j[`${side}_${names[2]}`] * 3;
+    va.set(pose[m] - pose[a], pose[m + 1] - pose[a + 1], pose[m + 2] - pose[a + 2]);
+    vb.set(pose[e] - pose[m], pose[e + 1] - pose[m + 1], pose[e + 2] - pose[m + 2]);
+    const out = this.limbHint[`${side}-${limb}`];
+    out.crossVectors(va, vb);
+    const sine = out.length() / Math.max(va.length() * vb.length(), 1e-12);
+    // Weight of the measured plane; the rest of the hint comes from the rest twist (limbWorld).
+    out.normalize().multiplyScalar(smoothstep(STRAIGHT_SIN_LOW, STRAIGHT_SIN_HIGH, sine));
+  }
+
+  private limbWorld(node: Node, parentWorld: Quaternion, pose: Float32Array, side: Side, limb: 'arm' | 'leg', segment: 0 | 1 | 2): void {
+    const j = this.j;
+    const chain = limb === 'arm' ? (['shoulder', 'elbow', 'wrist', 'hand'] as const) : (['hip', 'knee', 'ankle', 'toe'] as const);
+    const from = j[`${side}_${chain[segment]}`] * 3;
+    const to = j[`${side}_${chain[segment + 1]}`] * 3;
+    const aim = vc.set(pose[to] - pose[from], pose[to + 1] - pose[from + 1], pose[to + 2] - pose[from + 2]);
+    const hint = vd;
+    if (limb === 'leg' && segment === 2) {
+      hint.copy(this.limbHint[`${side}-foot`]);
+      if (hint.lengthSq() < 1e-12) hint.copy(node.restHint).applyQuaternion(parentWorld);
+    } else {
+      // Rest twist carried along: the parent's rotation since rest, then the shortest swing.
+      qb.multiplyQuaternions(parentWorld, qa.copy(this.restParentWorld(node)).invert());
+      vb.copy(node.restAim).applyQuaternion(qb);
+      qa.setFromUnitVectors(vb.normalize(), va.copy(aim).normalize());
+      hint.copy(node.restHint).applyQuaternion(qb).applyQuaternion(qa);
+      const measured = this.limbHint[`${side}-${limb}`];
+      const w = measured.length();
+      hint.multiplyScalar(1 - w).add(measured);
+    }
+    this.aimedWorld(node, aim, hint);
+  }
+
+  private restParentWorld(node: Node): Quaternion {
+    return node.parent < 0 ? node.restWorld : this.nodes[node.parent].restWorld;
+  }
+
+  private aimedWorld(node: Node, aim: Vector3, hint: Vector3): void {
+    frameRotation(aim, hint, node.world).multiply(node.restFrameInverse).multiply(node.restWorld);
+  }
+}
+
+/** Mean hip-to-ankle length of a pose (joints × 3, metres), both legs. */
+export function motionLegLength(skeleton: SkeletonDefinition, pose: Float32Array): number {
+  const j = motionJointIndices(skeleton);
+  const d = (a: number, b: number) => Math.hypot(pose[a * 3] - pose[b * 3], pose[a * 3 + 1] - pose[b * 3 + 1], pose[a * 3 + 2] - pose[b * 3 + 2]);
+  return (d(j.left_hip, j.left_knee) + d(j.left_knee, j.left_ankle) + d(j.right_hip, j.right_knee) + d(j.right_knee, j.right_ankle)) / 2;
+}
