@@ -1,0 +1,97 @@
+"""The training loop on a tiny synthetic dataset: losses fall, runs resume exactly,
+SIGTERM checkpoints, ablations change what RPS sees."""
+import csv
+import os
+import signal
+from pathlib import Path
+
+import pytest
+import torch
+
+from danceanyway.train import loop
+from danceanyway.train.__main__ import main as train_main
+from danceanyway.train.configs import AblationConfig, tiny
+from danceanyway.train.data import Windows, load_dataset, sparse_poses
+from danceanyway.train.stages import BpsStage
+from danceanyway.train.synthetic import write_synthetic_dataset
+
+torch.set_num_threads(1)
+
+
+@pytest.fixture(scope="module")
+def dataset_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_synthetic_dataset(tmp_path_factory.mktemp("dataset"), {"train": 32, "val": 8, "test": 4})
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("stage,column,steps", [("bps", "loss", 40), ("rps", "rec", 40), ("traj", "loss", 40)])
+def test_losses_fall(dataset_root: Path, tmp_path: Path, stage: str, column: str, steps: int) -> None:
+    data = load_dataset(dataset_root)
+    loop.train_stage(stage, tiny(), data, "ci", tmp_path, max_steps=steps, progress_bar=False)
+    rows = _rows(tmp_path / "ci" / stage / "train_losses.csv")
+    assert len(rows) == steps and [int(r["step"]) for r in rows] == list(range(1, steps + 1))
+    first = sum(float(r[column]) for r in rows[:5]) / 5
+    last = sum(float(r[column]) for r in rows[-5:]) / 5
+    assert last < 0.7 * first, (first, last)
+
+
+def test_resume_continues_exactly(dataset_root: Path, tmp_path: Path) -> None:
+    data = load_dataset(dataset_root)
+    straight = loop.train_stage("rps", tiny(), data, "a", tmp_path, max_steps=6, progress_bar=False)
+    loop.train_stage("rps", tiny(), data, "b", tmp_path, max_steps=4, progress_bar=False)
+    resumed = loop.train_stage("rps", tiny(), data, "b", tmp_path, max_steps=2, progress_bar=False)
+    a, b = loop.load_checkpoint(straight), loop.load_checkpoint(resumed)
+    assert a["progress"].step == b["progress"].step == 6
+    for name in ("rps", "disc"):
+        for key, value in a["models"][name].items():
+            assert torch.allclose(value.float(), b["models"][name][key].float(), atol=1e-6), key
+    assert [int(r["step"]) for r in _rows(tmp_path / "b" / "rps" / "train_losses.csv")] == list(range(1, 7))
+
+
+def test_finishes_its_epochs_and_then_stays_done(dataset_root: Path, tmp_path: Path) -> None:
+    data = load_dataset(dataset_root)
+    cfg = tiny()
+    cfg.bps_optim.epochs = 2
+    path = loop.train_stage("bps", cfg, data, "done", tmp_path, progress_bar=False)
+    ckpt = loop.load_checkpoint(path)
+    assert ckpt["progress"].done and ckpt["progress"].step == 2 * (32 // cfg.bps_optim.batch_size)
+    assert len(_rows(tmp_path / "done" / "bps" / "val_losses.csv")) == 2
+    again = loop.load_checkpoint(loop.train_stage("bps", cfg, data, "done", tmp_path, progress_bar=False))
+    assert again["progress"].step == ckpt["progress"].step
+
+
+def test_sigterm_saves_and_stops(dataset_root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    class SignalledBps(BpsStage):
+        def train_step(self, w: Windows, step: int) -> dict[str, float]:
+            if step == 2:
+                os.kill(os.getpid(), signal.SIGTERM)
+            return super().train_step(w, step)
+
+    monkeypatch.setitem(loop.STAGE_TYPES, "bps", SignalledBps)
+    before = signal.getsignal(signal.SIGTERM)
+    path = loop.train_stage("bps", tiny(), load_dataset(dataset_root), "sig", tmp_path, progress_bar=False)
+    ckpt = loop.load_checkpoint(path)
+    assert ckpt["progress"].step == 3 and not ckpt["progress"].done
+    assert signal.getsignal(signal.SIGTERM) == before
+
+
+def test_ablation_no_bps_keeps_only_the_seed(dataset_root: Path) -> None:
+    w = load_dataset(dataset_root).train.take(list(range(8)), torch.device("cpu"))
+    x_full, m_full = sparse_poses(w, 20, with_beats=True)
+    x_seed, m_seed = sparse_poses(w, 20, with_beats=False)
+    assert m_seed.sum().item() == 8 * 20 and (m_seed[:, 20:] == 0).all()
+    late_beats = sum(int(((w.beat_frames[i, :w.beat_count[i]]) >= 20).sum()) for i in range(8))
+    assert late_beats > 0 and m_full.sum().item() == 8 * 20 + late_beats
+    assert torch.equal(x_full[m_full > 0], w.poses[m_full > 0]) and (x_full[m_full == 0] == 0).all()
+    assert AblationConfig.from_name("no-rtc").use_rtc is False
+
+
+def test_cli_trains_an_ablation(dataset_root: Path, tmp_path: Path) -> None:
+    train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--ablation", "no-rtc", "--max-steps", "2", "--no-progress"])
+    rows = _rows(tmp_path / "tiny-no-rtc" / "rps" / "train_losses.csv")
+    assert len(rows) == 2 and "rtc" not in rows[0]
