@@ -6,6 +6,7 @@ in WEB_OPS, which onnxruntime-web runs on both its WASM and WebGPU backends.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -89,7 +90,8 @@ def export_onnx(module: nn.Module, signature: ModelSignature, path: Path, exampl
     module.eval()
     names = [t.name for t in signature.inputs + signature.outputs]
     path.parent.mkdir(parents=True, exist_ok=True)
-    with torch.no_grad():
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", torch.jit.TracerWarning)  # shape arithmetic on fixed axes
         torch.onnx.export(
             module, example, str(path), input_names=[t.name for t in signature.inputs],
             output_names=[t.name for t in signature.outputs], opset_version=OPSET,
