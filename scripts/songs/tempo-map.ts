@@ -4,7 +4,8 @@
 // (`startSeconds`, default 0). Each later segment starts either at a beat index of the
 // running count (`startBeat`) or at a time (`startSeconds`); in both cases its first beat
 // sounds exactly at its start and is a downbeat (bar counting restarts there), which is
-// what an abrupt tempo change in real music looks like. Times are in seconds, doubles.
+// what an abrupt tempo change in real music looks like. A resolved map (both starts, as
+// in a beats file) is accepted back when they agree. Times are in seconds, doubles.
 
 export interface TempoSegment {
   /** Index of the segment's first beat in the whole song's beat count (0-based). */
@@ -43,8 +44,8 @@ function checkSegment(segment: TempoSegment, index: number): void {
   if (!Number.isInteger(segment.beatsPerBar) || segment.beatsPerBar < 1 || segment.beatsPerBar > 16) {
     throw new Error(`${where}: beatsPerBar must be an integer 1..16, got ${segment.beatsPerBar}`);
   }
-  if (index > 0 && (segment.startBeat === undefined) === (segment.startSeconds === undefined)) {
-    throw new Error(`${where}: give exactly one of startBeat or startSeconds`);
+  if (index > 0 && segment.startBeat === undefined && segment.startSeconds === undefined) {
+    throw new Error(`${where}: give startBeat or startSeconds`);
   }
   if (index === 0 && segment.startBeat !== undefined && segment.startBeat !== 0) {
     throw new Error(`${where}: the first segment starts at beat 0 (set startSeconds for a lead-in)`);
@@ -67,16 +68,8 @@ export function resolveTempoMap(segments: readonly TempoSegment[]): ResolvedTemp
     const previousPeriod = 60 / previous.bpm;
     let startBeat: number;
     let startSeconds: number;
-    if (segment.startBeat !== undefined) {
-      if (!Number.isInteger(segment.startBeat) || segment.startBeat <= previous.startBeat) {
-        throw new Error(
-          `tempo map segment ${index}: startBeat must be an integer after ${previous.startBeat}, got ${segment.startBeat}`,
-        );
-      }
-      startBeat = segment.startBeat;
-      startSeconds = previous.startSeconds + (startBeat - previous.startBeat) * previousPeriod;
-    } else {
-      startSeconds = segment.startSeconds ?? 0;
+    if (segment.startSeconds !== undefined) {
+      startSeconds = segment.startSeconds;
       if (!(startSeconds > previous.startSeconds)) {
         throw new Error(
           `tempo map segment ${index}: startSeconds must be after ${previous.startSeconds}, got ${startSeconds}`,
@@ -85,6 +78,20 @@ export function resolveTempoMap(segments: readonly TempoSegment[]): ResolvedTemp
       // Beats of the previous segment strictly before the change, then the new first beat.
       const beatsBefore = Math.ceil((startSeconds - previous.startSeconds) / previousPeriod - 1e-9);
       startBeat = previous.startBeat + Math.max(1, beatsBefore);
+      // Both given (a resolved map read back from a beats file): they must agree.
+      if (segment.startBeat !== undefined && segment.startBeat !== startBeat) {
+        throw new Error(
+          `tempo map segment ${index}: startSeconds ${startSeconds} makes the first beat number ${startBeat}, not the given startBeat ${segment.startBeat}`,
+        );
+      }
+    } else {
+      startBeat = segment.startBeat ?? 0;
+      if (!Number.isInteger(startBeat) || startBeat <= previous.startBeat) {
+        throw new Error(
+          `tempo map segment ${index}: startBeat must be an integer after ${previous.startBeat}, got ${startBeat}`,
+        );
+      }
+      startSeconds = previous.startSeconds + (startBeat - previous.startBeat) * previousPeriod;
     }
     resolved.push({ startBeat, startSeconds, bpm: segment.bpm, beatsPerBar: segment.beatsPerBar });
   });
