@@ -7,7 +7,7 @@ import { encodeFeatureFiles } from './feature-file.ts';
 
 export async function analyzeFile(filePath: string, options: AnalyzeOptions = {}): Promise<AudioAnalysis> {
   const decoded = await decodeFileToMono(filePath);
-  return analyzeMono(decoded.samples, decoded.durationSeconds, options);
+  return analyzeMono(decoded.samples, decoded.durationSeconds, options, 0, decoded.warnings);
 }
 
 /** Writes features.json, analysis.f32 and motion.f32 into `outDir` (created if missing). */

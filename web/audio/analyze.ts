@@ -153,10 +153,11 @@ export async function analyzeMono(
   durationSeconds: number,
   options: AnalyzeOptions = {},
   progressStart = 0,
+  decodeWarnings: readonly string[] = [],
 ): Promise<AudioAnalysis> {
   if (durationSeconds < AUDIO_LIMITS.minDurationSeconds) throw tooShortError(durationSeconds);
   if (durationSeconds > AUDIO_LIMITS.maxDurationSeconds) throw tooLongError(durationSeconds);
-  const warnings: string[] = [];
+  const warnings: string[] = [...decodeWarnings];
   if (durationSeconds < AUDIO_LIMITS.windowSeconds) {
     warnings.push(`The song is ${durationSeconds.toFixed(1)} s long, shorter than one 7 s dance window: tempo and beats are less reliable.`);
   }

@@ -19,7 +19,7 @@ import {
   tooLongError,
 } from './errors.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
-import { sniffContainer } from './sniff.ts';
+import { declaredSampleCount, isLossy, sniffContainer } from './sniff.ts';
 
 export interface DecodedMono {
   /** (N,) mono at 22050 Hz. */
@@ -29,7 +29,12 @@ export interface DecodedMono {
   sourceChannels: number;
   /** Source samples per channel / source rate. */
   durationSeconds: number;
+  /** Documented conditions (a truncated file analysed as far as it goes). */
+  warnings: string[];
 }
+
+/** Lossy codecs stay below ~1 Mbit/s; a file decoding to far less audio than its size is damaged. */
+const MAX_LOSSY_BYTES_PER_SECOND = 125_000;
 
 /** Growable Float32 buffer. */
 class SampleSink {
@@ -96,11 +101,17 @@ export async function decodeFileToMono(filePath: string): Promise<DecodedMono> {
     throw corruptError(name, error);
   }
   if (!resampler || sourceSamples === 0) throw corruptError(name, new Error('no audio samples decoded'));
+  const durationSeconds = sourceSamples / sourceRate;
+  if (isLossy(container) && info.size / durationSeconds > MAX_LOSSY_BYTES_PER_SECOND) {
+    throw corruptError(name, new Error(`only ${durationSeconds.toFixed(2)} s decoded from ${info.size} bytes`));
+  }
+  const warnings: string[] = [];
+  const declared = declaredSampleCount(head);
+  if (declared !== null && sourceSamples < 0.999 * declared) {
+    warnings.push(
+      `"${name}" is truncated: its header promises ${(declared / sourceRate).toFixed(1)} s but it holds ${durationSeconds.toFixed(1)} s; the part present was analysed.`,
+    );
+  }
   if (sourceRate !== ANALYSIS_SAMPLE_RATE_HZ) sink.append(resampler.flush());
-  return {
-    samples: sink.result(),
-    sourceSampleRateHz: sourceRate,
-    sourceChannels,
-    durationSeconds: sourceSamples / sourceRate,
-  };
+  return { samples: sink.result(), sourceSampleRateHz: sourceRate, sourceChannels, durationSeconds, warnings };
 }

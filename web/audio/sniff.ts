@@ -94,3 +94,33 @@ export function sniffSampleRateHz(bytes: Uint8Array): number | null {
       return null;
   }
 }
+
+/**
+ * Samples per channel the header promises (WAV: data chunk bytes / block align; FLAC:
+ * STREAMINFO total samples), or null where the format does not say (or says 0: unknown).
+ */
+export function declaredSampleCount(bytes: Uint8Array): number | null {
+  const container = sniffContainer(bytes);
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (container === 'wav') {
+    let blockAlign = 0;
+    for (let offset = 12; offset + 8 <= bytes.length; ) {
+      const id = ascii(bytes, offset, 4);
+      const size = view.getUint32(offset + 4, true);
+      if (id === 'fmt ' && offset + 14 <= bytes.length) blockAlign = view.getUint16(offset + 8 + 12, true);
+      if (id === 'data') return blockAlign > 0 && size !== 0xffffffff ? Math.floor(size / blockAlign) : null;
+      offset += 8 + size + (size & 1);
+    }
+    return null;
+  }
+  if (container === 'flac' && bytes.length >= 26 && ascii(bytes, 0, 4) === 'fLaC') {
+    const total = (bytes[21] & 0x0f) * 2 ** 32 + view.getUint32(22, false);
+    return total > 0 ? total : null;
+  }
+  return null;
+}
+
+/** Containers whose codec is lossy: their bitrate is bounded, which exposes undecodable bodies. */
+export function isLossy(container: AudioContainer): boolean {
+  return container === 'mp3' || container === 'oga' || container === 'opus' || container === 'm4a' || container === 'webm';
+}
