@@ -1,4 +1,6 @@
 """Shapes, unit outputs and masking of the networks, and the skeleton graphs they use."""
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -104,3 +106,18 @@ def test_body_parts_cover_the_skeleton() -> None:
     assert (pool > 0).sum(axis=1).tolist() == [1] * SKELETON.num_joints
     assert SKELETON.body_part(SKELETON.joint("left_toe")) == "left_leg"
     assert SKELETON.body_part(SKELETON.joint("right_hand_extra")) == "right_arm"
+
+
+def test_autoregressive_trajectory_feeds_back_its_own_output() -> None:
+    """Free-running decoding equals teacher forcing with its own output (causality)."""
+    torch.manual_seed(0)
+    traj = TrajectoryPredictor(SKELETON, dataclasses.replace(CFG.traj, autoregressive=True)).eval()
+    traj.set_stats(torch.tensor([0.02, 0.01, 0.03]))
+    poses = torch.randn(2, 70, 22, 3)
+    with torch.no_grad():
+        free = traj(poses)
+        forced = traj(poses, teacher=free)
+        other = traj(poses, teacher=torch.randn(2, 70, 3) * 0.05)
+    assert free.shape == (2, 70, 3) and torch.equal(free[:, 0], torch.zeros(2, 3))
+    assert torch.allclose(free, forced, atol=1e-5)
+    assert not torch.allclose(free[:, 2:], other[:, 2:], atol=1e-4)  # the fed-back displacements matter

@@ -5,6 +5,7 @@ import os
 import signal
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -95,3 +96,16 @@ def test_cli_trains_an_ablation(dataset_root: Path, tmp_path: Path) -> None:
                 "--ablation", "no-rtc", "--max-steps", "2", "--no-progress"])
     rows = _rows(tmp_path / "tiny-no-rtc" / "rps" / "train_losses.csv")
     assert len(rows) == 2 and "rtc" not in rows[0]
+
+
+def test_trajectory_comparison_on_trained_variants(dataset_root: Path, tmp_path: Path) -> None:
+    from danceanyway.train.compare_traj import compare
+
+    data = load_dataset(dataset_root)
+    for stage in ("traj", "traj_ar"):
+        loop.train_stage(stage, tiny(), data, "cmp", tmp_path, max_steps=3, progress_bar=False)
+    results = compare(tmp_path, "cmp", dataset_root, max_windows=4)
+    assert results["windows"] == 4
+    assert results["groundTruth"]["rootErrorMeanM"] == 0.0
+    for stage in ("traj", "traj_ar"):
+        assert results[stage]["rootErrorMeanM"] > 0.0 and np.isfinite(results[stage]["footSlidingMps"])

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import torch
 
-from .configs import PRESETS, STAGES, AblationConfig, preset
+from .configs import PRESETS, TRAINABLE_STAGES, AblationConfig, preset
 from .data import DEFAULT_DATASET, load_dataset
 from .loop import DEFAULT_RUNS, train_stage
 
@@ -19,7 +19,7 @@ from .loop import DEFAULT_RUNS, train_stage
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m danceanyway.train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--stage", required=True, choices=STAGES)
+    p.add_argument("--stage", required=True, choices=TRAINABLE_STAGES)
     p.add_argument("--config", default="cpu", choices=sorted(PRESETS))
     p.add_argument("--data", type=Path, default=DEFAULT_DATASET, help="dataset build (or base with latest/)")
     p.add_argument("--run-name", default=None, help="checkpoint folder name (default: the config name)")

@@ -14,7 +14,8 @@ from danceanyway.nets import (
     AudioEncoderConfig, BpsConfig, DiscriminatorConfig, PoseEncoderConfig, RpsConfig, TrajConfig, TransformerConfig,
 )
 
-STAGES = ("bps", "rps", "traj")
+STAGES = ("bps", "rps", "traj")  # exported
+TRAINABLE_STAGES = STAGES + ("traj_ar",)  # traj_ar: the paper's autoregressive decoder, to compare
 
 
 @dataclass
@@ -75,7 +76,7 @@ class TrainConfig:
     run: RunConfig = field(default_factory=RunConfig)
 
     def optim(self, stage: str) -> OptimConfig:
-        return {"bps": self.bps_optim, "rps": self.rps_optim, "traj": self.traj_optim}[stage]
+        return {"bps": self.bps_optim, "rps": self.rps_optim, "traj": self.traj_optim, "traj_ar": self.traj_optim}[stage]
 
     def replace(self, **changes: object) -> "TrainConfig":
         return dataclasses.replace(self, **changes)

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 
+import dataclasses
+
 import torch
 from torch import nn
 
@@ -134,26 +136,34 @@ class RpsStage(Stage):
 
 class TrajStage(Stage):
     name = "traj"
+    autoregressive = False
 
     def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
         super().__init__(cfg, data)
-        self.net = TrajectoryPredictor(data.skeleton, cfg.traj)
+        self.net = TrajectoryPredictor(data.skeleton, dataclasses.replace(cfg.traj, autoregressive=self.autoregressive))
         self.net.set_stats(torch.from_numpy(data.disp_std))
-        self.models = {"traj": self.net}
-        self.optimizers = {"traj": _adam(self.net, self.optim_cfg)}
+        self.models = {self.name: self.net}
+        self.optimizers = {self.name: _adam(self.net, self.optim_cfg)}
 
-    def _loss(self, w: Windows) -> torch.Tensor:
-        model = self.run["traj"]
-        pred = model(w.poses) / self.net.disp_std  # (B, T, 3) std units
+    def _loss(self, w: Windows, teacher_forced: bool) -> torch.Tensor:
+        teacher = w.root_disp if teacher_forced and self.autoregressive else None
+        pred = self.run[self.name](w.poses, teacher) / self.net.disp_std  # (B, T, 3) std units
         return L.trajectory_loss(pred, w.root_disp / self.net.disp_std)
 
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
-        loss = self._loss(w)
-        _update(loss, self.net, self.optimizers["traj"], self.optim_cfg.grad_clip)
+        loss = self._loss(w, teacher_forced=True)
+        _update(loss, self.net, self.optimizers[self.name], self.optim_cfg.grad_clip)
         return {"loss": loss.item()}
 
     def val_losses(self, w: Windows) -> dict[str, float]:
-        return {"loss": self._loss(w).item()}
+        return {"loss": self._loss(w, teacher_forced=False).item()}  # free-running, as at inference
 
 
-STAGE_TYPES: dict[str, type[Stage]] = {"bps": BpsStage, "rps": RpsStage, "traj": TrajStage}
+class TrajArStage(TrajStage):
+    """The paper's autoregressive trajectory decoder, trained only to compare with ours."""
+
+    name = "traj_ar"
+    autoregressive = True
+
+
+STAGE_TYPES: dict[str, type[Stage]] = {"bps": BpsStage, "rps": RpsStage, "traj": TrajStage, "traj_ar": TrajArStage}
