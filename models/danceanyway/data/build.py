@@ -77,18 +77,22 @@ def load_all(config: BuildConfig, code_version: str, progress: bool = True) -> L
     if not sources:
         raise FileNotFoundError(f"no sequences found in {config.data}")
     cache = FeatureCache(config.feature_cache.expanduser())
-    sequences, raw_by_name, skipped = [], {}, []
-    bar = tqdm(sources, desc="sequences", unit="seq", disable=not progress, file=sys.stderr)
-    for name, loader in bar:
-        bar.set_postfix_str(name)
+    raws, skipped = [], []
+    for name, loader in tqdm(sources, desc="motion", unit="seq", disable=not progress, file=sys.stderr):
         try:
-            raw = loader()
+            raws.append(loader())
+        except SkippedSequence as skip:
+            skipped.append({"name": skip.name, "reason": skip.reason})
+    cache.prefetch([raw.audio_path for raw in raws], code_version, progress)
+    sequences, raw_by_name = [], {}
+    for raw in raws:
+        try:
             try:
                 features = cache.features_for(raw.audio_path, code_version)
             except (RuntimeError, ValueError, OSError) as err:
-                raise SkippedSequence(name, f"feature extraction failed: {err}") from err
+                raise SkippedSequence(raw.name, f"feature extraction failed: {err}") from err
             sequences.append(process_sequence(raw, features, config.windows.frames))
-            raw_by_name[name] = raw
+            raw_by_name[raw.name] = raw
         except SkippedSequence as skip:
             skipped.append({"name": skip.name, "reason": skip.reason})
     if not sequences:

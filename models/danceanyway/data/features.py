@@ -10,11 +10,13 @@ import hashlib
 import json
 import shutil
 import subprocess
+import sys
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from .motion import MOTION_FPS
 
@@ -111,16 +113,63 @@ class FeatureCache:
     cache_dir: Path
     repo_root: Path = REPO_ROOT
     timeout_seconds: float = 900.0
+    failures: dict[Path, str] = field(default_factory=dict)  # audio → engine message from a batch run
 
     def entry(self, audio_path: Path, code_version: str) -> Path:
         return self.cache_dir / f"{file_sha256(audio_path)[:20]}-{code_version}"
 
     def features_for(self, audio_path: Path, code_version: str) -> FeatureFile:
         """Cached features of a song, computing them with the Node engine when absent."""
+        if audio_path in self.failures:
+            raise RuntimeError(self.failures[audio_path])
         folder = self.entry(audio_path, code_version)
         if not (folder / "features.json").is_file():
             self._compute(audio_path, folder)
         return read_feature_file(folder)
+
+    def prefetch(self, audio_paths: list[Path], code_version: str, progress: bool = True) -> None:
+        """Compute every missing song in one `--batch` run (one Node start-up for all)."""
+        todo = {}
+        for audio in dict.fromkeys(a for a in audio_paths if a.is_file()):
+            folder = self.entry(audio, code_version)
+            if not (folder / "features.json").is_file():
+                todo[audio] = folder
+        if not todo:
+            return
+        self.cache_dir.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix="batch.", dir=self.cache_dir))
+        work = {audio: staging / f"{i:04d}" for i, audio in enumerate(todo)}
+        listing = staging / "songs.tsv"
+        listing.write_text("".join(f"{a.resolve()}\t{w}\n" for a, w in work.items()))
+        command = ["npm", "run", "--silent", "features", "--", "--batch", str(listing)]
+        bar = tqdm(total=len(todo), desc="song features", unit="song", disable=not progress, file=sys.stderr)
+        try:
+            with subprocess.Popen(command, cwd=self.repo_root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  text=True) as engine:
+                for line in engine.stderr:
+                    self._note_batch_line(line.strip(), work, bar)
+            for audio, folder in work.items():
+                try:
+                    read_feature_file(folder)
+                except (FileNotFoundError, ValueError) as err:
+                    self.failures.setdefault(audio, f"`{' '.join(command)}` gave no features for {audio}: {err}")
+                    continue
+                target = todo[audio]
+                if target.exists():
+                    shutil.rmtree(target)
+                folder.rename(target)
+        finally:
+            bar.close()
+            shutil.rmtree(staging, ignore_errors=True)
+
+    def _note_batch_line(self, line: str, work: dict[Path, Path], bar: tqdm) -> None:
+        for audio in work:
+            name = str(audio.resolve())
+            if line.startswith(f"error: {name}:"):
+                self.failures[audio] = f"feature engine: {line[len('error: '):]}"
+                bar.update(1)
+            elif line.startswith(f"{name}:"):
+                bar.update(1)
 
     def _compute(self, audio_path: Path, folder: Path) -> None:
         folder.parent.mkdir(parents=True, exist_ok=True)
