@@ -171,14 +171,16 @@ export function proceduralDance(options: ProceduralDanceOptions): DanceMotion {
     const half = w / 2; // alternate sides every other beat
     const bend = 0.25 + 0.2 * (1 - Math.cos(w)); // knees bend on each beat
     return {
-      pelvis: [0.05 * Math.sin(w), 0.25 * Math.sin(half), 0.08 * Math.sin(half)],
+      // Small pelvis motion: the legs hang from it, so it would drag the feet along the floor.
+      pelvis: [0.015 * Math.sin(w), 0.1 * Math.sin(half), 0.04 * Math.sin(half)],
       chest: [0.1 + 0.05 * Math.sin(w), -0.35 * Math.sin(half), -0.06 * Math.sin(half)],
       head: [0.1 * Math.sin(w + 1), 0.2 * Math.sin(half), 0],
       leftArm: [0.9 * Math.sin(half), 0.5 + 0.4 * Math.sin(w), 0.3], leftElbow: 0.9 + 0.5 * Math.sin(w),
       rightArm: [-0.9 * Math.sin(half), 0.5 + 0.4 * Math.sin(w + Math.PI), 0.3], rightElbow: 0.9 - 0.5 * Math.sin(w),
-      leftLeg: [bend * 0.8, 0.08 + 0.05 * Math.sin(half), 0.1], leftKnee: bend * 1.6, leftAnkle: bend * 0.8,
-      rightLeg: [bend * 0.8, 0.08 - 0.05 * Math.sin(half), 0.1], rightKnee: bend * 1.6, rightAnkle: bend * 0.8,
-      root: [vx * t + 0.04 * Math.sin(half), 1.07, vz * t],
+      // Hip abduction offsets the pelvis roll (same sign on both sides in this angle convention).
+      leftLeg: [bend * 0.8, 0.08 - 0.04 * Math.sin(half), 0.1], leftKnee: bend * 1.6, leftAnkle: bend * 0.8,
+      rightLeg: [bend * 0.8, 0.08 + 0.04 * Math.sin(half), 0.1], rightKnee: bend * 1.6, rightAnkle: bend * 0.8,
+      root: [vx * t + 0.015 * Math.sin(half), 1.07, vz * t],
     };
   }, sole, 60 / (options.tempoBpm ?? 120));
 }

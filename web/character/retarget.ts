@@ -123,6 +123,7 @@ export class Retargeter {
     this.j = motionJointIndices(skeleton);
     this.motionFloorY = options.motionFloorY ?? 0;
     const b = rig.bones;
+    restoreRestPose(b.hips);
     b.hips.updateWorldMatrix(true, true);
     const pos = (o: Object3D) => o.getWorldPosition(new Vector3());
     const legLength = (side: Side) =>
@@ -321,6 +322,25 @@ export class Retargeter {
   private aimedWorld(node: Node, aim: Vector3, hint: Vector3): void {
     frameRotation(aim, hint, node.world).multiply(node.restFrameInverse).multiply(node.restWorld);
   }
+}
+
+/** Local transforms of every node under a rig's hips, as first seen (its rest pose). */
+const restPoses = new WeakMap<Object3D, { object: Object3D; position: Vector3; quaternion: Quaternion }[]>();
+
+/** Puts a rig back in its rest pose (recorded the first time a retargeter meets it). */
+export function restoreRestPose(hips: Object3D): void {
+  const saved = restPoses.get(hips);
+  if (!saved) {
+    const list: { object: Object3D; position: Vector3; quaternion: Quaternion }[] = [];
+    hips.traverse((o) => list.push({ object: o, position: o.position.clone(), quaternion: o.quaternion.clone() }));
+    restPoses.set(hips, list);
+    return;
+  }
+  for (const { object, position, quaternion } of saved) {
+    object.position.copy(position);
+    object.quaternion.copy(quaternion);
+  }
+  hips.updateMatrixWorld(true);
 }
 
 /** Mean hip-to-ankle length of a pose (joints × 3, metres), both legs. */

@@ -1,0 +1,88 @@
+// The 3D stage: renderer, scene, lights, a floor that takes the dancer's shadow.
+import {
+  ACESFilmicToneMapping, CircleGeometry, Color, DirectionalLight, Fog, GridHelper, HemisphereLight, Mesh,
+  MeshStandardMaterial, PCFSoftShadowMap, PerspectiveCamera, Scene, SRGBColorSpace, Vector3, WebGLRenderer,
+} from 'three';
+
+export interface StageOptions {
+  /** Device pixels per CSS pixel (default: the window's, at most 2). */
+  pixelRatio?: number;
+  antialias?: boolean;
+  /** Needed to read pixels back after rendering (screenshots, tests). */
+  preserveDrawingBuffer?: boolean;
+  shadowMapSize?: number;
+}
+
+const BACKGROUND = new Color(0x1d2330);
+
+export class Stage {
+  readonly renderer: WebGLRenderer;
+  readonly scene = new Scene();
+  readonly camera = new PerspectiveCamera(40, 1, 0.05, 100);
+  private readonly sun: DirectionalLight;
+  private readonly floor: Mesh;
+  private readonly grid: GridHelper;
+  private readonly sunOffset = new Vector3(2.5, 5, 3.5);
+
+  constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
+    this.renderer = new WebGLRenderer({
+      canvas, antialias: options.antialias ?? true, preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
+    });
+    this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(globalThis.devicePixelRatio ?? 1, 2));
+    this.renderer.outputColorSpace = SRGBColorSpace;
+    this.renderer.toneMapping = ACESFilmicToneMapping;
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = PCFSoftShadowMap;
+    this.scene.background = BACKGROUND;
+    this.scene.fog = new Fog(BACKGROUND, 9, 22);
+
+    this.scene.add(new HemisphereLight(0xdde8ff, 0x3a3228, 1.1));
+    this.sun = new DirectionalLight(0xfff2e0, 2.6);
+    this.sun.castShadow = true;
+    const size = options.shadowMapSize ?? 2048;
+    this.sun.shadow.mapSize.set(size, size);
+    const cam = this.sun.shadow.camera;
+    cam.left = -2.5; cam.right = 2.5; cam.top = 2.5; cam.bottom = -2.5; cam.near = 0.5; cam.far = 15;
+    this.sun.shadow.bias = -0.0005;
+    this.sun.shadow.normalBias = 0.02;
+    this.scene.add(this.sun, this.sun.target);
+    this.followLight(new Vector3());
+
+    this.floor = new Mesh(new CircleGeometry(12, 96), new MeshStandardMaterial({ color: 0x8a8f99, roughness: 0.9, metalness: 0 }));
+    this.floor.name = 'Floor';
+    this.floor.rotation.x = -Math.PI / 2;
+    this.floor.receiveShadow = true;
+    this.grid = new GridHelper(24, 48, 0x5c6270, 0x6c727e);
+    this.grid.position.y = 0.001;
+    this.scene.add(this.floor, this.grid);
+
+    this.camera.position.set(0, 1.4, 4.6);
+    this.camera.lookAt(0, 0.95, 0);
+  }
+
+  /** Keeps the shadow-casting light's small, sharp frustum over the dancer. */
+  followLight(position: Vector3): void {
+    this.sun.target.position.set(position.x, 0, position.z);
+    this.sun.position.set(position.x, 0, position.z).add(this.sunOffset);
+    this.sun.target.updateMatrixWorld();
+  }
+
+  /** Size in CSS pixels. */
+  setSize(width: number, height: number): void {
+    this.renderer.setSize(width, height, false);
+    this.camera.aspect = width / Math.max(height, 1);
+    this.camera.updateProjectionMatrix();
+  }
+
+  render(): void {
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  dispose(): void {
+    this.floor.geometry.dispose();
+    (this.floor.material as MeshStandardMaterial).dispose();
+    this.grid.dispose();
+    this.sun.shadow.map?.dispose();
+    this.renderer.dispose();
+  }
+}
