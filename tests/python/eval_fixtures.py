@@ -109,13 +109,23 @@ def write_tiny_export(folder: Path, noise_bps: int = 3, noise_rps: int = 4, seed
 
 
 def swaying_positions(frames: int, period: int, phase: int, travel_m_s: float, rng: np.random.Generator) -> np.ndarray:
-    """(T, 23, 3): the rest pose swaying its arms and knees, speed minima at phase + n·period."""
+    """(T, 23, 3): the rest pose swinging its forearms, mean-speed minima at phase + n·period.
+
+    Wrists and hands rotate about the elbows (bone lengths kept) by an angle that turns
+    round at t = phase + ½ + n·period, so the speed sample between frames b and b + 1
+    (the one BAS indexes by b) is the slowest at every beat b.
+    """
     t = np.arange(frames)
-    base = rest_pose()
-    motion = np.repeat(base[None], frames, axis=0)
-    wave = np.sin(2 * np.pi * (t - phase) / period + np.pi / 2)  # speed ∝ |cos| … minima at the peaks
-    for joint in (4, 5, 6, 13, 14, 15, 21, 22):
-        motion[:, joint, 1] += 0.15 * wave + rng.normal(0, 0.002, frames)
+    motion = np.repeat(rest_pose()[None], frames, axis=0)
+    angle = 0.8 * np.cos(np.pi * (t - phase - 0.5) / period) + rng.normal(0, 0.002, frames)
+    c, s = np.cos(angle), np.sin(angle)
+    for elbow, moving in ((4, (5, 6)), (13, (14, 15))):
+        for joint in moving:
+            rel = motion[:, joint] - motion[:, elbow]
+            y = c * rel[:, 1] - s * rel[:, 2]
+            z = s * rel[:, 1] + c * rel[:, 2]
+            motion[:, joint, 1] = motion[:, elbow, 1] + y
+            motion[:, joint, 2] = motion[:, elbow, 2] + z
     motion[:, :, 0] += travel_m_s * t[:, None] / 10.0
     return motion
 

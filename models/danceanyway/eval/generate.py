@@ -23,12 +23,14 @@ poses then go into X at every beat, also before frame 20), for the window-join t
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
 from ..data.skeleton import NUM_BONES
+from .features import world_positions
 
 MODEL_INPUTS = {
     "bps": ("audio", "beat_frames", "beat_mask", "seed_poses", "seed_beat_mask", "noise"),
@@ -52,6 +54,21 @@ class GeneratedDance:
     root: np.ndarray  # (T, 3) root positions, metres, starting at root_start
     window_starts: list[int]  # first frame of every window
     first_new_frames: list[int]  # first kept frame of every window after window 0 (the joins)
+
+
+@dataclass
+class Dance:
+    """What the metrics read: joint positions and where generation windows join."""
+
+    positions: np.ndarray  # (T, 23, 3) world positions, metres
+    joins: list[int]  # first frame of each window's kept output after window 0
+
+
+class Dancer(Protocol):
+    """Anything that dances to a song's 10 fps features: the ONNX models, or a test dancer."""
+
+    def dance(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
+              cfg: GenerationConfig = GenerationConfig()) -> Dance: ...
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -82,10 +99,12 @@ def load_seed_bank(path: Path, seed_frames: int) -> np.ndarray:
 class DanceModel:
     """The exported BPS, RPS and trajectory models of one folder (spec.json + ONNX + seeds)."""
 
-    def __init__(self, folder: Path, threads: int = 1, require_bps: bool = True) -> None:
+    def __init__(self, folder: Path, threads: int = 1, beat_poses: bool = True) -> None:
+        """beat_poses=False: the −BPS ablation (no bps.onnx needed, none of its poses used)."""
         import onnxruntime as ort  # deferred: the metrics need no onnxruntime
 
         self.folder = folder
+        self.beat_poses = beat_poses
         spec_path = folder / "spec.json"
         if not spec_path.is_file():
             raise FileNotFoundError(f"{spec_path}: no model spec (export the models first)")
@@ -106,7 +125,7 @@ class DanceModel:
         for name in ("bps", "rps", "traj"):
             entry = self.spec["models"].get(name)
             if entry is None:
-                if name == "bps" and not require_bps:
+                if name == "bps" and not beat_poses:
                     continue
                 raise ValueError(f"{spec_path}: models.{name} missing")
             model_path = folder / entry["file"]
@@ -117,6 +136,16 @@ class DanceModel:
                 raise ValueError(f"{model_path}: inputs {sorted(inputs)}, expected {sorted(expected)}")
             self.sessions[name] = session
         self.seed_bank = load_seed_bank(folder / "seeds.json", self.seed_frames)
+        raw_seeds = json.loads((folder / "seeds.json").read_text())
+        entries = raw_seeds.get("seeds", []) if isinstance(raw_seeds, dict) else []
+        self.seed_root_heights = [float(e.get("rootHeight", 0.0)) if isinstance(e, dict) else 0.0 for e in entries]
+
+    def dance(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
+              cfg: GenerationConfig = GenerationConfig()) -> Dance:
+        """generate() rebuilt into joint positions with the spec's bone lengths."""
+        dance = self.generate(audio, beat_frames, noise_seed, cfg)
+        return Dance(world_positions(dance.poses, dance.root, self.bone_lengths_m),
+                     [f for f in dance.first_new_frames if f < len(dance.poses)])
 
     def _run(self, name: str, feeds: dict[str, np.ndarray]) -> np.ndarray:
         return self.sessions[name].run([MODEL_OUTPUTS[name]], feeds)[0]
@@ -127,8 +156,8 @@ class DanceModel:
         """Dance for a whole song: audio (T, 73) raw features, beat frames (K,) on the 10 fps grid."""
         if audio.ndim != 2 or audio.shape[0] < 1:
             raise ValueError(f"audio features (T, D) expected, got {audio.shape}")
-        if cfg.use_beat_poses and "bps" not in self.sessions:
-            raise ValueError(f"{self.folder}: no bps model, generate with use_beat_poses=False")
+        if not self.beat_poses:
+            cfg = replace(cfg, use_beat_poses=False)
         frames = audio.shape[0]
         w, s, hop = self.window, self.seed_frames, self.hop
         windows = 1 + max(0, int(np.ceil((frames - w) / hop)))
@@ -140,8 +169,11 @@ class DanceModel:
         rng = np.random.default_rng(noise_seed)
         poses = np.zeros((padded, NUM_BONES, 3), dtype=np.float32)
         root = np.zeros((padded, 3), dtype=np.float64)
-        root[0] = np.zeros(3) if root_start is None else root_start
         seed_index = cfg.seed_index % len(self.seed_bank)
+        if root_start is None:  # the seed's own root height when the bank records it
+            heights = self.seed_root_heights
+            root_start = np.array([0.0, heights[seed_index] if seed_index < len(heights) else 0.0, 0.0])
+        root[0] = root_start
         starts = [k * hop for k in range(windows)]
         for k, start in enumerate(starts):
             seed = self.seed_bank[seed_index] if k == 0 else poses[start : start + s]

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..data.skeleton import NUM_BONES
+from ..data.windows import resolve_build
 from .features import world_positions
 
 FEATURE_DIM = 73
@@ -80,15 +81,8 @@ def _split_names(value: object) -> list[str]:
 
 
 def open_dataset(root: Path | None = None) -> Dataset:
-    """The dataset folder `root`, or the newest complete one under ~/.cache/danceanyway/dataset/."""
-    if root is None:
-        candidates = sorted((p for p in DEFAULT_DATASET_PARENT.glob("*") if (p / "splits.json").is_file()
-                             and (p / "skeleton.json").is_file() and (p / "sequences").is_dir()),
-                            key=lambda p: (p / "splits.json").stat().st_mtime)
-        if not candidates:
-            raise FileNotFoundError(f"no built dataset under {DEFAULT_DATASET_PARENT} (needs splits.json, "
-                                    "skeleton.json, sequences/); build it with python -m danceanyway.data.build")
-        root = candidates[-1]
+    """A dataset build folder, or the base whose `latest` names one (default ~/.cache/danceanyway/dataset)."""
+    root = resolve_build(root if root is not None else DEFAULT_DATASET_PARENT)
     skeleton = json.loads((root / "skeleton.json").read_text())
     lengths = np.asarray(skeleton["boneLengths"], dtype=np.float64)
     if lengths.shape != (NUM_BONES,):

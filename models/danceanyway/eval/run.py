@@ -1,0 +1,292 @@
+"""`npm run eval`: the paper's Table 1 on our held-out test sequences, baselines and extras.
+
+python -m danceanyway.eval.run [--dataset DIR] [--models public/models]
+    [--exports ~/.cache/danceanyway/exports] [--out models/eval/results.json]
+    [--card models/MODEL_CARD.md] [--quick]
+
+Rows: the test split's ground truth; the full model (public/models); the ablations
+−BPS, −RTC, −rand. from <exports>/<variant>/ (a folder named no-bps, no-rtc, no-rand,
+or ending in -no-bps etc.; those not there are listed as not trained); the baselines.
+Extras (full model): tempo scaling, tempo shift (public/songs/tempo-jump.*), seeds,
+window joins; 2D keypoint metrics are columns of the table.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import subprocess
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .baselines import random_training_clips, still_mean_pose, wrong_song_beats
+from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, seed_diversity, tempo_scaling
+from .generate import DanceModel, GenerationConfig
+from .metrics import BeatConfig
+from .report import goal_check, markdown, write_card_section, write_json
+from .sequences import Dataset, Sequence, load_feature_dir, open_dataset
+from .table import Reference, TableConfig, make_reference, score_row
+
+REPO = Path(__file__).resolve().parents[3]
+CACHE = Path("~/.cache/danceanyway").expanduser()
+ABLATIONS = (("no-bps", "− BPS"), ("no-rtc", "− RTC"), ("no-rand", "− rand."))
+SONG_EXTENSIONS = (".mp3", ".wav", ".ogg", ".flac", ".m4a")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    dataset: Path | None = None
+    models: Path = REPO / "public" / "models"
+    exports: Path = CACHE / "exports"
+    songs: Path = REPO / "public" / "songs"
+    features_cache: Path = CACHE / "eval" / "features"
+    out: Path = REPO / "models" / "eval" / "results.json"
+    card: Path | None = REPO / "models" / "MODEL_CARD.md"  # None: JSON only
+    threads: int = 2
+    noise_seed: int = 0
+    max_song_seconds: float | None = None  # cut every test song (quick runs)
+    extras_song_seconds: float = 60.0  # length of the song used by tempo scaling and seeds
+    run_extras: bool = True
+    table: TableConfig = field(default_factory=TableConfig)
+    extras: ExtrasConfig = field(default_factory=ExtrasConfig)
+
+
+DEFINITIONS = (
+    "10 fps, metres, Y up; features and PFC per 10 s clip, BAS per song; FID/Div normalized by the "
+    "training-split ground truth (the FID reference); kinetic frame time 0.1 s; BAS σ = 0.5 frame "
+    "(3 frames at 60 fps), speed smoothing σ = 0.83 frame; PFC as EDGE (× 10⁴, foot speed per 1/30 s); "
+    "2D: fixed pinhole camera 8 m in front of the dancer's frame-0 facing. Definitions: "
+    "models/danceanyway/eval/*.py module docs.")
+
+
+def _cut(seq: Sequence, seconds: float | None, fps: float) -> Sequence:
+    if seconds is None or seq.frames <= seconds * fps:
+        return seq
+    n = int(seconds * fps)
+    return replace(seq, poses=seq.poses[:n], root=seq.root[:n], audio=seq.audio[:n],
+                   beat_frames=seq.beat_frames[seq.beat_frames < n])
+
+
+def find_variant(exports: Path, variant: str) -> Path | None:
+    if not exports.is_dir():
+        return None
+    found = sorted(p for p in exports.iterdir() if (p / "spec.json").is_file()
+                   and (p.name == variant or p.name.endswith("-" + variant)))
+    return found[-1] if found else None
+
+
+def model_info(model: DanceModel) -> dict:
+    training = model.spec.get("training", {})
+    return {"folder": str(model.folder), "createdAt": model.spec.get("createdAt"), "training": training,
+            "untrained": str(training.get("data", "")).lower() == "untrained"}
+
+
+def dance_all(model: DanceModel, test: list[Sequence], cfg: RunConfig) -> list[np.ndarray]:
+    return [model.dance(s.audio, s.beat_frames, cfg.noise_seed + i, GenerationConfig(seed_index=i)).positions
+            for i, s in enumerate(test)]
+
+
+def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Reference, cfg: RunConfig,
+               log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
+    rows, infos, full = [], {}, None
+    candidates = [("full", "DanceAnyWay (full)", cfg.models if (cfg.models / "spec.json").is_file() else None)]
+    candidates += [(v, label, find_variant(cfg.exports, v)) for v, label in ABLATIONS]
+    for variant, label, folder in candidates:
+        if folder is None:
+            where = cfg.models if variant == "full" else cfg.exports / variant
+            note = (f"not exported: no spec.json in {where}" if variant == "full" else
+                    f"not trained: train with `python -m danceanyway.train --ablation {variant}` and export "
+                    f"to {where}")
+            rows.append({"name": label, "kind": "model" if variant == "full" else "ablation", "note": note})
+            log.append(f"{label}: {note}")
+            continue
+        started = time.perf_counter()
+        model = DanceModel(folder, threads=cfg.threads, beat_poses=variant != "no-bps")
+        row = {"name": label, "kind": "model" if variant == "full" else "ablation", "variant": variant,
+               **score_row(dance_all(model, test, cfg), beats, reference, cfg.table)}
+        rows.append(row)
+        infos[variant] = model_info(model)
+        log.append(f"{label}: {folder} scored in {time.perf_counter() - started:.1f} s")
+        if variant == "full":
+            full = model
+    return rows, infos, full
+
+
+def baseline_rows(test: list[Sequence], train: list[Sequence], dataset: Dataset, reference: Reference,
+                  cfg: RunConfig) -> list[dict]:
+    lengths = [s.frames for s in test]
+    truth = [s.positions(dataset.bone_lengths_m) for s in test]
+    rng = np.random.default_rng(cfg.noise_seed)
+    own = [s.beat_frames for s in test]
+    return [
+        {"name": "GT motion, wrong song", "kind": "baseline",
+         **score_row(truth, wrong_song_beats(test), reference, cfg.table)},
+        {"name": "Random training clips", "kind": "baseline",
+         **score_row(random_training_clips(lengths, train, dataset.bone_lengths_m, cfg.table.clip_frames, rng),
+                     own, reference, cfg.table)},
+        {"name": "Still mean pose", "kind": "baseline",
+         **score_row(still_mean_pose(lengths, train, dataset.bone_lengths_m), own, reference, cfg.table)},
+    ]
+
+
+def tempo_jump_features(cfg: RunConfig, log: list[str]) -> tuple[object, dict] | None:
+    beats_path = cfg.songs / "tempo-jump.beats.json"
+    audio = next((cfg.songs / f"tempo-jump{e}" for e in SONG_EXTENSIONS if (cfg.songs / f"tempo-jump{e}").is_file()),
+                 None)
+    if audio is None or not beats_path.is_file():
+        log.append(f"tempo shift skipped: no {cfg.songs}/tempo-jump.<audio> with tempo-jump.beats.json")
+        return None
+    out = cfg.features_cache / f"tempo-jump-{int(audio.stat().st_mtime)}"
+    if not (out / "features.json").is_file():
+        cmd = ["npm", "run", "--silent", "features", "--", str(audio), "--out", str(out)]
+        try:
+            done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+        except (OSError, subprocess.TimeoutExpired) as err:
+            log.append(f"tempo shift skipped: {' '.join(cmd)} failed ({err})")
+            return None
+        if done.returncode != 0 or not (out / "features.json").is_file():
+            log.append(f"tempo shift skipped: {' '.join(cmd)} exited {done.returncode}: "
+                       f"{(done.stderr or done.stdout).strip()[-300:]}")
+            return None
+    return load_feature_dir(out), json.loads(beats_path.read_text())
+
+
+def run_extras(full: DanceModel, test: list[Sequence], reference: Reference, dataset: Dataset,
+               cfg: RunConfig, log: list[str]) -> tuple[dict, list[str]]:
+    ex, summary = {}, []
+    song = _cut(test[0], cfg.extras_song_seconds, cfg.table.fps)
+    scaling = tempo_scaling(full, song.audio, song.beat_frames, cfg.extras)
+    ex["tempoScaling"] = {"song": song.name, **scaling}
+    summary.append(f"(a) tempo scaling on {song.name} ({song.frames / 10:.0f} s): motion-beat rate ratio "
+                   + ", ".join(f"{r['factor']}× → {_num(r['rateRatio'])}" for r in scaling["rows"])
+                   + f"; exponent {_num(scaling['exponent'])} (1 = scales with the tempo, 0 = ignores it)")
+    jump = tempo_jump_features(cfg, log)
+    if jump is None:
+        ex["tempoShift"] = {"skipped": log[-1]}
+        summary.append(f"(b) tempo shift: {log[-1]}")
+    else:
+        feats, beats_json = jump
+        segments = beats_json.get("bpmSegments") or beats_json.get("segments") or []
+        if len(segments) < 2:
+            ex["tempoShift"] = {"skipped": "tempo-jump.beats.json has fewer than two bpm segments"}
+        else:
+            dance = full.dance(feats.audio, feats.beat_frames, cfg.noise_seed)
+            shift = cadence_change(dance.positions, float(segments[1]["startSeconds"]),
+                                   float(segments[1]["bpm"]) / float(segments[0]["bpm"]), cfg.extras)
+            ex["tempoShift"] = {"bpm": [segments[0]["bpm"], segments[1]["bpm"]], **shift}
+            summary.append(f"(b) tempo shift {segments[0]['bpm']}→{segments[1]['bpm']} bpm at "
+                           f"{shift['jumpSeconds']:.1f} s: motion-beat rate {shift['motionBeatsPerSecondBefore']:.2f}"
+                           f"→{shift['motionBeatsPerSecondAfter']:.2f} /s, change at {_num(shift['changeSeconds'])} s "
+                           f"(delay {_num(shift['delaySeconds'])} s; {'follows' if shift['followed'] else 'does not follow'}"
+                           f" within {cfg.extras.shift_tolerance_s:.0f} s)")
+    seeds = seed_diversity(full, song.audio, song.beat_frames, reference.features.kinetic,
+                           reference.features.geometric, reference.scale, cfg.extras)
+    ex["seeds"] = {"song": song.name, **seeds}
+    summary.append(f"(c) {seeds['seeds']} noise seeds on {song.name}: Div_k {seeds['divK']:.3f}, Div_g "
+                   f"{seeds['divG']:.3f} across seeds; BAS {seeds['basMin']:.3f}–{seeds['basMax']:.3f} "
+                   f"(mean {seeds['basMean']:.3f})")
+    joins = discontinuity(full, [(s.audio, s.beat_frames) for s in test], cfg.extras)
+    truth_jumps = [frame_jumps(s.positions(dataset.bone_lengths_m)) for s in test]
+    joins["groundTruthPoseJumpM"] = float(np.nanmean(np.concatenate([p for p, _ in truth_jumps])))
+    joins["groundTruthVelocityJumpM"] = float(np.nanmean(np.concatenate([v for _, v in truth_jumps])))
+    ex["windowJoins"] = joins
+    parts = []
+    for label in ("withSeed", "withoutSeed"):
+        j = joins[label]
+        if j.get("joins"):
+            parts.append(f"{label}: pose jump join/inside {j['poseJumpJoinM'] * 100:.2f}/{j['poseJumpInsideM'] * 100:.2f}"
+                         f" cm (×{_num(j['poseJumpRatio'])}), velocity jump ×{_num(j['velocityJumpRatio'])}")
+    summary.append(f"(d) window joins ({joins['withSeed'].get('joins', 0)} joins): " + "; ".join(parts)
+                   + f"; ground truth pose jump {joins['groundTruthPoseJumpM'] * 100:.2f} cm/frame")
+    summary.append("(e) 2D keypoints: the 2D columns of the table")
+    return ex, summary
+
+
+def _num(v: object) -> str:
+    return "–" if v is None else f"{float(v):.2f}"
+
+
+def evaluate(cfg: RunConfig) -> dict:
+    started = time.perf_counter()
+    log: list[str] = []
+    dataset = open_dataset(cfg.dataset)
+    fps = cfg.table.fps
+    test = [_cut(s, cfg.max_song_seconds, fps) for s in dataset.load_split("test")]
+    train = dataset.load_split("train")
+    if not test or not train:
+        raise ValueError(f"{dataset.root}: the evaluation needs test and train sequences "
+                         f"(test {len(test)}, train {len(train)})")
+    reference = make_reference([s.positions(dataset.bone_lengths_m) for s in train], cfg.table)
+    beats = [s.beat_frames for s in test]
+    rows = [{"name": "Ground truth", "kind": "ground truth",
+             **score_row([s.positions(dataset.bone_lengths_m) for s in test], beats, reference, cfg.table)}]
+    models, infos, full = model_rows(test, beats, reference, cfg, log)
+    rows += models + baseline_rows(test, train, dataset, reference, cfg)
+    extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
+    if full is not None and cfg.run_extras:
+        extras, summary = run_extras(full, test, reference, dataset, cfg, log)
+    untrained = any(i["untrained"] for i in infos.values())
+    full_info = infos.get("full", {})
+    results = {
+        "version": 1,
+        "provenance": {
+            "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "runtimeSeconds": time.perf_counter() - started, "threads": cfg.threads, "untrained": untrained,
+            "models": (f"{full_info.get('folder')} (training: {full_info.get('training', {}).get('data')}, "
+                       f"created {full_info.get('createdAt')})" if full_info else "none exported"),
+            "data": f"{dataset.root.name}: {len(test)} test songs, {len(train)} training sequences",
+            "log": log,
+        },
+        "dataset": {"root": str(dataset.root), "test": [s.name for s in test],
+                    "testSeconds": sum(s.frames for s in test) / fps, "trainSequences": len(train),
+                    "referenceClips": int(reference.features.kinetic.shape[0])},
+        "config": {"clipSeconds": cfg.table.clip_seconds, "fps": fps, "noiseSeed": cfg.noise_seed,
+                   "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
+                   "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,
+                   "cameraDistanceM": cfg.table.camera.distance_m, "maxSongSeconds": cfg.max_song_seconds},
+        "definitions": {"short": DEFINITIONS},
+        "models": infos, "table": rows, "goal": goal_check(rows), "extras": extras, "extrasSummary": summary,
+    }
+    return results
+
+
+def parse_args(argv: list[str] | None = None) -> RunConfig:
+    p = argparse.ArgumentParser(prog="python -m danceanyway.eval.run", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    d = RunConfig()
+    p.add_argument("--dataset", type=Path, default=None, help="dataset build (default: the latest under ~/.cache)")
+    p.add_argument("--models", type=Path, default=d.models)
+    p.add_argument("--exports", type=Path, default=d.exports, help="folder of ablation exports")
+    p.add_argument("--songs", type=Path, default=d.songs)
+    p.add_argument("--out", type=Path, default=d.out)
+    p.add_argument("--card", type=Path, default=d.card)
+    p.add_argument("--no-card", action="store_true", help="write the JSON only")
+    p.add_argument("--threads", type=int, default=d.threads)
+    p.add_argument("--seed", type=int, default=d.noise_seed)
+    p.add_argument("--quick", action="store_true", help="cut songs to 30 s, 3 seeds (a smoke run)")
+    p.add_argument("--no-extras", action="store_true")
+    a = p.parse_args(argv)
+    cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, songs=a.songs, out=a.out,
+                    card=None if a.no_card else a.card, threads=a.threads, noise_seed=a.seed,
+                    run_extras=not a.no_extras)
+    if a.quick:
+        cfg = replace(cfg, max_song_seconds=30.0, extras_song_seconds=30.0, extras=replace(cfg.extras, seeds=3))
+    return cfg
+
+
+def main(argv: list[str] | None = None) -> None:
+    cfg = parse_args(argv)
+    results = evaluate(cfg)
+    write_json(cfg.out, results)
+    table = markdown(results)
+    if cfg.card is not None:
+        write_card_section(cfg.card, table)
+    print(table)
+    print(f"\nwrote {cfg.out}" + (f" and the eval section of {cfg.card}" if cfg.card is not None else ""))
+
+
+if __name__ == "__main__":
+    main()

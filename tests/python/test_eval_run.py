@@ -1,0 +1,70 @@
+"""`python -m danceanyway.eval.run` end to end on a tiny dataset and tiny real ONNX exports."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from danceanyway.eval.report import BEGIN, END, write_card_section
+from danceanyway.eval.run import main
+from eval_fixtures import write_tiny_dataset, write_tiny_export
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("eval")
+    dataset = write_tiny_dataset(root / "dataset")
+    models = write_tiny_export(root / "models")
+    shutil.copytree(models, root / "exports" / "cpu-no-rtc")
+    card = root / "MODEL_CARD.md"
+    card.write_text("# Model card\n\nTraining notes stay as they are.\n")
+    args = ["--dataset", str(dataset), "--models", str(models), "--exports", str(root / "exports"),
+            "--songs", str(root / "songs"), "--out", str(root / "results.json"), "--card", str(card),
+            "--threads", "1"]
+    main(args)
+    first = card.read_text()
+    main(args)  # a second run replaces the section instead of appending another
+    return json.loads((root / "results.json").read_text()), first, card.read_text()
+
+
+def test_table_has_every_row_and_notes_the_missing_ablations(run):
+    results, _, _ = run
+    rows = {r["name"]: r for r in results["table"]}
+    assert list(rows) == ["Ground truth", "DanceAnyWay (full)", "− BPS", "− RTC", "− rand.",
+                          "GT motion, wrong song", "Random training clips", "Still mean pose"]
+    assert "not trained" in rows["− BPS"]["note"] and "no-bps" in rows["− BPS"]["note"]
+    assert np.isfinite(rows["− RTC"]["fid_k"])
+    for name in ("Ground truth", "DanceAnyWay (full)", "Still mean pose"):
+        for key in ("fid_k", "fid_g", "div_k", "div_g", "bas", "pfc", "fid_k_2d", "div_k_2d", "bas_2d"):
+            assert rows[name][key] is not None, (name, key)
+
+
+def test_known_orderings_on_the_synthetic_data(run):
+    rows = {r["name"]: r for r in run[0]["table"]}
+    truth, still = rows["Ground truth"], rows["Still mean pose"]
+    assert still["bas"] == 0.0 and still["pfc"] == 0.0  # no motion beats, no root acceleration
+    assert still["fid_k"] > truth["fid_k"]  # a still pose is far from real kinetic statistics
+    assert still["div_k"] < 1e-6  # all still clips have the same (zero) kinetic features
+    assert truth["bas"] > rows["GT motion, wrong song"]["bas"]  # the synthetic dances sway on their beats
+
+
+def test_extras_ran_and_tempo_shift_is_skipped_with_a_reason(run):
+    extras = run[0]["extras"]
+    assert [r["factor"] for r in extras["tempoScaling"]["rows"]] == [0.8, 1.0, 1.25]
+    assert "tempo-jump" in extras["tempoShift"]["skipped"]
+    assert extras["seeds"]["seeds"] == 5 and len(extras["seeds"]["bas"]) == 5
+    assert extras["windowJoins"]["withSeed"]["joins"] > 0
+
+
+def test_card_section_is_written_once_between_markers(run):
+    _, first, second = run
+    assert "Training notes stay as they are." in second
+    assert second.count(BEGIN) == 1 and second.count(END) == 1
+    assert "| Ground truth |" in second and first.split(BEGIN)[0] == second.split(BEGIN)[0]
+
+
+def test_card_section_replaces_only_its_markers(tmp_path):
+    card = tmp_path / "card.md"
+    card.write_text(f"top\n{BEGIN}\nold\n{END}\nbottom\n")
+    write_card_section(card, "new")
+    assert card.read_text() == f"top\n{BEGIN}\nnew\n{END}\nbottom\n"
