@@ -98,13 +98,14 @@ def write_tiny_export(folder: Path, noise_bps: int = 3, noise_rps: int = 4, seed
     spec = {
         "version": 1, "createdAt": "2026-01-01T00:00:00Z", "fps": 10, "windowFrames": 70, "seedFrames": 20,
         "hopFrames": 50, "maxBeats": 20, "boneLengths": lengths.tolist(),
+        "parents": list(PARENTS), "boneChildren": list(BONE_CHILDREN),
         "noise": {"bps": noise_bps, "rps": noise_rps},
         "models": {k: {"file": f"{k}.onnx"} for k in ("bps", "rps", "traj")},
         "training": {"data": "tiny test graphs", "config": "none", "epochs": 0, "date": "2026-01-01"},
     }
     (folder / "spec.json").write_text(json.dumps(spec))
     bank = [unit_bones((rest_pose() + rng.normal(0, 0.05, (20, 23, 3)))).tolist() for _ in range(seeds)]
-    (folder / "seeds.json").write_text(json.dumps({"seeds": [{"poses": b} for b in bank]}))
+    (folder / "seeds.json").write_text(json.dumps({"seeds": [{"poses": b, "rootHeight": 0.95} for b in bank]}))
     return folder
 
 

@@ -1,10 +1,13 @@
 """The ONNX whole-song generation reference, on tiny real ONNX graphs (eval_fixtures)."""
+import importlib.util
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from danceanyway.eval.generate import DanceModel, GenerationConfig, load_seed_bank
+from danceanyway.eval.generate import DanceModel, GenerationConfig, beats_in_window, load_seed_bank, pad_song
+from danceanyway.eval.noise import GaussianNoise, mulberry32
 from eval_fixtures import BEAT_OFFSET, write_tiny_export
 
 
@@ -61,7 +64,7 @@ def test_seed_bank_conditions_window_zero_and_previous_frames_condition_the_rest
 
 def test_without_seed_conditioning_beats_get_no_seed(model):
     audio, beats = song()
-    dance = model.generate(audio, beats, noise_seed=2, cfg=GenerationConfig(seed_conditioning=False))
+    dance = model.generate(audio, beats, noise_seed=2, cfg=GenerationConfig(seed_conditioning=False, seed_index=0))
     for b in beats:  # every beat pose is BPS's answer to a zero seed, before frame 20 too
         np.testing.assert_allclose(dance.poses[b], unit(BEAT_OFFSET), atol=1e-5)
     assert np.abs(dance.poses[:20] - model.seed_bank[0]).max() > 0.1
@@ -102,3 +105,41 @@ def test_seed_bank_shapes(tmp_path):
     bad.write_text(json.dumps({"seeds": [[1.0, 2.0]]}))
     with pytest.raises(ValueError, match="seed 0 has 2 numbers"):
         load_seed_bank(bad, 20)
+
+
+def test_noise_is_the_web_apps_stream_bit_for_bit():
+    # values printed by web/generation/prng.ts (Mulberry32(42), GaussianNoise(7) filled 3 then 4, GaussianNoise(-5))
+    np.testing.assert_array_equal(mulberry32(42, 0, 3), [0.6011037519201636, 0.44829055899754167, 0.8524657934904099])
+    noise = GaussianNoise(7)
+    np.testing.assert_array_equal(noise.array((3,)), np.float32([0.1419704407453537, 0.05824071541428566,
+                                                                  -0.864253044128418]))
+    np.testing.assert_array_equal(noise.array((2, 2)), np.float32([[-2.6056809425354004, -1.0063663721084595],
+                                                                    [0.6791142821311951, 0.07088442146778107]]))
+    np.testing.assert_array_equal(GaussianNoise(-5).array((2,)), np.float32([1.0869834423065186, 0.3757283389568329]))
+
+
+def test_many_beats_keep_every_other_as_the_ts_engine():
+    np.testing.assert_array_equal(beats_in_window(np.arange(100, 200, 3), 100, 70, 20), np.arange(0, 70, 6))
+    np.testing.assert_array_equal(beats_in_window(np.array([5, 60, 75]), 50, 70, 20), [10, 25])
+
+
+def test_silence_row_pads_the_last_window():
+    audio = np.ones((3, 73), np.float32)
+    padded = pad_song(audio, 5, np.full(73, -7.0, np.float32))
+    np.testing.assert_array_equal(padded[:3], 1.0)
+    np.testing.assert_array_equal(padded[3:], -7.0)
+    np.testing.assert_array_equal(pad_song(audio, 4, None)[3], 0.0)
+
+
+REFERENCE_SCRIPT = Path(__file__).resolve().parents[2] / "bench" / "reference_generate.py"
+
+
+@pytest.mark.skipif(not REFERENCE_SCRIPT.is_file(), reason="bench/reference_generate.py (the TS engine's twin) absent")
+def test_same_dance_as_the_bench_reference_engine(model):
+    spec = importlib.util.spec_from_file_location("reference_generate", REFERENCE_SCRIPT)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    audio, beats = song(230)
+    theirs, *_ = bench.ReferenceEngine(model.folder).generate(audio, beats / 10.0, seed=9)
+    ours = model.dance(audio, beats, noise_seed=9)
+    np.testing.assert_allclose(ours.positions, theirs, atol=1e-4)

@@ -19,7 +19,8 @@ def run(tmp_path_factory):
     card = root / "MODEL_CARD.md"
     card.write_text("# Model card\n\nTraining notes stay as they are.\n")
     args = ["--dataset", str(dataset), "--models", str(models), "--exports", str(root / "exports"),
-            "--songs", str(root / "songs"), "--out", str(root / "results.json"), "--card", str(card),
+            "--songs", str(root / "songs"), "--features-cache", str(root / "features"),
+            "--out", str(root / "results.json"), "--card", str(card),
             "--threads", "1"]
     main(args)
     first = card.read_text()
@@ -54,6 +55,12 @@ def test_extras_ran_and_tempo_shift_is_skipped_with_a_reason(run):
     assert "tempo-jump" in extras["tempoShift"]["skipped"]
     assert extras["seeds"]["seeds"] == 5 and len(extras["seeds"]["bas"]) == 5
     assert extras["windowJoins"]["withSeed"]["joins"] > 0
+
+
+def test_silence_row_comes_from_the_ts_feature_cli_or_is_logged(run):
+    log = run[0]["provenance"]["log"]
+    silence = run[0]["provenance"]["silenceRow"]
+    assert silence == "TS features of 3 s of zeros" or any("silence padding row" in line for line in log)
 
 
 def test_card_section_is_written_once_between_markers(run):

@@ -2,19 +2,23 @@
 
 Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
 - window k covers frames [50k, 50k + 70); the song's features are padded at the end
-  with zero rows (the padded frames are trimmed, and no beat falls in them);
+  with the feature row of silence (`silence`, as the TS engine; zeros if not given;
+  the padded frames are trimmed and no beat falls in them);
 - window 0's seed is 20 frames of the seed bank (`seeds.json`); window k > 0's seed is
   the last 20 frames that window k − 1 produced (frames 50k … 50k + 19);
-- per window: BPS on the window's beats (beat frames local to the window, at most 20,
-  padded with 0; `seed_beat_mask` = 1 for beats before frame 20), then RPS on X
+- per window: BPS on the window's beats (beat frames local to the window, padded with
+  0; over 20 beats keeps every ceil(n/20)-th, as the TS engine; `seed_beat_mask` = 1
+  for beats before frame 20), then RPS on X
   (seed at frames 0–19, BPS poses at the beat frames ≥ 20, zeros elsewhere; mask m),
   then the trajectory model on RPS's poses;
 - window 0 keeps all its 70 frames (its frames 0–19 are RPS's rendering of the seed);
   window k > 0 keeps frames 20–69; the root path continues by summing the kept root
   displacements from the last kept root position;
-- noise: standard normal from numpy's PCG64 seeded with `noise_seed`, drawn window by
-  window (BPS then RPS), so the same song + seed + seed-bank entry = the same dance.
-  (The TS engine has its own generator: Python and TS dances differ in their noise.)
+- bone vectors are normalized; one left at zero length takes the seed's last frame's;
+- noise: the web app's mulberry32 + Box–Muller stream (noise.py) seeded with
+  `noise_seed`, drawn window by window (BPS then RPS), and the seed-bank entry
+  defaults to noise_seed mod the bank size, as in web/generation/engine.ts: the same
+  song + seed gives the same dance here and in the browser (up to float rounding).
 
 Switches: `seed_conditioning=False` feeds no seed to any window (zeros, masks 0; BPS
 poses then go into X at every beat, also before frame 20), for the window-join test;
@@ -31,6 +35,7 @@ import numpy as np
 
 from ..data.skeleton import NUM_BONES
 from .features import world_positions
+from .noise import GaussianNoise
 
 MODEL_INPUTS = {
     "bps": ("audio", "beat_frames", "beat_mask", "seed_poses", "seed_beat_mask", "noise"),
@@ -44,7 +49,7 @@ MODEL_OUTPUTS = {"bps": "beat_poses", "rps": "poses_out", "traj": "root_disp"}
 class GenerationConfig:
     seed_conditioning: bool = True
     use_beat_poses: bool = True
-    seed_index: int = 0  # entry of the seed bank for window 0
+    seed_index: int | None = None  # seed-bank entry for window 0; None: noise_seed mod bank size
     threads: int = 1  # onnxruntime intra-op threads
 
 
@@ -71,8 +76,31 @@ class Dancer(Protocol):
               cfg: GenerationConfig = GenerationConfig()) -> Dance: ...
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-8)
+def _unit(v: np.ndarray, fallback: np.ndarray | None = None) -> np.ndarray:
+    """Unit vectors along the last axis; zero-length or non-finite ones become `fallback`'s."""
+    norm = np.linalg.norm(v.astype(np.float64), axis=-1, keepdims=True)
+    ok = (norm > 1e-8) & np.isfinite(norm)
+    out = v / np.where(ok, norm, 1.0)
+    if fallback is not None:
+        out = np.where(ok, out, np.broadcast_to(fallback, v.shape))
+    return out.astype(np.float32)
+
+
+def pad_song(audio: np.ndarray, frames: int, silence: np.ndarray | None) -> np.ndarray:
+    """(T, D) features → (frames, D), rows past the song's end = the silence row (zeros if None)."""
+    song = np.zeros((frames, audio.shape[1]), dtype=np.float32)
+    if silence is not None:
+        song[:] = np.asarray(silence, dtype=np.float32)
+    song[: len(audio)] = audio
+    return song
+
+
+def beats_in_window(beat_frames: np.ndarray, start: int, window: int, max_beats: int) -> np.ndarray:
+    """Beat frames inside [start, start + window) as window frames; over max_beats keeps every ceil(n/max)-th."""
+    inside = beat_frames[(beat_frames >= start) & (beat_frames < start + window)] - start
+    if len(inside) <= max_beats:
+        return inside
+    return inside[:: -(-len(inside) // max_beats)]
 
 
 def load_seed_bank(path: Path, seed_frames: int) -> np.ndarray:
@@ -99,12 +127,15 @@ def load_seed_bank(path: Path, seed_frames: int) -> np.ndarray:
 class DanceModel:
     """The exported BPS, RPS and trajectory models of one folder (spec.json + ONNX + seeds)."""
 
-    def __init__(self, folder: Path, threads: int = 1, beat_poses: bool = True) -> None:
-        """beat_poses=False: the −BPS ablation (no bps.onnx needed, none of its poses used)."""
+    def __init__(self, folder: Path, threads: int = 1, beat_poses: bool = True,
+                 silence: np.ndarray | None = None) -> None:
+        """beat_poses=False: the −BPS ablation (no bps.onnx needed, none of its poses used);
+        silence: the (73,) feature row of silence that pads the last window (default zeros)."""
         import onnxruntime as ort  # deferred: the metrics need no onnxruntime
 
         self.folder = folder
         self.beat_poses = beat_poses
+        self.silence = silence
         spec_path = folder / "spec.json"
         if not spec_path.is_file():
             raise FileNotFoundError(f"{spec_path}: no model spec (export the models first)")
@@ -143,7 +174,7 @@ class DanceModel:
     def dance(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
               cfg: GenerationConfig = GenerationConfig()) -> Dance:
         """generate() rebuilt into joint positions with the spec's bone lengths."""
-        dance = self.generate(audio, beat_frames, noise_seed, cfg)
+        dance = self.generate(audio, beat_frames, noise_seed, cfg, silence=self.silence)
         return Dance(world_positions(dance.poses, dance.root, self.bone_lengths_m),
                      [f for f in dance.first_new_frames if f < len(dance.poses)])
 
@@ -152,7 +183,7 @@ class DanceModel:
 
     def generate(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
                  cfg: GenerationConfig = GenerationConfig(),
-                 root_start: np.ndarray | None = None) -> GeneratedDance:
+                 root_start: np.ndarray | None = None, silence: np.ndarray | None = None) -> GeneratedDance:
         """Dance for a whole song: audio (T, 73) raw features, beat frames (K,) on the 10 fps grid."""
         if audio.ndim != 2 or audio.shape[0] < 1:
             raise ValueError(f"audio features (T, D) expected, got {audio.shape}")
@@ -162,14 +193,13 @@ class DanceModel:
         w, s, hop = self.window, self.seed_frames, self.hop
         windows = 1 + max(0, int(np.ceil((frames - w) / hop)))
         padded = (windows - 1) * hop + w
-        song = np.zeros((padded, audio.shape[1]), dtype=np.float32)
-        song[:frames] = audio
+        song = pad_song(audio, padded, silence)
         beats = np.asarray(beat_frames, dtype=np.int64)
         beats = np.unique(beats[(beats >= 0) & (beats < frames)])
-        rng = np.random.default_rng(noise_seed)
+        noise = GaussianNoise(noise_seed)
         poses = np.zeros((padded, NUM_BONES, 3), dtype=np.float32)
         root = np.zeros((padded, 3), dtype=np.float64)
-        seed_index = cfg.seed_index % len(self.seed_bank)
+        seed_index = (noise_seed if cfg.seed_index is None else cfg.seed_index) % len(self.seed_bank)
         if root_start is None:  # the seed's own root height when the bank records it
             heights = self.seed_root_heights
             root_start = np.array([0.0, heights[seed_index] if seed_index < len(heights) else 0.0, 0.0])
@@ -177,8 +207,8 @@ class DanceModel:
         starts = [k * hop for k in range(windows)]
         for k, start in enumerate(starts):
             seed = self.seed_bank[seed_index] if k == 0 else poses[start : start + s]
-            out_poses, disp = self._window(song[start : start + w], beats[(beats >= start) & (beats < start + w)] - start,
-                                           seed, rng, cfg)
+            out_poses, disp = self._window(song[start : start + w], beats_in_window(beats, start, w, self.max_beats),
+                                           seed, noise, cfg)
             first = 0 if k == 0 else s
             poses[start + first : start + w] = out_poses[first:]
             for t in range(max(first, 1), w):
@@ -186,10 +216,10 @@ class DanceModel:
         return GeneratedDance(poses[:frames], root[:frames], starts, [st + s for st in starts[1:]])
 
     def _window(self, audio: np.ndarray, local_beats: np.ndarray, seed: np.ndarray,
-                rng: np.random.Generator, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:
+                noise: GaussianNoise, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:
         w, s, kmax = self.window, self.seed_frames, self.max_beats
-        local_beats = local_beats[:kmax]
         n = len(local_beats)
+        fallback = seed[s - 1]
         beat_frames = np.zeros((1, kmax), dtype=np.int64)
         beat_frames[0, :n] = local_beats
         beat_mask = np.zeros((1, kmax), dtype=np.float32)
@@ -199,8 +229,8 @@ class DanceModel:
         if cfg.seed_conditioning:
             seed_poses[0] = seed
             seed_beat_mask[0, :n] = (local_beats < s).astype(np.float32)
-        bps_noise = rng.standard_normal((1, kmax, self.noise_dims["bps"])).astype(np.float32)
-        rps_noise = rng.standard_normal((1, w, self.noise_dims["rps"])).astype(np.float32)
+        bps_noise = noise.array((1, kmax, self.noise_dims["bps"]))
+        rps_noise = noise.array((1, w, self.noise_dims["rps"]))
         x = np.zeros((1, w, NUM_BONES, 3), dtype=np.float32)
         mask = np.zeros((1, w), dtype=np.float32)
         if cfg.seed_conditioning:
@@ -210,11 +240,12 @@ class DanceModel:
             beat_poses = _unit(self._run("bps", {
                 "audio": audio[None], "beat_frames": beat_frames, "beat_mask": beat_mask,
                 "seed_poses": seed_poses, "seed_beat_mask": seed_beat_mask, "noise": bps_noise,
-            }))
+            }), fallback)
             for i, frame in enumerate(local_beats):
                 if frame >= s or not cfg.seed_conditioning:
                     x[0, frame] = beat_poses[0, i]
                     mask[0, frame] = 1.0
-        out = _unit(self._run("rps", {"audio": audio[None], "poses": x, "pose_mask": mask, "noise": rps_noise}))
+        out = _unit(self._run("rps", {"audio": audio[None], "poses": x, "pose_mask": mask, "noise": rps_noise}),
+                    fallback)
         disp = self._run("traj", {"poses": out.astype(np.float32)})
         return out[0], disp[0].astype(np.float64)

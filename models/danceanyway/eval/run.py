@@ -17,6 +17,7 @@ import datetime as dt
 import json
 import subprocess
 import time
+import wave
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -27,7 +28,7 @@ from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, se
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
 from .report import goal_check, markdown, write_card_section, write_json
-from .sequences import Dataset, Sequence, load_feature_dir, open_dataset
+from .sequences import Dataset, Sequence, SongFeatures, load_feature_dir, open_dataset
 from .table import Reference, TableConfig, make_reference, score_row
 
 REPO = Path(__file__).resolve().parents[3]
@@ -90,7 +91,7 @@ def dance_all(model: DanceModel, test: list[Sequence], cfg: RunConfig) -> list[n
 
 
 def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Reference, cfg: RunConfig,
-               log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
+               silence: np.ndarray | None, log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
     rows, infos, full = [], {}, None
     candidates = [("full", "DanceAnyWay (full)", cfg.models if (cfg.models / "spec.json").is_file() else None)]
     candidates += [(v, label, find_variant(cfg.exports, v)) for v, label in ABLATIONS]
@@ -104,7 +105,7 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
             log.append(f"{label}: {note}")
             continue
         started = time.perf_counter()
-        model = DanceModel(folder, threads=cfg.threads, beat_poses=variant != "no-bps")
+        model = DanceModel(folder, threads=cfg.threads, beat_poses=variant != "no-bps", silence=silence)
         row = {"name": label, "kind": "model" if variant == "full" else "ablation", "variant": variant,
                **score_row(dance_all(model, test, cfg), beats, reference, cfg.table)}
         rows.append(row)
@@ -132,26 +133,48 @@ def baseline_rows(test: list[Sequence], train: list[Sequence], dataset: Dataset,
     ]
 
 
-def tempo_jump_features(cfg: RunConfig, log: list[str]) -> tuple[object, dict] | None:
+def _ts_features(audio: Path, out: Path, log: list[str], what: str) -> SongFeatures | None:
+    """Features of `audio` by the TS CLI (`npm run features`), cached in `out`."""
+    if not (out / "features.json").is_file():
+        cmd = ["npm", "run", "--silent", "features", "--", str(audio), "--out", str(out)]
+        try:
+            done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+        except (OSError, subprocess.TimeoutExpired) as err:
+            log.append(f"{what} skipped: {' '.join(cmd)} failed ({err})")
+            return None
+        if done.returncode != 0 or not (out / "features.json").is_file():
+            log.append(f"{what} skipped: {' '.join(cmd)} exited {done.returncode}: "
+                       f"{(done.stderr or done.stdout).strip()[-300:]}")
+            return None
+    return load_feature_dir(out)
+
+
+def silence_row(cfg: RunConfig, log: list[str]) -> np.ndarray | None:
+    """The feature row of 3 s of digital silence (the TS engine's padding), or None (zeros)."""
+    folder = cfg.features_cache / "silence-3s"
+    wav = folder / "silence.wav"
+    if not wav.is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        with wave.open(str(wav), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(22050)
+            w.writeframes(bytes(2 * 3 * 22050))
+    feats = _ts_features(wav, folder / "features", log, "silence padding row (zeros used)")
+    return None if feats is None else feats.audio[len(feats.audio) // 2].copy()
+
+
+def tempo_jump_features(cfg: RunConfig, log: list[str]) -> tuple[SongFeatures, dict] | None:
     beats_path = cfg.songs / "tempo-jump.beats.json"
     audio = next((cfg.songs / f"tempo-jump{e}" for e in SONG_EXTENSIONS if (cfg.songs / f"tempo-jump{e}").is_file()),
                  None)
     if audio is None or not beats_path.is_file():
         log.append(f"tempo shift skipped: no {cfg.songs}/tempo-jump.<audio> with tempo-jump.beats.json")
         return None
-    out = cfg.features_cache / f"tempo-jump-{int(audio.stat().st_mtime)}"
-    if not (out / "features.json").is_file():
-        cmd = ["npm", "run", "--silent", "features", "--", str(audio), "--out", str(out)]
-        try:
-            done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
-        except (OSError, subprocess.TimeoutExpired) as err:
-            log.append(f"tempo shift skipped: {' '.join(cmd)} failed ({err})")
-            return None
-        if done.returncode != 0 or not (out / "features.json").is_file():
-            log.append(f"tempo shift skipped: {' '.join(cmd)} exited {done.returncode}: "
-                       f"{(done.stderr or done.stdout).strip()[-300:]}")
-            return None
-    return load_feature_dir(out), json.loads(beats_path.read_text())
+    feats = _ts_features(audio, cfg.features_cache / f"tempo-jump-{int(audio.stat().st_mtime)}", log, "tempo shift")
+    if feats is None:
+        return None
+    return feats, json.loads(beats_path.read_text())
 
 
 def run_extras(full: DanceModel, test: list[Sequence], reference: Reference, dataset: Dataset,
@@ -223,7 +246,8 @@ def evaluate(cfg: RunConfig) -> dict:
     beats = [s.beat_frames for s in test]
     rows = [{"name": "Ground truth", "kind": "ground truth",
              **score_row([s.positions(dataset.bone_lengths_m) for s in test], beats, reference, cfg.table)}]
-    models, infos, full = model_rows(test, beats, reference, cfg, log)
+    silence = silence_row(cfg, log)
+    models, infos, full = model_rows(test, beats, reference, cfg, silence, log)
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
     extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
     if full is not None and cfg.run_extras:
@@ -238,6 +262,7 @@ def evaluate(cfg: RunConfig) -> dict:
             "models": (f"{full_info.get('folder')} (training: {full_info.get('training', {}).get('data')}, "
                        f"created {full_info.get('createdAt')})" if full_info else "none exported"),
             "data": f"{dataset.root.name}: {len(test)} test songs, {len(train)} training sequences",
+            "silenceRow": "TS features of 3 s of zeros" if silence is not None else "zeros (TS feature CLI failed)",
             "log": log,
         },
         "dataset": {"root": str(dataset.root), "test": [s.name for s in test],
@@ -261,6 +286,7 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--models", type=Path, default=d.models)
     p.add_argument("--exports", type=Path, default=d.exports, help="folder of ablation exports")
     p.add_argument("--songs", type=Path, default=d.songs)
+    p.add_argument("--features-cache", type=Path, default=d.features_cache, help="TS feature folders (silence, tempo-jump)")
     p.add_argument("--out", type=Path, default=d.out)
     p.add_argument("--card", type=Path, default=d.card)
     p.add_argument("--no-card", action="store_true", help="write the JSON only")
@@ -269,7 +295,8 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--quick", action="store_true", help="cut songs to 30 s, 3 seeds (a smoke run)")
     p.add_argument("--no-extras", action="store_true")
     a = p.parse_args(argv)
-    cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, songs=a.songs, out=a.out,
+    cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, songs=a.songs,
+                    features_cache=a.features_cache, out=a.out,
                     card=None if a.no_card else a.card, threads=a.threads, noise_seed=a.seed,
                     run_extras=not a.no_extras)
     if a.quick:

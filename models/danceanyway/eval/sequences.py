@@ -117,6 +117,6 @@ def load_feature_dir(folder: Path) -> SongFeatures:
     if data.size != frames * FEATURE_DIM:
         raise ValueError(f"{motion_file}: {data.size} floats, expected motionFrames {frames} × {FEATURE_DIM}")
     times = np.asarray(meta["beatTimesSeconds"], dtype=np.float64)
-    beats = np.round(times * fps).astype(np.int64)
+    beats = np.unique(np.floor(times * fps + 0.5).astype(np.int64))  # round half up, as the TS engine
     return SongFeatures(data.reshape(frames, FEATURE_DIM), beats[(beats >= 0) & (beats < frames)], times,
                         float(meta.get("tempoBpm", 0.0)))
