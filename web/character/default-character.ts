@@ -155,7 +155,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
   const top = shoulderY + 0.03 - torsoBottom;
   parts.push({
     origin: new Vector3(0, torsoBottom, 0), ...partFrame(Y, X),
-    profile: lerpRings([[0.03, 0.12, 0.09], [0.1, 0.155, 0.11], [waist, 0.13, 0.1], [top * 0.75, 0.165, 0.115], [top - 0.06, 0.18, 0.1], [top, 0.14, 0.085]], 22),
+    profile: lerpRings([[0.03, 0.13, 0.095], [0.1, 0.168, 0.115], [waist, 0.13, 0.1], [top * 0.75, 0.165, 0.115], [top - 0.06, 0.18, 0.1], [top, 0.14, 0.085]], 22),
     weights: (_x, pos) => {
       const heights = spineBones.map((r) => L[r].y);
       let w: Weights = [[bone('upperChest'), 1]];
@@ -228,7 +228,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
     // Hand, a mitten.
     parts.push({
       origin: new Vector3(sx * (wristX - 0.015), shoulderY, 0.0), ...partFrame(new Vector3(sx, 0, 0), Y),
-      profile: ellipsoidProfile(Math.max(p.hand, 0.06) * 0.6 + 0.03, 0.022, 0.045, 12),
+      profile: ellipsoidProfile(Math.max(p.hand, 0.06) * 0.6 + 0.04, 0.026, 0.05, 12),
       weights: (_x, pos) => blend(r('LowerArm'), r('Hand'), Math.abs(pos.x), wristX - 0.02, wristX + 0.01),
       color: () => skin,
     });
@@ -239,7 +239,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
     const hx = L[r('UpperLeg')].x;
     parts.push({
       origin: new Vector3(hx, legTop, 0), ...partFrame(new Vector3(0, -1, 0), X),
-      profile: lerpRings([[0, 0.085, 0.085], [0.12, 0.08, 0.082], [legTop - kneeY - 0.04, 0.056, 0.058], [legTop - kneeY, 0.05, 0.052],
+      profile: lerpRings([[0, 0.092, 0.092], [0.12, 0.085, 0.088], [legTop - kneeY - 0.04, 0.056, 0.058], [legTop - kneeY, 0.05, 0.052],
         [legTop - kneeY + 0.12, 0.054, 0.058], [legTop - ankleY, 0.036, 0.038]], 24),
       weights: (_x, pos) => {
         if (pos.y > hipY - 0.04) return blend(r('UpperLeg'), 'hips', pos.y, hipY - 0.04, legTop);

@@ -56,7 +56,7 @@ export class Stage {
     this.grid.position.y = 0.001;
     this.scene.add(this.floor, this.grid);
 
-    this.camera.position.set(0, 1.4, 4.6);
+    this.camera.position.set(0, 1.45, 3.8);
     this.camera.lookAt(0, 0.95, 0);
   }
 

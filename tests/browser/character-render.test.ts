@@ -1,0 +1,60 @@
+import { afterAll, beforeAll, expect, test } from 'vitest';
+import type { ViteDevServer } from 'vite';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+
+let server: ViteDevServer;
+let session: BrowserSession;
+
+beforeAll(async () => {
+  const started = await startAppServer();
+  server = started.server;
+  session = await openPage(`${started.url}dev/character.html`, { extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
+  await session.page.waitForFunction(() => document.getElementById('status')?.textContent === 'ready', undefined, { timeout: 90_000 });
+});
+afterAll(async () => {
+  await session?.close();
+  await server?.close();
+});
+
+test('the default character is drawn, on the floor with a shadow, and moves between two times', async () => {
+  const { page } = session;
+  const coverage = await page.evaluate(() => window.characterHarness!.characterCoverage(1.0));
+  // A standing figure in a 640×480 frame at this distance: a few percent, not the whole frame.
+  expect(coverage).toBeGreaterThan(0.03);
+  expect(coverage).toBeLessThan(0.5);
+  await page.evaluate(() => window.characterHarness!.renderAt(1.0, 'a'));
+  await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-character-1.0s.png') });
+  await page.evaluate(() => window.characterHarness!.renderAt(1.25, 'b'));
+  await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-character-1.25s.png') });
+  await page.evaluate(() => window.characterHarness!.renderAt(1.0, 'a2'));
+  const moved = await page.evaluate(() => window.characterHarness!.differingFraction('a', 'b'));
+  const same = await page.evaluate(() => window.characterHarness!.differingFraction('a', 'a2'));
+  expect(moved).toBeGreaterThan(0.002);
+  expect(same).toBe(0); // the same song time draws the same frame
+  expect(session.problems.list).toEqual([]);
+});
+
+test('the stick figure toggle shows the joints instead of the mesh', async () => {
+  const { page } = session;
+  await page.evaluate(() => window.characterHarness!.renderAt(2.0, 'mesh'));
+  await page.evaluate(() => window.characterHarness!.setStickFigure(true));
+  await page.evaluate(() => window.characterHarness!.renderAt(2.0, 'stick'));
+  await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-stick-2.0s.png') });
+  const stickCoverage = await page.evaluate(() => window.characterHarness!.characterCoverage(2.0));
+  await page.evaluate(() => window.characterHarness!.setStickFigure(false));
+  const meshCoverage = await page.evaluate(() => window.characterHarness!.characterCoverage(2.0));
+  expect(await page.evaluate(() => window.characterHarness!.differingFraction('mesh', 'stick'))).toBeGreaterThan(0.01);
+  // Thin lines and small spheres cover less than the body does, but they are there.
+  expect(stickCoverage).toBeGreaterThan(0.003);
+  expect(stickCoverage).toBeLessThan(meshCoverage);
+  expect(session.problems.list).toEqual([]);
+});
+
+test('the pose time follows the real AudioContext clock', async () => {
+  const times = await session.page.evaluate(() => window.characterHarness!.audioClockTimes());
+  expect(times.length).toBe(20);
+  for (let i = 1; i < times.length; i++) expect(times[i]).toBeGreaterThanOrEqual(times[i - 1]);
+  expect(times[times.length - 1]).toBeGreaterThan(0);
+});

@@ -1,0 +1,154 @@
+// Harness for the character and render modules: the default dancer on a procedural
+// dance, driven at explicit song times; browser tests call window.characterHarness.
+import { Vector3 } from 'three';
+import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
+import { createDefaultCharacter } from '../character/default-character.ts';
+import { loadCharacterFromBytes } from '../character/load.ts';
+import { Retargeter, motionLegLength } from '../character/retarget.ts';
+import type { Character } from '../character/character.ts';
+import { DanceView } from '../render/dance-view.ts';
+import { PlaybackClock } from '../playback/clock.ts';
+import { proceduralDance, randomPoses } from '../../tests/helpers/dance-motion.ts';
+import { buildMixamoFixture } from '../../tests/helpers/mixamo-rig.ts';
+import { boneDirectionErrors } from '../../tests/helpers/rig-accuracy.ts';
+import { addVrmExtension } from '../../tests/helpers/vrm-fixture.ts';
+
+const canvas = document.getElementById('stage') as HTMLCanvasElement;
+const status = document.getElementById('status') as HTMLElement;
+const motion = proceduralDance({ frames: 200, tempoBpm: 120 });
+const view = new DanceView(canvas, { preserveDrawingBuffer: true, pixelRatio: 1 });
+let character: Character = createDefaultCharacter(motion.skeleton);
+view.setCharacter(character);
+view.setMotion(motion);
+view.setCameraMode('orbit');
+
+/** Pixels of the canvas now, RGBA. */
+function pixels(): Uint8ClampedArray {
+  const copy = document.createElement('canvas');
+  copy.width = canvas.width;
+  copy.height = canvas.height;
+  const ctx = copy.getContext('2d');
+  if (!ctx) throw new Error('no 2D context');
+  ctx.drawImage(canvas, 0, 0);
+  return ctx.getImageData(0, 0, copy.width, copy.height).data;
+}
+
+function differingFraction(a: Uint8ClampedArray, b: Uint8ClampedArray): number {
+  let differing = 0;
+  for (let i = 0; i < a.length; i += 4) {
+    if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 24) differing++;
+  }
+  return differing / (a.length / 4);
+}
+
+const snapshots = new Map<string, Uint8ClampedArray>();
+
+/** Retargets random poses onto `target` and returns the worst FK direction error, degrees. */
+function worstDirectionError(target: Character): number {
+  const poses = randomPoses(40, 21);
+  const stride = poses.skeleton.jointNames.length * 3;
+  const pose = (k: number) => poses.positions.subarray(k * stride, (k + 1) * stride);
+  const retargeter = new Retargeter(target.rig, poses.skeleton, motionLegLength(poses.skeleton, pose(0)));
+  let worst = 0;
+  for (let k = 0; k < poses.frameCount; k++) {
+    retargeter.apply(pose(k));
+    target.afterPose(0);
+    target.object.updateMatrixWorld(true);
+    for (const e of boneDirectionErrors(target.rig, poses.skeleton, pose(k))) worst = Math.max(worst, e.degrees);
+  }
+  return worst;
+}
+
+async function fixtureGlb(): Promise<ArrayBuffer> {
+  const { root } = buildMixamoFixture({ prefix: 'mixamorig:', armatureScale: 0.01 });
+  const result = await new GLTFExporter().parseAsync(root, { binary: true });
+  if (!(result instanceof ArrayBuffer)) throw new Error('GLTFExporter returned JSON, expected GLB');
+  return result;
+}
+
+const harness = {
+  motionDurationSeconds: motion.durationSeconds,
+  /** Renders song time `t` and keeps its pixels under `name`. */
+  renderAt(t: number, name?: string): void {
+    view.renderAt(t, 0);
+    if (name) snapshots.set(name, pixels());
+  },
+  differingFraction(a: string, b: string): number {
+    const pa = snapshots.get(a);
+    const pb = snapshots.get(b);
+    if (!pa || !pb) throw new Error(`no snapshot ${pa ? b : a}`);
+    return differingFraction(pa, pb);
+  },
+  /** Share of the frame the dancer (and its shadow) covers at time t. */
+  characterCoverage(t: number): number {
+    const stick = view.stickFigureVisible;
+    view.setStickFigure(false);
+    character.object.visible = false;
+    view.renderAt(t, 0);
+    const empty = pixels();
+    view.setStickFigure(stick); // shows again whichever of the two was on
+    view.renderAt(t, 0);
+    return differingFraction(empty, pixels());
+  },
+  setStickFigure(visible: boolean): void {
+    view.setStickFigure(visible);
+  },
+  /** Plays through the real AudioContext clock: returns song times seen in frames. */
+  async audioClockTimes(): Promise<number[]> {
+    const context = new AudioContext();
+    const clock = new PlaybackClock(context, { compensateLatency: false });
+    view.setClock(clock);
+    clock.play();
+    const seen: number[] = [];
+    await new Promise<void>((resolve) => {
+      const step = () => {
+        seen.push(clock.timeSeconds);
+        if (seen.length >= 20) resolve();
+        else requestAnimationFrame(step);
+      };
+      requestAnimationFrame(step);
+    });
+    await context.close();
+    view.setClock(null);
+    return seen;
+  },
+  /** Exports the Mixamo fixture to GLB and loads it back as a user would drop it. */
+  async glbRoundTrip(): Promise<{ name: string; kind: string; worstDegrees: number; hipsY: number }> {
+    const loaded = await loadCharacterFromBytes(await fixtureGlb(), 'fixture.glb');
+    const worstDegrees = worstDirectionError(loaded);
+    const hipsY = loaded.rig.bones.hips.getWorldPosition(new Vector3()).y;
+    loaded.dispose();
+    return { name: loaded.name, kind: loaded.kind, worstDegrees, hipsY };
+  },
+  async vrmRoundTrip(): Promise<{ name: string; kind: string; worstDegrees: number }> {
+    const loaded = await loadCharacterFromBytes(addVrmExtension(await fixtureGlb()), 'fixture.vrm');
+    const worstDegrees = worstDirectionError(loaded);
+    loaded.dispose();
+    return { name: loaded.name, kind: loaded.kind, worstDegrees };
+  },
+  /** Loads the given bytes; the error message if it fails. */
+  async loadError(bytes: number[], fileName: string): Promise<string> {
+    try {
+      (await loadCharacterFromBytes(new Uint8Array(bytes).buffer, fileName)).dispose();
+      return '';
+    } catch (error) {
+      return error instanceof Error ? `${error.name}: ${error.message}` : String(error);
+    }
+  },
+  /** Shows a dropped rig in the view instead of the default dancer. */
+  async showGlbFixture(): Promise<void> {
+    const loaded = await loadCharacterFromBytes(await fixtureGlb(), 'fixture.glb');
+    view.setCharacter(loaded);
+    character.dispose();
+    character = loaded;
+  },
+};
+
+declare global {
+  interface Window {
+    characterHarness?: typeof harness;
+  }
+}
+window.characterHarness = harness;
+harness.renderAt(0);
+status.textContent = 'ready';
