@@ -8,7 +8,9 @@ export default defineConfig({
   preview: { port: 4173, host: '127.0.0.1' },
   build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
   worker: { format: 'es' },
-  optimizeDeps: { exclude: ['onnxruntime-web'] },
+  // meyda and fft.js (CommonJS, used by the audio worker) are pre-bundled at start-up, so a
+  // first page load does not discover them and reload mid-test.
+  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['meyda', 'fft.js'] },
   test: {
     root: '.',
     projects: [

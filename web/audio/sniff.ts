@@ -23,8 +23,20 @@ const MP3_RATES: Record<number, readonly number[]> = {
   0: [11025, 12000, 8000], // MPEG-2.5
 };
 
-/** The first valid MPEG audio frame header at or after `from`; its sample rate, or 0. */
-function mp3SampleRate(bytes: Uint8Array, from: number): number {
+/** Layer III bitrates, kbit/s, by bitrate index: MPEG-1, then MPEG-2/2.5. */
+const MP3_L3_KBPS = {
+  mpeg1: [0, 32, 40, 48, 56, 64, 80, 96, 112, 128, 160, 192, 224, 256, 320],
+  mpeg2: [0, 8, 16, 24, 32, 40, 48, 56, 64, 80, 96, 112, 128, 144, 160],
+} as const;
+
+interface Mp3Frame {
+  sampleRateHz: number;
+  /** 0 when not Layer III (no estimate). */
+  kbps: number;
+}
+
+/** The first valid MPEG audio frame header at or after `from`, or null. */
+function mp3Frame(bytes: Uint8Array, from: number): Mp3Frame | null {
   const end = Math.min(bytes.length - 4, from + 65536);
   for (let i = from; i < end; i++) {
     if (bytes[i] !== 0xff || (bytes[i + 1] & 0xe0) !== 0xe0) continue;
@@ -33,9 +45,14 @@ function mp3SampleRate(bytes: Uint8Array, from: number): number {
     const bitrate = bytes[i + 2] >> 4;
     const rateIndex = (bytes[i + 2] >> 2) & 3;
     if (version === 1 || layer === 0 || bitrate === 0 || bitrate === 15 || rateIndex === 3) continue;
-    return MP3_RATES[version][rateIndex];
+    const table = version === 3 ? MP3_L3_KBPS.mpeg1 : MP3_L3_KBPS.mpeg2;
+    return { sampleRateHz: MP3_RATES[version][rateIndex], kbps: layer === 1 ? table[bitrate] : 0 };
   }
-  return 0;
+  return null;
+}
+
+function mp3SampleRate(bytes: Uint8Array, from: number): number {
+  return mp3Frame(bytes, from)?.sampleRateHz ?? 0;
 }
 
 export function sniffContainer(bytes: Uint8Array): AudioContainer | null {
@@ -123,4 +140,31 @@ export function declaredSampleCount(bytes: Uint8Array): number | null {
 /** Containers whose codec is lossy: their bitrate is bounded, which exposes undecodable bodies. */
 export function isLossy(container: AudioContainer): boolean {
   return container === 'mp3' || container === 'oga' || container === 'opus' || container === 'm4a' || container === 'webm';
+}
+
+/**
+ * Duration the file will decode to, from its header, before decoding (the browser decodes
+ * a whole file into memory, so a 10-hour file must be refused first). Exact for WAV and
+ * FLAC; for MP3 from the first frame's bitrate, for Ogg Vorbis from the nominal bitrate
+ * (VBR files: an estimate). Null where the header does not tell.
+ */
+export function estimateDurationSeconds(head: Uint8Array, fileBytes: number): number | null {
+  const container = sniffContainer(head);
+  const rate = sniffSampleRateHz(head);
+  if (container === 'wav' || container === 'flac') {
+    const samples = declaredSampleCount(head);
+    return samples !== null && rate ? samples / rate : null;
+  }
+  if (container === 'mp3') {
+    const skip = id3v2Size(head);
+    const frame = mp3Frame(head, skip);
+    return frame && frame.kbps > 0 ? ((fileBytes - skip) * 8) / (frame.kbps * 1000) : null;
+  }
+  if (container === 'oga') {
+    const at = ascii(head, 0, Math.min(head.length, 256)).indexOf('\x01vorbis');
+    if (at < 0 || at + 24 > head.length) return null;
+    const nominal = new DataView(head.buffer, head.byteOffset, head.byteLength).getInt32(at + 20, true);
+    return nominal > 0 ? (fileBytes * 8) / nominal : null;
+  }
+  return null;
 }

@@ -1,0 +1,50 @@
+// The analysis Web Worker: all DSP of the browser app runs here, never on the UI thread.
+// It runs analyzeSamples (the code the Node CLI runs) on the decoded channels it is sent.
+import { analyzeSamples } from './analyze.ts';
+import { isAudioAnalysisError } from './errors.ts';
+import { isWorkerRequest, type AnalysisPayload, type WorkerResponse } from './worker-protocol.ts';
+
+interface WorkerScope {
+  postMessage(message: WorkerResponse, transfer?: Transferable[]): void;
+  addEventListener(type: 'message', listener: (event: MessageEvent<unknown>) => void): void;
+}
+
+const scope = self as unknown as WorkerScope;
+const running = new Map<number, AbortController>();
+
+async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
+  const controller = new AbortController();
+  running.set(id, controller);
+  try {
+    const result = await analyzeSamples(channels, sampleRateHz, {
+      signal: controller.signal,
+      onProgress: (progress) => scope.postMessage({ type: 'progress', id, progress }),
+    });
+    const payload: AnalysisPayload = {
+      ...result,
+      layout: result.layout.map((b) => ({ ...b })),
+      warnings: [...decodeWarnings, ...result.warnings],
+    };
+    scope.postMessage({ type: 'result', id, result: payload }, [
+      payload.analysis.buffer,
+      payload.motion.buffer,
+      payload.beatFrames.buffer,
+      payload.beatTimesSeconds.buffer,
+    ] as Transferable[]);
+  } catch (error) {
+    if (isAudioAnalysisError(error)) scope.postMessage({ type: 'error', id, code: error.code, userMessage: error.userMessage });
+    else {
+      const detail = error instanceof Error ? error.message : String(error);
+      scope.postMessage({ type: 'error', id, code: 'internal', userMessage: `The audio analysis failed unexpectedly (${detail}). Please report this with the file you used.` });
+    }
+  } finally {
+    running.delete(id);
+  }
+}
+
+scope.addEventListener('message', (event) => {
+  const message = event.data;
+  if (!isWorkerRequest(message)) return;
+  if (message.type === 'cancel') running.get(message.id)?.abort();
+  else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings);
+});

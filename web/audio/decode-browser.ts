@@ -1,0 +1,47 @@
+// Browser decoding: the browser's own decodeAudioData, in an OfflineAudioContext created
+// at the file's own sample rate (read from the header), so the browser does not resample
+// and our resampler in the worker does, as under Node. Only decoding runs on the UI
+// thread (decodeAudioData itself works off-thread); everything else runs in the worker.
+import { AUDIO_LIMITS, corruptError, emptyFileError, fileTooLargeError, notAudioError, sampleRateError, tooLongError } from './errors.ts';
+import { declaredSampleCount, estimateDurationSeconds, sniffContainer, sniffSampleRateHz } from './sniff.ts';
+
+export interface DecodedChannels {
+  /** One array per channel, at sampleRateHz. */
+  channels: Float32Array[];
+  sampleRateHz: number;
+  warnings: string[];
+}
+
+/** Used when the header does not state the rate (m4a, webm): the browser resamples to it. */
+const FALLBACK_RATE_HZ = 48000;
+
+export async function decodeInBrowser(bytes: ArrayBuffer, name: string): Promise<DecodedChannels> {
+  if (bytes.byteLength === 0) throw emptyFileError(name);
+  if (bytes.byteLength > AUDIO_LIMITS.maxFileBytes) throw fileTooLargeError(name, bytes.byteLength);
+  const head = new Uint8Array(bytes, 0, Math.min(bytes.byteLength, 4096));
+  if (!sniffContainer(head)) throw notAudioError(name);
+  const estimate = estimateDurationSeconds(head, bytes.byteLength);
+  // 10% slack: VBR estimates from the first frame are approximate.
+  if (estimate !== null && estimate > AUDIO_LIMITS.maxDurationSeconds * 1.1) throw tooLongError(estimate);
+  const rate = sniffSampleRateHz(head) ?? FALLBACK_RATE_HZ;
+  if (rate < AUDIO_LIMITS.minSampleRateHz || rate > AUDIO_LIMITS.maxSampleRateHz) throw sampleRateError(rate);
+  const context = new OfflineAudioContext(1, 1, rate);
+  let buffer: AudioBuffer;
+  try {
+    // decodeAudioData detaches its argument: give it a copy, the caller keeps the bytes.
+    buffer = await context.decodeAudioData(bytes.slice(0));
+  } catch (error) {
+    throw corruptError(name, error);
+  }
+  if (buffer.length === 0) throw corruptError(name, new Error('no audio samples decoded'));
+  // Copies: the AudioBuffer keeps its own storage, ours is transferred to the worker.
+  const channels = Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c).slice());
+  const warnings: string[] = [];
+  const declared = declaredSampleCount(head);
+  if (declared !== null && buffer.length < 0.999 * declared) {
+    warnings.push(
+      `"${name}" is truncated: its header promises ${(declared / rate).toFixed(1)} s but it holds ${buffer.duration.toFixed(1)} s; the part present was analysed.`,
+    );
+  }
+  return { channels, sampleRateHz: buffer.sampleRate, warnings };
+}
