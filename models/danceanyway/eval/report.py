@@ -46,6 +46,50 @@ def goal_check(rows: list[dict]) -> dict:
     }
 
 
+def joint_mapping_table() -> list[str]:
+    """The SMPL → ours joint table, taken from the features module's doc (one source)."""
+    from . import features
+
+    return [line.strip() for line in (features.__doc__ or "").splitlines() if line.strip().startswith("|")]
+
+
+def definitions(results: dict) -> list[str]:
+    c = results["config"]
+    return [
+        "Definitions (code: `models/danceanyway/eval/`):",
+        "",
+        f"- Everything at {c['fps']:.0f} fps, metres, Y up; generated and real motion alike (the dataset resamples "
+        "the 25 fps capture to 10 fps with a low-pass). Positions: unit bones × the dataset's mean bone lengths, "
+        "plus the root path.",
+        f"- Unit of evaluation: non-overlapping {c['clipSeconds']:.0f} s clips of each test dance (features, PFC); "
+        f"BAS per whole dance. FID reference and normalization: the training split's ground truth "
+        f"({results['dataset']['referenceClips']} clips), so the Ground truth row is the held-out test dances.",
+        "- Kinetic features (AIST++ `extract_kinetic_features`): per joint mean horizontal / vertical kinetic energy "
+        "and mean energy expenditure, sliding window 2, frame time 0.1 s (the reference's 1/60 s is its true "
+        "frame time), 69-d for our 23 joints.",
+        "- Geometric features (AIST++ `ManualFeatures`, 32 relations of Müller et al.), thresholds from our body "
+        "(humerus, shoulder and hip width measured on the reference set), the reference's double-speed velocity "
+        "unit kept. Joint mapping:",
+        "",
+        *joint_mapping_table(),
+        "",
+        "- FID_k / FID_g: Fréchet distance after normalizing both sets by the reference mean and std (Bailando "
+        "`quantized_metrics`). Div_k / Div_g: mean pairwise Euclidean distance of the normalized features "
+        "(Bailando `calculate_avg_distance`).",
+        f"- BAS: motion beats = local minima of the mean joint speed smoothed with σ = "
+        f"{c['speedSmoothingSigmaFrames']:.3f} frames; score = mean over music beats (our beat tracker, frame "
+        f"round(10 t)) of exp(−d²/2σ²) with σ = {c['beatSigmaFrames']:.2f} frames: Bailando's 5 and 3 frames at "
+        "60 fps, kept as times (83 ms, 50 ms).",
+        "- PFC (EDGE): root acceleration (up clamped at ≥ 0) / its max × left × right foot horizontal speed (each "
+        "foot the slower of ankle and toe, metres per 1/30 s), mean × 10⁴.",
+        f"- 2D: pinhole camera {c['cameraDistanceM']:.0f} m in front of the dancer's frame-0 facing, at root "
+        "height, fixed; image units are metres at that distance; kinetic features and BAS on the 2D keypoints.",
+        "- Baselines: the test dances paired with the next test song's beats; random 10 s training clips "
+        "(drawn from the FID reference set, so their FID only measures sampling noise); the mean training pose "
+        "held still.",
+    ]
+
+
 def markdown(results: dict) -> str:
     lines = []
     prov = results["provenance"]
@@ -62,7 +106,7 @@ def markdown(results: dict) -> str:
             lines.append(f"| {row['name']} | " + " | ".join("–" for _ in COLUMNS) + f" | {row.get('note', '')} |")
             continue
         lines.append(f"| {row['name']} | " + " | ".join(_fmt(row[k]) for k, _ in COLUMNS) + f" | {row['clips']} |")
-    lines += ["", "Div → : closer to the ground truth's value is better. " + results["definitions"]["short"]]
+    lines += ["", "Div → : closer to the ground truth's value is better."]
     goal = results.get("goal", {})
     if goal.get("evaluated"):
         lines += ["", "Goal (full model better than every ablation and baseline on FID_k and BAS; diversity "
@@ -71,7 +115,9 @@ def markdown(results: dict) -> str:
                   f"BAS {'met' if goal['basBeatsAll'] else 'not met, behind ' + _pairs(goal['basBehindBy'])}; "
                   f"diversity {_pairs(goal['diversityRelativeToGroundTruth'], percent=True)} of the ground truth's "
                   f"({'met' if goal['diversityWithin10Percent'] else 'not met'})."]
-    lines += ["", "Extra tests:", ""] + [f"- {line}" for line in results.get("extrasSummary", [])]
+    lines += ["", "Extra tests (module doc of `eval/extras.py`):", ""]
+    lines += [f"- {line}" for line in results.get("extrasSummary", [])]
+    lines += [""] + definitions(results)
     return "\n".join(lines)
 
 

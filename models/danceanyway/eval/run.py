@@ -55,14 +55,6 @@ class RunConfig:
     extras: ExtrasConfig = field(default_factory=ExtrasConfig)
 
 
-DEFINITIONS = (
-    "10 fps, metres, Y up; features and PFC per 10 s clip, BAS per song; FID/Div normalized by the "
-    "training-split ground truth (the FID reference); kinetic frame time 0.1 s; BAS σ = 0.5 frame "
-    "(3 frames at 60 fps), speed smoothing σ = 0.83 frame; PFC as EDGE (× 10⁴, foot speed per 1/30 s); "
-    "2D: fixed pinhole camera 8 m in front of the dancer's frame-0 facing. Definitions: "
-    "models/danceanyway/eval/*.py module docs.")
-
-
 def _cut(seq: Sequence, seconds: float | None, fps: float) -> Sequence:
     if seconds is None or seq.frames <= seconds * fps:
         return seq
@@ -99,8 +91,8 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
         if folder is None:
             where = cfg.models if variant == "full" else cfg.exports / variant
             note = (f"not exported: no spec.json in {where}" if variant == "full" else
-                    f"not trained: train with `python -m danceanyway.train --ablation {variant}` and export "
-                    f"to {where}")
+                    f"not trained: `python -m danceanyway.train --ablation {variant}`, then `python -m "
+                    f"danceanyway.export --run-name cpu-{variant} --out {where}`")
             rows.append({"name": label, "kind": "model" if variant == "full" else "ablation", "note": note})
             log.append(f"{label}: {note}")
             continue
@@ -272,7 +264,6 @@ def evaluate(cfg: RunConfig) -> dict:
                    "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
                    "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,
                    "cameraDistanceM": cfg.table.camera.distance_m, "maxSongSeconds": cfg.max_song_seconds},
-        "definitions": {"short": DEFINITIONS},
         "models": infos, "table": rows, "goal": goal_check(rows), "extras": extras, "extrasSummary": summary,
     }
     return results
