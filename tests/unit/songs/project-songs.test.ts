@@ -2,10 +2,12 @@
 import decode from 'audio-decode';
 import { readFileSync, statSync } from 'node:fs';
 import path from 'node:path';
+import { fileURLToPath } from 'node:url';
 import { describe, expect, test } from 'vitest';
 import { beatsFileOf, parseBeatsFile, PROJECT_SONGS, renderSong, type SongIndexFile } from '../../../scripts/songs/index.ts';
-import { repoRoot } from '../../helpers/browser.ts';
 import { bestLag, snrDb } from './signal.ts';
+
+const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../..');
 
 const songsDir = path.join(repoRoot, 'public/songs');
 const STALE = 'public/songs/ is out of date with scripts/songs/: run `npm run songs` and commit the result';
