@@ -98,6 +98,14 @@ function checkCase(c: BenchCase, file: string, names: ReadonlySet<string>): void
   }
 }
 
+function isThenable(value: unknown): value is PromiseLike<unknown> {
+  return typeof value === 'object' && value !== null && typeof (value as PromiseLike<unknown>).then === 'function';
+}
+
+async function settle(value: unknown): Promise<void> {
+  if (isThenable(value)) await value;
+}
+
 /** A run's time in the case's unit. */
 function figure(c: BenchCase, ms: number): number {
   switch (c.unit) {
@@ -136,10 +144,12 @@ export async function runCases(
     const state = c.setup ? await c.setup() : undefined;
     const timesMs: number[] = [];
     try {
-      for (let i = 0; i < (c.warmup ?? 1); i++) await c.run(state);
+      for (let i = 0; i < (c.warmup ?? 1); i++) await settle(c.run(state));
       for (let i = 0; i < c.iterations; i++) {
         const started = now();
-        await c.run(state);
+        const outcome = c.run(state);
+        // Awaiting only real promises keeps sub-millisecond cases free of a microtask hop.
+        if (isThenable(outcome)) await outcome;
         timesMs.push(now() - started);
       }
     } finally {
@@ -176,7 +186,8 @@ function formatNumber(value: number): string {
   const magnitude = Math.abs(value);
   if (magnitude >= 100) return value.toFixed(0);
   if (magnitude >= 10) return value.toFixed(1);
-  return value.toFixed(magnitude >= 1 ? 2 : 3);
+  if (magnitude >= 1 || magnitude === 0) return value.toFixed(2);
+  return value.toPrecision(3); // per-frame cases: 0.0123 ms stays readable
 }
 
 /** The results as an aligned text table (one row per case). */
