@@ -7,6 +7,7 @@
 #   PARALLEL=1 bash scripts/train_all.sh            # RPS alongside BPS → traj (2 processes)
 #   CONFIG=paper RUN=paper bash scripts/train_all.sh
 #   CONFIG=tiny DATA=/tmp/synthetic OUT=/tmp/models bash scripts/train_all.sh   # a smoke run
+#   TRAJ_AR=1 ABLATIONS=1 bash scripts/train_all.sh   # also the comparison and ablation runs
 #   nohup bash scripts/train_all.sh > ~/.cache/danceanyway/train_all.log 2>&1 &
 #
 # The three stages are independent during training (RPS takes the ground-truth beat
@@ -44,3 +45,20 @@ else
 fi
 "$PY" -m danceanyway.export --run-name "$RUN" --data "$DATA" --out "$OUT"
 echo "train_all: exported run $RUN to $OUT"
+
+# TRAJ_AR=1: the paper's autoregressive trajectory decoder too, for the model card's comparison.
+if [ "${TRAJ_AR:-0}" = "1" ]; then
+  stage traj_ar
+  "$PY" -m danceanyway.train.compare_traj --run-name "$RUN" --data "$DATA"
+fi
+# ABLATIONS=1: retrain RPS as − BPS, − RTC, − rand. and export each next to the others
+# (BPS and traj from the main run) for the evaluation: ~/.cache/danceanyway/exports/$RUN-<variant>.
+if [ "${ABLATIONS:-0}" = "1" ]; then
+  for variant in no-bps no-rtc no-rand; do
+    "$PY" -m danceanyway.train --stage rps --config "$CONFIG" --run-name "$RUN-$variant" --ablation "$variant" \
+      --data "$DATA" --threads "$THREADS" &
+    wait $!
+    "$PY" -m danceanyway.export --run-name "$RUN" --rps-run "$RUN-$variant" --data "$DATA" \
+      --out "$HOME/.cache/danceanyway/exports/$RUN-$variant"
+  done
+fi

@@ -43,11 +43,12 @@ class NetSet:
         return {"bps": self.bps, "rps": self.rps, "traj": self.traj}
 
 
-def load_trained(runs: Path, run_name: str) -> NetSet:
-    """The finished checkpoints of one run (every stage must be done)."""
+def load_trained(runs: Path, run_name: str, rps_run: str | None = None) -> NetSet:
+    """The finished checkpoints of one run (every stage must be done); rps_run takes
+    RPS from another run (an ablation retrains RPS only)."""
     ckpts = {}
     for stage in STAGES:
-        path = stage_dir(runs, run_name, stage) / "ckpt.pt"
+        path = stage_dir(runs, rps_run if stage == "rps" and rps_run else run_name, stage) / "ckpt.pt"
         if not path.exists():
             raise FileNotFoundError(f"export: no {stage} checkpoint at {path}; train it first")
         ckpts[stage] = load_checkpoint(path)
@@ -65,7 +66,7 @@ def load_trained(runs: Path, run_name: str) -> NetSet:
     n_train = len(load_windows(root, "train")["poses"]) if root.exists() else 0
     training = A.TrainingInfo(
         data=f"Dance with Melody (Tang, Jia & Mao 2018) build {root.name}: {n_train} train windows",
-        config=cfg.name, epochs={s: ckpts[s]["config"].optim(s).epochs for s in STAGES},
+        config=cfg.name if not rps_run else f"{cfg.name} (RPS from run {rps_run})", epochs={s: ckpts[s]["config"].optim(s).epochs for s in STAGES},
         date=datetime.now(timezone.utc).date().isoformat())
     return NetSet(skeleton, nets["bps"], nets["rps"], nets["traj"], training, root)
 
