@@ -44,7 +44,8 @@ export class FootContacts {
       const a = Math.max(k - 1, 0) * stride;
       const b = Math.min(k + 1, frames - 1) * stride;
       const span = (b - a) / stride / motion.fps;
-      this.j.forEach(({ heel, toe }, side) => {
+      for (let side = 0; side < 2; side++) {
+        const { heel, toe } = this.j[side];
         const h = k * stride;
         const height = Math.min(p[h + heel * 3 + 1], p[h + toe * 3 + 1]) - this.floorY;
         const dx = (p[b + heel * 3] + p[b + toe * 3] - p[a + heel * 3] - p[a + toe * 3]) / 2;
@@ -52,7 +53,7 @@ export class FootContacts {
         const speed = span > 0 ? Math.hypot(dx, dz) / span : 0;
         const contact = height < this.options.maxHeightMetres && speed < this.options.maxSpeedMetresPerSecond ? 1 : 0;
         (side === 0 ? this.left : this.right)[k] = contact;
-      });
+      }
     }
     this.computed = Math.max(this.computed, last);
   }
@@ -131,7 +132,7 @@ export class FootLock {
     if (!(timeSeconds >= this.lastTime && timeSeconds - this.lastTime < 0.25)) this.locked[0] = this.locked[1] = false;
     this.lastTime = timeSeconds;
     const b = this.rig.bones;
-    for (const side of [0, 1] as const) {
+    for (let side = 0; side < 2; side++) {
       const weight = side === 0 ? leftWeight : rightWeight;
       const upper = side === 0 ? b.leftUpperLeg : b.rightUpperLeg;
       const lower = side === 0 ? b.leftLowerLeg : b.rightLowerLeg;

@@ -32,7 +32,7 @@ type Side = 'left' | 'right';
 type Drive =
   | { kind: 'hips' }
   | { kind: 'spine'; fraction: number }
-  | { kind: 'limb'; side: Side; limb: 'arm' | 'leg'; segment: 0 | 1 | 2 }
+  | { kind: 'limb'; side: 0 | 1; limb: 'arm' | 'leg'; segment: 0 | 1 | 2 }
   | { kind: 'head' }
   | { kind: 'follow' }; // not driven: keeps its local rotation
 
@@ -84,6 +84,24 @@ function smoothstep(lo: number, hi: number, x: number): number {
   return t * t * (3 - 2 * t);
 }
 
+/** One side's motion joints (indices) and this frame's twist hints. */
+interface SideJoints {
+  /** shoulder, elbow, wrist, hand */
+  readonly arm: readonly [number, number, number, number];
+  /** hip, knee, ankle, toe */
+  readonly leg: readonly [number, number, number, number];
+  readonly heel: number;
+  /** Bend-plane normals, scaled by how much the plane is trusted (0 = straight limb). */
+  readonly armHint: Vector3;
+  readonly legHint: Vector3;
+  /** Foot lateral axis, cross(toe − heel, ankle − heel). */
+  readonly footHint: Vector3;
+}
+
+function readJoint(pose: Float32Array, joint: number, out: Vector3): Vector3 {
+  return out.set(pose[joint * 3], pose[joint * 3 + 1], pose[joint * 3 + 2]);
+}
+
 const LIMB_ROLES: Readonly<Record<'arm' | 'leg', readonly [string, string, string]>> = {
   arm: ['UpperArm', 'LowerArm', 'Hand'],
   leg: ['UpperLeg', 'LowerLeg', 'Foot'],
@@ -110,17 +128,20 @@ export class Retargeter {
   private readonly hipsFromPelvis = new Vector3();
   private readonly hipsDelta = new Quaternion();
   private readonly chestDelta = new Quaternion();
-  private readonly limbHint: Record<`${Side}-${'arm' | 'leg'}` | `${Side}-foot`, Vector3> = {
-    'left-arm': new Vector3(), 'right-arm': new Vector3(), 'left-leg': new Vector3(), 'right-leg': new Vector3(),
-    'left-foot': new Vector3(), 'right-foot': new Vector3(),
-  };
+  private readonly sides: readonly [SideJoints, SideJoints];
   private readonly parentInverse = new Matrix4();
   private readonly neck = new Vector3(); // mid-shoulders of the current pose
 
   /** Captures the rig's current pose as its rest pose: build it before animating. */
   constructor(rig: HumanoidRig, skeleton: SkeletonDefinition, motionLegLength: number, options: RetargeterOptions = {}) {
     this.rig = rig;
-    this.j = motionJointIndices(skeleton);
+    const j = (this.j = motionJointIndices(skeleton));
+    const side = (s: Side): SideJoints => ({
+      arm: [j[`${s}_shoulder`], j[`${s}_elbow`], j[`${s}_wrist`], j[`${s}_hand`]],
+      leg: [j[`${s}_hip`], j[`${s}_knee`], j[`${s}_ankle`], j[`${s}_toe`]],
+      heel: j[`${s}_heel`], armHint: new Vector3(), legHint: new Vector3(), footHint: new Vector3(),
+    });
+    this.sides = [side('left'), side('right')];
     this.motionFloorY = options.motionFloorY ?? 0;
     const b = rig.bones;
     restoreRestPose(b.hips);
@@ -150,7 +171,7 @@ export class Retargeter {
       for (const limb of ['arm', 'leg'] as const) {
         LIMB_ROLES[limb].forEach((name, segment) => {
           const role = `${side}${name}` as HumanoidRole;
-          drives.set(b[role]!, { role, drive: { kind: 'limb', side, limb, segment: segment as 0 | 1 | 2 } });
+          drives.set(b[role]!, { role, drive: { kind: 'limb', side: side === 'left' ? 0 : 1, limb, segment: segment as 0 | 1 | 2 } });
         });
       }
     }
@@ -214,24 +235,23 @@ export class Retargeter {
   /** Poses the rig from one frame of joint positions (joints × 3, motion metres). */
   apply(pose: Float32Array): void {
     const j = this.j;
-    const at = (name: JointName, out: Vector3) => out.fromArray(pose, j[name] * 3);
     // Body frames: hips from the hip line and spine − mid-hips, chest from the shoulder line.
-    const hipLine = at('left_hip', va).sub(at('right_hip', vb));
-    const midHips = at('left_hip', vb).add(at('right_hip', vc)).multiplyScalar(0.5);
-    const hipsUp = at('spine', vc).sub(midHips);
+    const hipLine = readJoint(pose, j.left_hip, va).sub(readJoint(pose, j.right_hip, vb));
+    const midHips = readJoint(pose, j.left_hip, vb).add(readJoint(pose, j.right_hip, vc)).multiplyScalar(0.5);
+    const hipsUp = readJoint(pose, j.spine, vc).sub(midHips);
     frameRotation(hipLine, hipsUp, this.hipsDelta).multiply(this.hipsRestFrameInverse);
-    const shoulderLine = at('left_shoulder', va).sub(at('right_shoulder', vb));
-    const neck = at('left_shoulder', this.neck).add(at('right_shoulder', vc)).multiplyScalar(0.5);
-    const chestUp = vc.copy(neck).sub(at('spine', vd));
+    const shoulderLine = readJoint(pose, j.left_shoulder, va).sub(readJoint(pose, j.right_shoulder, vb));
+    const neck = readJoint(pose, j.left_shoulder, this.neck).add(readJoint(pose, j.right_shoulder, vc)).multiplyScalar(0.5);
+    const chestUp = vc.copy(neck).sub(readJoint(pose, j.spine, vd));
     frameRotation(shoulderLine, chestUp, this.chestDelta).multiply(this.chestRestFrameInverse);
-    for (const side of ['left', 'right'] as const) {
-      this.limbPlaneNormal(pose, side, 'arm');
-      this.limbPlaneNormal(pose, side, 'leg');
-      // Foot lateral axis from the heel, toe and ankle.
-      const heel = at(`${side}_heel`, va);
-      const toe = at(`${side}_toe`, vb).sub(heel);
-      const ankle = at(`${side}_ankle`, vc).sub(heel);
-      this.limbHint[`${side}-foot`].crossVectors(toe, ankle);
+    for (let s = 0; s < 2; s++) {
+      const side = this.sides[s];
+      limbPlaneNormal(pose, side.arm, side.armHint);
+      limbPlaneNormal(pose, side.leg, side.legHint);
+      const heel = readJoint(pose, side.heel, va);
+      const toe = readJoint(pose, side.leg[3], vb).sub(heel);
+      const ankle = readJoint(pose, side.leg[2], vc).sub(heel);
+      side.footHint.crossVectors(toe, ankle);
     }
 
     const top = this.rig.bones.hips.parent;
@@ -255,13 +275,13 @@ export class Retargeter {
           node.world.slerpQuaternions(this.hipsDelta, this.chestDelta, drive.fraction).multiply(node.restWorld);
           break;
         case 'head': {
-          const headMid = at('head_a', va).add(at('head_b', vb)).multiplyScalar(0.5).sub(neck);
+          const headMid = readJoint(pose, j.head_a, va).add(readJoint(pose, j.head_b, vb)).multiplyScalar(0.5).sub(neck);
           const hint = vb.copy(this.restLeft).applyQuaternion(this.chestDelta);
           this.aimedWorld(node, headMid, hint);
           break;
         }
         case 'limb':
-          this.limbWorld(node, parentWorld, pose, drive.side, drive.limb, drive.segment);
+          this.limbWorld(node, parentWorld, pose, this.sides[drive.side], drive.limb, drive.segment);
           break;
       }
       node.object.quaternion.copy(qa.copy(parentWorld).invert().multiply(node.world));
@@ -276,31 +296,14 @@ export class Retargeter {
     hips.updateMatrixWorld(true);
   }
 
-  /** Normal of the upper/lower segment plane of one limb, blended to rest twist when straight. */
-  private limbPlaneNormal(pose: Float32Array, side: Side, limb: 'arm' | 'leg'): void {
-    const names = limb === 'arm' ? (['shoulder', 'elbow', 'wrist'] as const) : (['hip', 'knee', 'ankle'] as const);
-    const j = this.j;
-    const a = j[`${side}_${names[0]}`] * 3;
-    const m = j[`${side}_${names[1]}`] * 3;
-    const e = j[`${side}_${names[2]}`] * 3;
-    va.set(pose[m] - pose[a], pose[m + 1] - pose[a + 1], pose[m + 2] - pose[a + 2]);
-    vb.set(pose[e] - pose[m], pose[e + 1] - pose[m + 1], pose[e + 2] - pose[m + 2]);
-    const out = this.limbHint[`${side}-${limb}`];
-    out.crossVectors(va, vb);
-    const sine = out.length() / Math.max(va.length() * vb.length(), 1e-12);
-    // Weight of the measured plane; the rest of the hint comes from the rest twist (limbWorld).
-    out.normalize().multiplyScalar(smoothstep(STRAIGHT_SIN_LOW, STRAIGHT_SIN_HIGH, sine));
-  }
-
-  private limbWorld(node: Node, parentWorld: Quaternion, pose: Float32Array, side: Side, limb: 'arm' | 'leg', segment: 0 | 1 | 2): void {
-    const j = this.j;
-    const chain = limb === 'arm' ? (['shoulder', 'elbow', 'wrist', 'hand'] as const) : (['hip', 'knee', 'ankle', 'toe'] as const);
-    const from = j[`${side}_${chain[segment]}`] * 3;
-    const to = j[`${side}_${chain[segment + 1]}`] * 3;
+  private limbWorld(node: Node, parentWorld: Quaternion, pose: Float32Array, side: SideJoints, limb: 'arm' | 'leg', segment: 0 | 1 | 2): void {
+    const chain = limb === 'arm' ? side.arm : side.leg;
+    const from = chain[segment] * 3;
+    const to = chain[segment + 1] * 3;
     const aim = vc.set(pose[to] - pose[from], pose[to + 1] - pose[from + 1], pose[to + 2] - pose[from + 2]);
     const hint = vd;
     if (limb === 'leg' && segment === 2) {
-      hint.copy(this.limbHint[`${side}-foot`]);
+      hint.copy(side.footHint);
       if (hint.lengthSq() < 1e-12) hint.copy(node.restHint).applyQuaternion(parentWorld);
     } else {
       // Rest twist carried along: the parent's rotation since rest, then the shortest swing.
@@ -308,7 +311,7 @@ export class Retargeter {
       vb.copy(node.restAim).applyQuaternion(qb);
       qa.setFromUnitVectors(vb.normalize(), va.copy(aim).normalize());
       hint.copy(node.restHint).applyQuaternion(qb).applyQuaternion(qa);
-      const measured = this.limbHint[`${side}-${limb}`];
+      const measured = limb === 'arm' ? side.armHint : side.legHint;
       const w = measured.length();
       hint.multiplyScalar(1 - w).add(measured);
     }
@@ -341,6 +344,21 @@ export function restoreRestPose(hips: Object3D): void {
     object.quaternion.copy(quaternion);
   }
   hips.updateMatrixWorld(true);
+}
+
+/**
+ * Normal of a limb's upper/lower segment plane (chain: root, middle, end joints) into
+ * `out`, scaled by how much to trust it: 0 for a straight limb, whose plane is noise.
+ */
+function limbPlaneNormal(pose: Float32Array, chain: readonly number[], out: Vector3): void {
+  const a = chain[0] * 3;
+  const m = chain[1] * 3;
+  const e = chain[2] * 3;
+  va.set(pose[m] - pose[a], pose[m + 1] - pose[a + 1], pose[m + 2] - pose[a + 2]);
+  vb.set(pose[e] - pose[m], pose[e + 1] - pose[m + 1], pose[e + 2] - pose[m + 2]);
+  out.crossVectors(va, vb);
+  const sine = out.length() / Math.max(va.length() * vb.length(), 1e-12);
+  out.normalize().multiplyScalar(smoothstep(STRAIGHT_SIN_LOW, STRAIGHT_SIN_HIGH, sine));
 }
 
 /** Mean hip-to-ankle length of a pose (joints × 3, metres), both legs. */

@@ -54,7 +54,8 @@ export class MotionSampler {
     const k = Math.min(Math.floor(x), frames - 1);
     const u = x - k;
     if (u === 0) {
-      out.set(positions.subarray(k * stride, k * stride + stride));
+      const o = k * stride;
+      for (let i = 0; i < stride; i++) out[i] = positions[o + i]; // no subarray view: no allocation
       return true;
     }
     const o0 = Math.max(k - 1, 0) * stride;

@@ -35,6 +35,9 @@ export class DanceView {
   private readonly resizeObserver: ResizeObserver | null;
   private readonly options: DanceViewOptions;
   private disposed = false;
+  /** The current animator's motion → world mapping, made once (no closure per frame). */
+  private readonly toRigWorld = (pose: Float32Array, joint: number, out: Vector3): Vector3 =>
+    this.animator ? this.animator.retargeter.toRigWorld(pose, joint, out) : out.fromArray(pose, joint * 3);
 
   constructor(readonly canvas: HTMLCanvasElement, options: DanceViewOptions = {}) {
     this.options = options;
@@ -96,7 +99,7 @@ export class DanceView {
     if (animator) {
       animator.update(timeSeconds, wallDeltaSeconds);
       animator.centre(this.focus);
-      this.stick?.update(animator.pose, (pose, joint, out) => animator.retargeter.toRigWorld(pose, joint, out));
+      this.stick?.update(animator.pose, this.toRigWorld);
       this.stage.followLight(this.focus);
       this.focus.y += FOCUS_ABOVE_HIPS;
     } else this.focus.set(0, 0.95, 0);
