@@ -4,8 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from danceanyway.data.features import (FEATURE_DIM, FeatureFile, align_to_dance, frame_of, read_feature_file,
-                                       write_feature_file)
+from danceanyway.data.features import (FEATURE_DIM, FeatureFile, align_to_dance, feature_code_version, frame_of,
+                                       read_feature_file, write_feature_file)
 from data_synth import song_features
 
 
@@ -52,3 +52,22 @@ def test_offset_past_song_end_raises():
     features = FeatureFile(motion=motion, beat_times_seconds=beats, duration_seconds=10.0, tempo_bpm=120.0)
     with pytest.raises(ValueError, match="past the song's end"):
         align_to_dance(features, 10.5, 100)
+
+
+def test_feature_code_version_follows_the_cli_import_graph_only(tmp_path):
+    (tmp_path / "web" / "cli").mkdir(parents=True)
+    (tmp_path / "web" / "audio").mkdir()
+    (tmp_path / "node_modules" / "meyda").mkdir(parents=True)
+    (tmp_path / "node_modules" / "meyda" / "package.json").write_text('{"version": "5.6.3"}')
+    (tmp_path / "web" / "cli" / "features.ts").write_text("import { a } from '../audio/a.ts';\n")
+    (tmp_path / "web" / "audio" / "a.ts").write_text("import Meyda from 'meyda';\nimport type { B } from './b.ts';\n")
+    (tmp_path / "web" / "audio" / "b.ts").write_text("export type B = number;\n")
+    (tmp_path / "web" / "audio" / "worker.ts").write_text("export const unrelated = 1;\n")
+    first = feature_code_version(tmp_path)
+    (tmp_path / "web" / "audio" / "worker.ts").write_text("export const unrelated = 2;\n")
+    assert feature_code_version(tmp_path) == first
+    (tmp_path / "web" / "audio" / "b.ts").write_text("export type B = string;\n")
+    second = feature_code_version(tmp_path)
+    assert second != first
+    (tmp_path / "node_modules" / "meyda" / "package.json").write_text('{"version": "5.7.0"}')
+    assert feature_code_version(tmp_path) != second

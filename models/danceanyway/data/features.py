@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -24,8 +25,8 @@ FEATURE_DIM = 73
 FEATURE_LAYOUT = (("mfcc", 0, 20), ("mfcc_delta", 20, 20), ("mfcc_delta2", 40, 20),
                   ("chroma_cens", 60, 12), ("onset_strength", 72, 1))
 REPO_ROOT = Path(__file__).resolve().parents[3]
-# Sources whose change changes the features (hashed into the cache key and build id).
-FEATURE_SOURCES = ("web/audio", "web/cli/features.ts")
+# The engine's entry point; what it imports is hashed into the cache key and build id.
+FEATURE_CLI = Path("web/cli/features.ts")
 
 
 def frame_of(time_seconds: np.ndarray | float) -> np.ndarray:
@@ -86,15 +87,42 @@ def write_feature_file(folder: Path, motion: np.ndarray, beat_times_seconds: np.
     (folder / "features.json").write_text(json.dumps(meta))
 
 
+_IMPORT = re.compile(r"""(?:from|import)\s*\(?\s*['"]([^'"]+)['"]""")
+
+
+def _engine_sources(entry: Path) -> tuple[list[Path], set[str]]:
+    """Files reachable from entry through relative imports, and the packages they import."""
+    seen: dict[Path, None] = {}
+    packages: set[str] = set()
+    todo = [entry.resolve()]
+    while todo:
+        path = todo.pop()
+        if path in seen or not path.is_file():
+            continue
+        seen[path] = None
+        for spec in _IMPORT.findall(path.read_text(encoding="utf-8", errors="replace")):
+            if spec.startswith("."):
+                todo.append((path.parent / spec).resolve())
+            elif not spec.startswith("node:"):
+                packages.add("/".join(spec.split("/")[:2]) if spec.startswith("@") else spec.split("/")[0])
+    return sorted(seen), packages
+
+
 def feature_code_version(repo_root: Path = REPO_ROOT) -> str:
-    """Hash of the analysis engine's sources: new code, new features."""
+    """Hash of what makes the features: the CLI's import graph and its packages' versions.
+
+    Only code the feature CLI reaches counts, so edits elsewhere in web/ (the UI, the
+    worker) keep the cached features and the dataset build.
+    """
     digest = hashlib.sha256()
-    for entry in FEATURE_SOURCES:
-        path = repo_root / entry
-        files = sorted(path.rglob("*.ts")) if path.is_dir() else [path] if path.is_file() else []
-        for file in files:
-            digest.update(str(file.relative_to(repo_root)).encode())
-            digest.update(file.read_bytes())
+    files, packages = _engine_sources(repo_root / FEATURE_CLI)
+    for file in files:
+        digest.update(str(file.relative_to(repo_root.resolve())).encode())
+        digest.update(file.read_bytes())
+    for package in sorted(packages):
+        manifest = repo_root / "node_modules" / package / "package.json"
+        version = json.loads(manifest.read_text()).get("version", "?") if manifest.is_file() else "missing"
+        digest.update(f"{package}@{version}".encode())
     return digest.hexdigest()[:16]
 
 
