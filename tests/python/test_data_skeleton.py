@@ -63,3 +63,12 @@ def test_skeleton_dict_carries_lengths_and_rejects_wrong_shape():
     assert d["names"][21] == "left_hand_extra" and d["boneChildren"][0] == 0 and len(d["boneLengths"]) == 22
     with pytest.raises(ValueError, match="expected shape"):
         sk.skeleton_dict(np.ones(23))
+
+
+def test_reference_lengths_give_a_standing_figure_of_human_height():
+    lengths = np.asarray(sk.REFERENCE_BONE_LENGTHS_M)
+    assert lengths.shape == (sk.NUM_BONES,) and (lengths > 0.05).all()
+    standing = sk.unit_bones(TEMPLATE_CM[None].astype(np.float64))[0]
+    pose = sk.forward_kinematics(standing, lengths, np.zeros(3))
+    height = pose[:, 1].max() - pose[:, 1].min()
+    assert 1.3 < height < 2.0

@@ -56,6 +56,13 @@ LEFT_RIGHT: tuple[tuple[int, int], ...] = (
     (12, 3), (13, 4), (14, 5), (15, 6), (16, 7), (17, 8), (18, 9), (19, 10), (20, 11),
     (21, 22), (1, 0),
 )
+# Mean bone lengths (m) over every frame of the 38 paired sequences, bone order =
+# BONE_CHILDREN. Each build measures its own data and writes them to skeleton.json;
+# these are for code that has no build at hand.
+REFERENCE_BONE_LENGTHS_M: tuple[float, ...] = (
+    0.48177, 0.48938, 0.33786, 0.29839, 0.11675, 0.14352, 0.18661, 0.47418, 0.33006, 0.1196, 0.21326,
+    0.34837, 0.29189, 0.17017, 0.1214, 0.18815, 0.48518, 0.33545, 0.12266, 0.22493, 0.11961, 0.27574,
+)
 NUM_JOINTS = len(JOINT_NAMES)
 BONE_CHILDREN: tuple[int, ...] = tuple(j for j, p in enumerate(PARENTS) if p >= 0)
 NUM_BONES = len(BONE_CHILDREN)
