@@ -11,8 +11,8 @@ from danceanyway.eval.camera import facing_direction, project_to_camera
 from danceanyway.eval.extras import (
     ExtrasConfig, cadence_change, discontinuity, seed_diversity, stretch_song, tempo_scaling,
 )
-from danceanyway.eval.features import BodyScale
 from danceanyway.eval.generate import Dance, GenerationConfig
+from danceanyway.eval.table import TableConfig, make_reference
 from test_eval_features import standing_pose
 
 FPS = 10.0
@@ -120,11 +120,10 @@ def test_a_late_or_deaf_dancer_does_not_follow_the_jump():
 
 def test_seed_diversity_is_zero_for_a_seed_blind_dancer_and_bas_holds():
     audio, beats = song(200, 6)
-    reference = np.random.default_rng(1).normal(size=(20, 69))
-    reference_g = np.random.default_rng(2).uniform(size=(20, 32))
-    scale = BodyScale(0.28, 0.4, 0.2)
-    blind = seed_diversity(BeatDancer(seed_sensitive=False), audio, beats, reference, reference_g, scale, ExtrasConfig())
-    varied = seed_diversity(BeatDancer(), audio, beats, reference, reference_g, scale, ExtrasConfig())
+    reference = make_reference([swing(np.arange(0, 300, p), 300, a) for p, a in ((5, 0.5), (6, 0.7), (7, 0.9))],
+                               TableConfig())
+    blind = seed_diversity(BeatDancer(seed_sensitive=False), audio, beats, reference, ExtrasConfig())
+    varied = seed_diversity(BeatDancer(), audio, beats, reference, ExtrasConfig())
     assert blind["divK"] == pytest.approx(0.0, abs=1e-9) and varied["divK"] > 0.01
     assert varied["basMin"] > 0.9 and len(varied["bas"]) == 5
 
@@ -147,5 +146,5 @@ def test_camera_faces_the_dancer():
     assert image[left, 0] > 0 > image[right, 0]  # seen from the front: the dancer's left is image right
     np.testing.assert_allclose(image[JOINT_NAMES.index("head_a"), 1], 0.6, rtol=1e-9)  # same depth: metres
     closer = pose.copy()
-    closer[:, 2] += 4.0  # four metres nearer the camera: twice as large at 8 m
+    closer[:, 2] += 5.0  # five metres nearer the 10 m camera: twice as large
     assert project_to_camera(np.stack([pose, closer]))[1, JOINT_NAMES.index("head_a"), 1] == pytest.approx(1.2)

@@ -1,6 +1,8 @@
 """A fixed perspective camera in front of the dancer, for metrics on 2D keypoints.
 
-Per motion, the camera stands `distance_m` in front of the frame-0 root, at root height,
+Per motion (the table projects each 10 s clip on its own: ballroom dancers cross a floor
+of ±10 m, and within 10 s move up to ~5 m towards a camera placed at their start, so a
+10 m camera never gets close), the camera stands `distance_m` in front of the frame-0 root, at root height,
 along the dancer's frame-0 facing direction (horizontal; from the shoulder and hip lines:
 (left − right) × up, the convention ARCHITECTURE.md uses to name the sides), and looks
 back at the frame-0 root with a level, Y-up image. It stays fixed while the dancer moves.
@@ -20,7 +22,7 @@ from .features import UP_AXIS, joint_index
 
 @dataclass(frozen=True)
 class CameraConfig:
-    distance_m: float = 8.0
+    distance_m: float = 10.0
     min_depth_m: float = 1.0
 
 

@@ -33,9 +33,10 @@ import numpy as np
 
 from ..data.motion import stretch_time
 from ..data.skeleton import ROOT_JOINT
-from .features import MOTION_FPS, BodyScale, geometric_features, kinetic_features, zero_start
+from .features import MOTION_FPS, geometric_features, kinetic_features, zero_start
 from .generate import Dance, Dancer, GenerationConfig
 from .metrics import BeatConfig, beat_align_score, diversity, motion_beats
+from .table import Reference
 
 
 @dataclass(frozen=True)
@@ -123,16 +124,18 @@ def cadence_change(positions: np.ndarray, jump_s: float, tempo_ratio: float, cfg
     }
 
 
-def seed_diversity(dancer: Dancer, audio: np.ndarray, beat_frames: np.ndarray, reference_kinetic: np.ndarray,
-                   reference_geometric: np.ndarray, scale: BodyScale, cfg: ExtrasConfig) -> dict:
+def seed_diversity(dancer: Dancer, audio: np.ndarray, beat_frames: np.ndarray, reference: Reference,
+                   cfg: ExtrasConfig) -> dict:
+    """Whole-dance features per seed; diversity normalized as the table's (varying dimensions only)."""
     kin, geo, bas = [], [], []
     for seed in range(cfg.noise_seed, cfg.noise_seed + cfg.seeds):
         positions = zero_start(dancer.dance(audio, beat_frames, seed).positions)
         kin.append(kinetic_features(positions))
-        geo.append(geometric_features(positions, scale))
+        geo.append(geometric_features(positions, reference.scale))
         bas.append(beat_align_score(positions, beat_frames, BeatConfig(fps=cfg.fps)))
-    return {"seeds": cfg.seeds, "divK": diversity(np.stack(kin), reference_kinetic),
-            "divG": diversity(np.stack(geo), reference_geometric), "bas": bas,
+    return {"seeds": cfg.seeds,
+            "divK": diversity(reference.select("kinetic", np.stack(kin)), reference.ref("kinetic")),
+            "divG": diversity(reference.select("geometric", np.stack(geo)), reference.ref("geometric")), "bas": bas,
             "basMean": float(np.mean(bas)), "basMin": float(np.min(bas)), "basMax": float(np.max(bas))}
 
 

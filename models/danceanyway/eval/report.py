@@ -10,7 +10,7 @@ END = "<!-- eval:end -->"
 
 COLUMNS = (("fid_k", "FID_k ↓"), ("fid_g", "FID_g ↓"), ("div_k", "Div_k →"), ("div_g", "Div_g →"),
            ("bas", "BAS ↑"), ("pfc", "PFC ↓"), ("fid_k_2d", "2D FID_k ↓"), ("div_k_2d", "2D Div_k →"),
-           ("bas_2d", "2D BAS ↑"))
+           ("bas_2d", "2D BAS ↑"), ("motion_beats_per_s", "motion beats/s"))
 COMPETITORS = ("ablation", "baseline")
 
 
@@ -82,8 +82,12 @@ def definitions(results: dict) -> list[str]:
         "60 fps, kept as times (83 ms, 50 ms).",
         "- PFC (EDGE): root acceleration (up clamped at ≥ 0) / its max × left × right foot horizontal speed (each "
         "foot the slower of ankle and toe, metres per 1/30 s), mean × 10⁴.",
-        f"- 2D: pinhole camera {c['cameraDistanceM']:.0f} m in front of the dancer's frame-0 facing, at root "
-        "height, fixed; image units are metres at that distance; kinetic features and BAS on the 2D keypoints.",
+        f"- 2D: pinhole camera {c['cameraDistanceM']:.0f} m in front of the dancer's facing at the start of each "
+        "10 s clip, at root height, fixed during the clip; image units are metres at that distance; kinetic "
+        "features and BAS (per clip) on the 2D keypoints.",
+        "- Feature dimensions constant over the reference set are left out of FID and Div (Bailando's "
+        "normalization would divide them by 1e-10): " + ", ".join(
+            f"{k} {v}" for k, v in results["dataset"]["constantDimensionsLeftOut"].items() if v) + ".",
         "- Baselines: the test dances paired with the next test song's beats; random 10 s training clips "
         "(drawn from the FID reference set, so their FID only measures sampling noise); the mean training pose "
         "held still.",
@@ -106,7 +110,10 @@ def markdown(results: dict) -> str:
             lines.append(f"| {row['name']} | " + " | ".join("–" for _ in COLUMNS) + f" | {row.get('note', '')} |")
             continue
         lines.append(f"| {row['name']} | " + " | ".join(_fmt(row[k]) for k, _ in COLUMNS) + f" | {row['clips']} |")
-    lines += ["", "Div → : closer to the ground truth's value is better."]
+    lines += ["", "Div → : closer to the ground truth's value is better. Motion beats/s: the density of the "
+              "speed minima BAS matches against (music beats: "
+              f"{_fmt(results['table'][0].get('music_beats_per_s'), 2)}/s); jittery motion has many and scores "
+              "a higher BAS by chance, so read BAS next to it."]
     goal = results.get("goal", {})
     if goal.get("evaluated"):
         lines += ["", "Goal (full model better than every ablation and baseline on FID_k and BAS; diversity "

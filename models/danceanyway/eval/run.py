@@ -63,12 +63,17 @@ def _cut(seq: Sequence, seconds: float | None, fps: float) -> Sequence:
                    beat_frames=seq.beat_frames[seq.beat_frames < n])
 
 
-def find_variant(exports: Path, variant: str) -> Path | None:
+def find_variant(exports: Path, variant: str, config: str | None) -> Path | None:
+    """<exports>/<variant>, else <exports>/<config>-<variant> (the full model's config), else the newest *-<variant>."""
     if not exports.is_dir():
         return None
-    found = sorted(p for p in exports.iterdir() if (p / "spec.json").is_file()
-                   and (p.name == variant or p.name.endswith("-" + variant)))
-    return found[-1] if found else None
+    found = [p for p in exports.iterdir() if (p / "spec.json").is_file()
+             and (p.name == variant or p.name.endswith("-" + variant))]
+    for preferred in (variant, f"{config}-{variant}"):
+        match = [p for p in found if p.name == preferred]
+        if match:
+            return match[0]
+    return max(found, key=lambda p: (p / "spec.json").stat().st_mtime) if found else None
 
 
 def model_info(model: DanceModel) -> dict:
@@ -85,8 +90,10 @@ def dance_all(model: DanceModel, test: list[Sequence], cfg: RunConfig) -> list[n
 def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Reference, cfg: RunConfig,
                silence: np.ndarray | None, log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
     rows, infos, full = [], {}, None
-    candidates = [("full", "DanceAnyWay (full)", cfg.models if (cfg.models / "spec.json").is_file() else None)]
-    candidates += [(v, label, find_variant(cfg.exports, v)) for v, label in ABLATIONS]
+    has_full = (cfg.models / "spec.json").is_file()
+    config = json.loads((cfg.models / "spec.json").read_text()).get("training", {}).get("config") if has_full else None
+    candidates = [("full", "DanceAnyWay (full)", cfg.models if has_full else None)]
+    candidates += [(v, label, find_variant(cfg.exports, v, config)) for v, label in ABLATIONS]
     for variant, label, folder in candidates:
         if folder is None:
             where = cfg.models if variant == "full" else cfg.exports / variant
@@ -197,8 +204,7 @@ def run_extras(full: DanceModel, test: list[Sequence], reference: Reference, dat
                            f"→{shift['motionBeatsPerSecondAfter']:.2f} /s, change at {_num(shift['changeSeconds'])} s "
                            f"(delay {_num(shift['delaySeconds'])} s; {'follows' if shift['followed'] else 'does not follow'}"
                            f" within {cfg.extras.shift_tolerance_s:.0f} s)")
-    seeds = seed_diversity(full, song.audio, song.beat_frames, reference.features.kinetic,
-                           reference.features.geometric, reference.scale, cfg.extras)
+    seeds = seed_diversity(full, song.audio, song.beat_frames, reference, cfg.extras)
     ex["seeds"] = {"song": song.name, **seeds}
     summary.append(f"(c) {seeds['seeds']} noise seeds on {song.name}: Div_k {seeds['divK']:.3f}, Div_g "
                    f"{seeds['divG']:.3f} across seeds; BAS {seeds['basMin']:.3f}–{seeds['basMax']:.3f} "
@@ -245,21 +251,22 @@ def evaluate(cfg: RunConfig) -> dict:
     if full is not None and cfg.run_extras:
         extras, summary = run_extras(full, test, reference, dataset, cfg, log)
     untrained = any(i["untrained"] for i in infos.values())
-    full_info = infos.get("full", {})
     results = {
         "version": 1,
         "provenance": {
             "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "runtimeSeconds": time.perf_counter() - started, "threads": cfg.threads, "untrained": untrained,
-            "models": (f"{full_info.get('folder')} (training: {full_info.get('training', {}).get('data')}, "
-                       f"created {full_info.get('createdAt')})" if full_info else "none exported"),
+            "models": "; ".join(f"{v}: {i['folder']} (training: {i['training'].get('data')}, config "
+                                f"{i['training'].get('config')}, created {i['createdAt']})" for v, i in infos.items())
+                      or "none exported",
             "data": f"{dataset.root.name}: {len(test)} test songs, {len(train)} training sequences",
             "silenceRow": "TS features of 3 s of zeros" if silence is not None else "zeros (TS feature CLI failed)",
             "log": log,
         },
         "dataset": {"root": str(dataset.root), "test": [s.name for s in test],
                     "testSeconds": sum(s.frames for s in test) / fps, "trainSequences": len(train),
-                    "referenceClips": int(reference.features.kinetic.shape[0])},
+                    "referenceClips": int(reference.features.kinetic.shape[0]),
+                    "constantDimensionsLeftOut": {k: np.flatnonzero(~v).tolist() for k, v in reference.varying.items()}},
         "config": {"clipSeconds": cfg.table.clip_seconds, "fps": fps, "noiseSeed": cfg.noise_seed,
                    "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
                    "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,

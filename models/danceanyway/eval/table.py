@@ -7,7 +7,8 @@ Units of evaluation (chosen, see the model card):
 - the FID reference is the ground truth of the training split, cut the same way, so the
   "Ground truth" row (the held-out test dances) has a non-zero FID as in the paper;
 - BAS is per whole dance against its song's beats (as Bailando scores whole sequences),
-  averaged over songs; PFC is averaged over clips.
+  averaged over songs; PFC is averaged over clips; 2D BAS is per clip, because the
+  camera is placed anew for every clip (camera.py).
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from .camera import CameraConfig, project_to_camera
 from .features import (
     MOTION_FPS, BodyScale, GeometricConfig, KineticConfig, geometric_features, kinetic_features, zero_start,
 )
-from .metrics import BeatConfig, beat_align_score, diversity, fid, physical_foot_contact
+from .metrics import BeatConfig, beat_align_score, diversity, fid, motion_beats, physical_foot_contact
 
 
 @dataclass(frozen=True)
@@ -63,27 +64,56 @@ def clip_features(motions: list[np.ndarray], scale: BodyScale, cfg: TableConfig)
 
 @dataclass
 class Reference:
-    """Ground-truth statistics every row is measured against."""
+    """Ground-truth statistics every row is measured against.
+
+    Feature dimensions that never vary over the reference clips (ballroom dancers never
+    lift a foot 1.2 humerus lengths, and our rigid spine line makes the two belly→chest
+    relations constant) are left out of FID and diversity: Bailando's normalization would
+    divide them by 1e-10 and any deviation would swamp the other dimensions.
+    """
 
     features: ClipFeatures
     scale: BodyScale
+    varying: dict[str, np.ndarray] = field(default_factory=dict)  # feature kind → (D,) bool
+
+    def select(self, kind: str, feats: np.ndarray) -> np.ndarray:
+        return feats[:, self.varying[kind]]
+
+    def ref(self, kind: str) -> np.ndarray:
+        return self.select(kind, getattr(self.features, kind))
+
+
+FEATURE_KINDS = ("kinetic", "geometric", "kinetic_2d")
 
 
 def make_reference(motions: list[np.ndarray], cfg: TableConfig) -> Reference:
     scale = BodyScale.from_positions(motions)
-    return Reference(clip_features(motions, scale, cfg), scale)
+    feats = clip_features(motions, scale, cfg)
+    varying = {k: getattr(feats, k).std(axis=0) > 1e-9 for k in FEATURE_KINDS}
+    return Reference(feats, scale, varying)
 
 
-def bas_per_song(motions: list[np.ndarray], beats: list[np.ndarray], cfg: TableConfig,
-                 two_d: bool = False) -> list[float]:
+def bas_per_song(motions: list[np.ndarray], beats: list[np.ndarray], cfg: TableConfig) -> list[float]:
     beat_cfg = BeatConfig(fps=cfg.fps)
     scores = []
     for motion, song_beats in zip(motions, beats):
         song_beats = np.asarray(song_beats)
-        if not (song_beats < motion.shape[0]).any():
-            continue  # a song without beats inside the dance cannot be scored
-        shown = project_to_camera(motion, cfg.camera) if two_d else motion
-        scores.append(beat_align_score(shown, song_beats, beat_cfg))
+        if (song_beats < motion.shape[0]).any():  # a song without beats inside the dance cannot be scored
+            scores.append(beat_align_score(motion, song_beats, beat_cfg))
+    return scores
+
+
+def bas_2d_per_clip(motions: list[np.ndarray], beats: list[np.ndarray], cfg: TableConfig) -> list[float]:
+    """BAS of the 2D keypoints, clip by clip (the camera is placed anew for every clip)."""
+    beat_cfg = BeatConfig(fps=cfg.fps)
+    scores = []
+    for motion, song_beats in zip(motions, beats):
+        song_beats = np.asarray(song_beats)
+        for i, clip in enumerate(cut_clips(motion, cfg.clip_frames)):
+            local = song_beats - i * cfg.clip_frames
+            local = local[(local >= 0) & (local < len(clip))]
+            if local.size:
+                scores.append(beat_align_score(project_to_camera(clip, cfg.camera), local, beat_cfg))
     return scores
 
 
@@ -93,20 +123,29 @@ def score_row(motions: list[np.ndarray], beats: list[np.ndarray], reference: Ref
     if len(motions) != len(beats) or not motions:
         raise ValueError(f"score_row: {len(motions)} motions for {len(beats)} beat lists")
     feats = clip_features(motions, reference.scale, cfg)
-    ref = reference.features
     bas = bas_per_song(motions, beats, cfg)
-    bas_2d = bas_per_song(motions, beats, cfg, two_d=True)
+    bas_2d = bas_2d_per_clip(motions, beats, cfg)
     many = feats.kinetic.shape[0] >= 2
+    nan = float("nan")
+
+    def pair(kind: str) -> tuple[np.ndarray, np.ndarray]:
+        return reference.select(kind, getattr(feats, kind)), reference.ref(kind)
+
     return {
-        "fid_k": fid(feats.kinetic, ref.kinetic) if many else float("nan"),
-        "fid_g": fid(feats.geometric, ref.geometric) if many else float("nan"),
-        "div_k": diversity(feats.kinetic, ref.kinetic) if many else float("nan"),
-        "div_g": diversity(feats.geometric, ref.geometric) if many else float("nan"),
-        "bas": float(np.mean(bas)) if bas else float("nan"),
+        "fid_k": fid(*pair("kinetic")) if many else nan,
+        "fid_g": fid(*pair("geometric")) if many else nan,
+        "div_k": diversity(*pair("kinetic")) if many else nan,
+        "div_g": diversity(*pair("geometric")) if many else nan,
+        "bas": float(np.mean(bas)) if bas else nan,
         "pfc": float(np.mean(feats.pfc)),
-        "fid_k_2d": fid(feats.kinetic_2d, ref.kinetic_2d) if many else float("nan"),
-        "div_k_2d": diversity(feats.kinetic_2d, ref.kinetic_2d) if many else float("nan"),
-        "bas_2d": float(np.mean(bas_2d)) if bas_2d else float("nan"),
+        "fid_k_2d": fid(*pair("kinetic_2d")) if many else nan,
+        "div_k_2d": diversity(*pair("kinetic_2d")) if many else nan,
+        "bas_2d": float(np.mean(bas_2d)) if bas_2d else nan,
+        # BAS rises with the number of motion beats (jitter makes many): read it next to their rate
+        "motion_beats_per_s": float(sum(len(motion_beats(m, BeatConfig(fps=cfg.fps))) for m in motions)
+                                    / (sum(m.shape[0] for m in motions) / cfg.fps)),
+        "music_beats_per_s": float(sum(int((np.asarray(b) < m.shape[0]).sum()) for m, b in zip(motions, beats))
+                                   / (sum(m.shape[0] for m in motions) / cfg.fps)),
         "clips": int(feats.kinetic.shape[0]),
         "songs": len(motions),
     }
