@@ -50,7 +50,6 @@ class GenerationConfig:
     seed_conditioning: bool = True
     use_beat_poses: bool = True
     seed_index: int | None = None  # seed-bank entry for window 0; None: noise_seed mod bank size
-    threads: int = 1  # onnxruntime intra-op threads
 
 
 @dataclass
