@@ -171,3 +171,50 @@ def test_body_scale_is_measured_on_the_skeleton():
 def test_zero_start_moves_the_first_root_to_the_origin():
     motion = np.repeat(standing_pose()[None], 3, axis=0) + 5.0
     np.testing.assert_allclose(zero_start(motion)[0, ROOT_JOINT], 0.0)
+
+
+class OneFrameRelations:
+    """The reference's per-frame relation functions (aist_plusplus/features/utils.py semantics)."""
+
+    def __init__(self, points, frame, speed_scale):
+        self.c = {k: v[frame] for k, v in points.items()}
+        self.p = {k: v[frame - 1] for k, v in points.items()}
+        self.k = speed_scale
+
+    def move(self, j1, j2, j3, j4, threshold):
+        velocity = self.c[j3] - self.c[j1] - (self.p[j3] - self.p[j1])
+        direction = self.c[j2] - self.c[j1]
+        return np.dot(velocity, direction) / np.linalg.norm(direction) * self.k > threshold
+
+    def nmove(self, j1, j2, j3, j4, threshold):
+        velocity = self.c[j4] - self.c[j1] - (self.p[j4] - self.p[j1])
+        direction = np.cross(self.c[j3] - self.c[j1], self.c[j2] - self.c[j1])
+        return np.dot(velocity, direction) / np.linalg.norm(direction) * self.k > threshold
+
+    def plane(self, j1, j2, j3, j4, threshold):
+        cross = np.cross(self.c[j3] - self.c[j1], self.c[j2] - self.c[j1])
+        return np.dot(cross, self.c[j4] - self.c[j1]) / np.linalg.norm(cross) > threshold
+
+    def nplane(self, j1, j2, j3, j4, threshold):
+        normal = self.c[j2] - self.c[j1]
+        return np.dot(normal, self.c[j4] - self.c[j3]) / np.linalg.norm(normal) > threshold
+
+    def angle(self, j1, j2, j3, j4, range_deg):
+        a, b = self.c[j2] - self.c[j1], self.c[j4] - self.c[j3]
+        deg = np.degrees(np.arccos(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b))))
+        return range_deg[0] < deg < range_deg[1]
+
+    def fast(self, j, threshold):
+        return np.linalg.norm(self.c[j] - self.p[j]) * self.k > threshold
+
+
+def test_vectorized_relations_match_frame_by_frame_evaluation():
+    from danceanyway.eval.features import _relation_list
+
+    rng = np.random.default_rng(11)
+    motion = standing_pose()[None] + np.cumsum(rng.normal(0, 0.04, size=(40, J, 3)), axis=0)
+    points = smpl_points(motion)
+    loop = np.array([[f() for f in _relation_list(OneFrameRelations(points, t, 20.0), SCALE)]
+                     for t in range(1, len(motion))])
+    np.testing.assert_array_equal(geometric_frames(motion, SCALE), loop)
+    assert 0 < loop.mean() < 1  # the random motion exercises both outcomes
