@@ -75,3 +75,8 @@ def test_card_section_replaces_only_its_markers(tmp_path):
     card.write_text(f"top\n{BEGIN}\nold\n{END}\nbottom\n")
     write_card_section(card, "new")
     assert card.read_text() == f"top\n{BEGIN}\nnew\n{END}\nbottom\n"
+
+
+def test_missing_dataset_is_a_clear_error(tmp_path):
+    with pytest.raises(SystemExit, match="eval: no dataset build at"):
+        main(["--dataset", str(tmp_path / "nothing"), "--out", str(tmp_path / "r.json"), "--no-card"])

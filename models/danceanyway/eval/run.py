@@ -304,7 +304,10 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
 
 def main(argv: list[str] | None = None) -> None:
     cfg = parse_args(argv)
-    results = evaluate(cfg)
+    try:
+        results = evaluate(cfg)
+    except (FileNotFoundError, ValueError) as err:  # missing dataset / models, malformed files
+        raise SystemExit(f"eval: {err}") from None
     write_json(cfg.out, results)
     table = markdown(results)
     if cfg.card is not None:
