@@ -127,9 +127,11 @@ class DanceModel:
     """The exported BPS, RPS and trajectory models of one folder (spec.json + ONNX + seeds)."""
 
     def __init__(self, folder: Path, threads: int = 1, beat_poses: bool = True,
-                 silence: np.ndarray | None = None) -> None:
+                 silence: np.ndarray | None = None, bone_lengths_m: np.ndarray | None = None) -> None:
         """beat_poses=False: the −BPS ablation (no bps.onnx needed, none of its poses used);
-        silence: the (73,) feature row of silence that pads the last window (default zeros)."""
+        silence: the (73,) feature row of silence that pads the last window (default zeros);
+        bone_lengths_m: lengths for dance()'s positions instead of the spec's (the evaluation
+        rebuilds every row with the dataset's, so only directions and root paths differ)."""
         import onnxruntime as ort  # deferred: the metrics need no onnxruntime
 
         self.folder = folder
@@ -147,7 +149,8 @@ class DanceModel:
         self.hop = int(self.spec["hopFrames"])
         self.max_beats = int(self.spec["maxBeats"])
         self.noise_dims = {"bps": int(self.spec["noise"]["bps"]), "rps": int(self.spec["noise"]["rps"])}
-        self.bone_lengths_m = np.asarray(self.spec["boneLengths"], dtype=np.float64)
+        self.spec_bone_lengths_m = np.asarray(self.spec["boneLengths"], dtype=np.float64)
+        self.bone_lengths_m = self.spec_bone_lengths_m if bone_lengths_m is None else np.asarray(bone_lengths_m)
         options = ort.SessionOptions()
         options.intra_op_num_threads = threads
         options.inter_op_num_threads = 1

@@ -88,7 +88,8 @@ def dance_all(model: DanceModel, test: list[Sequence], cfg: RunConfig) -> list[n
 
 
 def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Reference, cfg: RunConfig,
-               silence: np.ndarray | None, log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
+               silence: np.ndarray | None, bone_lengths_m: np.ndarray,
+               log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
     rows, infos, full = [], {}, None
     has_full = (cfg.models / "spec.json").is_file()
     config = json.loads((cfg.models / "spec.json").read_text()).get("training", {}).get("config") if has_full else None
@@ -104,7 +105,12 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
             log.append(f"{label}: {note}")
             continue
         started = time.perf_counter()
-        model = DanceModel(folder, threads=cfg.threads, beat_poses=variant != "no-bps", silence=silence)
+        model = DanceModel(folder, threads=cfg.threads, beat_poses=variant != "no-bps", silence=silence,
+                           bone_lengths_m=bone_lengths_m)
+        gap = float(np.abs(model.spec_bone_lengths_m - bone_lengths_m).max())
+        if gap > 1e-3:
+            log.append(f"{label}: spec.json bone lengths differ from the dataset's by up to {gap * 100:.1f} cm "
+                       "(placeholder lengths?); its dances are rebuilt with the dataset's")
         row = {"name": label, "kind": "model" if variant == "full" else "ablation", "variant": variant,
                **score_row(dance_all(model, test, cfg), beats, reference, cfg.table)}
         rows.append(row)
@@ -245,7 +251,7 @@ def evaluate(cfg: RunConfig) -> dict:
     rows = [{"name": "Ground truth", "kind": "ground truth",
              **score_row([s.positions(dataset.bone_lengths_m) for s in test], beats, reference, cfg.table)}]
     silence = silence_row(cfg, log)
-    models, infos, full = model_rows(test, beats, reference, cfg, silence, log)
+    models, infos, full = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
     extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
     if full is not None and cfg.run_extras:
