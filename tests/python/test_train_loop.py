@@ -109,3 +109,12 @@ def test_trajectory_comparison_on_trained_variants(dataset_root: Path, tmp_path:
     assert results["groundTruth"]["rootErrorMeanM"] == 0.0
     for stage in ("traj", "traj_ar"):
         assert results[stage]["rootErrorMeanM"] > 0.0 and np.isfinite(results[stage]["footSlidingMps"])
+
+
+def test_a_second_trainer_of_the_same_run_is_refused(dataset_root: Path, tmp_path: Path) -> None:
+    folder = loop.stage_dir(tmp_path, "busy", "bps")
+    folder.mkdir(parents=True)
+    with loop.run_lock(folder, enabled=True):
+        with pytest.raises(RuntimeError, match="being trained by another process"):
+            loop.train_stage("bps", tiny(), load_dataset(dataset_root), "busy", tmp_path, max_steps=1, progress_bar=False)
+    loop.train_stage("bps", tiny(), load_dataset(dataset_root), "busy", tmp_path, max_steps=1, progress_bar=False)

@@ -13,6 +13,7 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
+from danceanyway.data import skeleton as canon
 from danceanyway.data.windows import load_windows, resolve_build
 from danceanyway.nets import BeatPoseSynthesis, RepletionGenerator, Skeleton, TrajectoryPredictor
 from danceanyway.train.configs import STAGES, TrainConfig, preset
@@ -43,16 +44,17 @@ class NetSet:
         return {"bps": self.bps, "rps": self.rps, "traj": self.traj}
 
 
-def load_trained(runs: Path, run_name: str, rps_run: str | None = None) -> NetSet:
-    """The finished checkpoints of one run (every stage must be done); rps_run takes
-    RPS from another run (an ablation retrains RPS only)."""
+def load_trained(runs: Path, run_name: str, rps_run: str | None = None, allow_unfinished: bool = False) -> NetSet:
+    """The finished checkpoints of one run (every stage done, unless allow_unfinished:
+    then the latest checkpoints, and the spec says how many epochs each had); rps_run
+    takes RPS from another run (an ablation retrains RPS only)."""
     ckpts = {}
     for stage in STAGES:
         path = stage_dir(runs, rps_run if stage == "rps" and rps_run else run_name, stage) / "ckpt.pt"
         if not path.exists():
             raise FileNotFoundError(f"export: no {stage} checkpoint at {path}; train it first")
         ckpts[stage] = load_checkpoint(path)
-        if not ckpts[stage]["progress"].done:
+        if not ckpts[stage]["progress"].done and not allow_unfinished:
             raise ValueError(f"export: {path} is not finished (epoch {ckpts[stage]['progress'].epoch}); resume training")
     skeleton = Skeleton.from_dict(ckpts["bps"]["skeleton"])
     cfg: TrainConfig = ckpts["rps"]["config"]
@@ -64,9 +66,13 @@ def load_trained(runs: Path, run_name: str, rps_run: str | None = None) -> NetSe
         net.eval()
     root = Path(ckpts["rps"]["data_root"])
     n_train = len(load_windows(root, "train")["poses"]) if root.exists() else 0
+    unfinished = [f"{s} {ckpts[s]['progress'].epoch}/{ckpts[s]['config'].optim(s).epochs}"
+                  for s in STAGES if not ckpts[s]["progress"].done]
     training = A.TrainingInfo(
-        data=f"Dance with Melody (Tang, Jia & Mao 2018) build {root.name}: {n_train} train windows",
-        config=cfg.name if not rps_run else f"{cfg.name} (RPS from run {rps_run})", epochs={s: ckpts[s]["config"].optim(s).epochs for s in STAGES},
+        data=f"Dance with Melody (Tang, Jia & Mao 2018) build {root.name}: {n_train} train windows"
+             + (f"; stopped early (epochs done/planned: {', '.join(unfinished)})" if unfinished else ""),
+        config=cfg.name if not rps_run else f"{cfg.name} (RPS from run {rps_run})",
+        epochs={s: ckpts[s]["progress"].epoch for s in STAGES},
         date=datetime.now(timezone.utc).date().isoformat())
     return NetSet(skeleton, nets["bps"], nets["rps"], nets["traj"], training, root)
 
@@ -110,14 +116,24 @@ def seed_bank(data_root: Path | None, count: int = 8) -> tuple[list[A.SeedClip],
     if len(keep) == 0:
         raise ValueError(f"seeds: no recorded train window in {data_root}")
     picks = keep[np.unique(np.linspace(0, len(keep) - 1, count).round().astype(int))]  # spread over sequences
+    lengths = np.asarray(Skeleton.from_json(resolve_build(data_root) / "skeleton.json").bone_lengths)
     clips = []
     for i in picks:
         seq = names[train["seq_index"][i]] if names else f"seq{train['seq_index'][i]}"
-        height = float(train["root_start"][i, 1])
+        height = root_height_above_floor(train["poses"][i], train["root_disp"][i], lengths)
         genre = {"C": "cha-cha", "R": "rumba", "T": "tango", "W": "waltz"}.get(seq.split("_")[1] if "_" in seq else "", "")
         clips.append(A.SeedClip(f"{seq}@{int(train['start_frame'][i])}", genre, train["poses"][i, :20], height,
                                 train["root_disp"][i, :20]))
     return clips, f"train split of {Path(resolve_build(data_root)).name}"
+
+
+def root_height_above_floor(poses: np.ndarray, root_disp: np.ndarray, lengths: np.ndarray) -> float:
+    """Root height at frame 0 above the window's lowest foot point (the recordings'
+    floors are not all at y = 0: some sequences sit 0.35 m higher)."""
+    root = np.cumsum(root_disp, axis=0)  # relative to frame 0's root
+    joints = canon.forward_kinematics(poses, lengths, root)  # (T, 23, 3)
+    feet = [canon.JOINT_NAMES.index(f"{side}_{part}") for side in ("left", "right") for part in ("ankle", "heel", "toe")]
+    return float(-joints[:, feet, 1].min())
 
 
 def fixture_window(data_root: Path | None) -> A.FixtureWindow:

@@ -120,8 +120,8 @@ def cpu() -> TrainConfig:
                         decoder=TransformerConfig(width=64, heads=1, blocks=8, mlp_ratio=2)),
         # Larger batches and learning rates than the paper's: fewer, cheaper steps per epoch.
         bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=60),
-        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=12),
-        traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=20),
+        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=20),
+        traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=30),
     )
 
 

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import csv
+import fcntl
 import os
 import signal
 import time
@@ -112,6 +113,25 @@ def stage_dir(runs: Path, run_name: str, stage: str) -> Path:
     return runs / run_name / stage
 
 
+@contextmanager
+def run_lock(folder: Path, enabled: bool) -> Iterator[None]:
+    """One trainer per run and stage: a second one would overwrite the first's checkpoints."""
+    if not enabled:
+        yield
+        return
+    with (folder / "lock").open("a+") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            raise RuntimeError(f"{folder} is being trained by another process (pid {f.read().strip() or '?'}); "
+                               "wait for it or stop it (it resumes when started again)") from None
+        f.truncate(0)
+        f.write(str(os.getpid()))
+        f.flush()
+        yield
+
+
 def save_checkpoint(path: Path, stage: Stage, cfg: TrainConfig, progress: Progress, data: Dataset) -> None:
     state = {
         "stage": stage.name, "config": cfg, "progress": progress, "skeleton": data.skeleton.to_dict(),
@@ -166,10 +186,25 @@ def train_stage(
     val_max_windows: int = 256,
 ) -> Path:
     """Train one stage to its configured epochs (or max_steps more steps); returns the checkpoint."""
+    out = stage_dir(runs, run_name, stage_name)
+    out.mkdir(parents=True, exist_ok=True)
+    with run_lock(out, int(os.environ.get("RANK", "0")) == 0):
+        return _train_stage(stage_name, cfg, data, run_name, runs, max_steps, progress_bar, val_max_windows)
+
+
+def _train_stage(
+    stage_name: str,
+    cfg: TrainConfig,
+    data: Dataset,
+    run_name: str,
+    runs: Path,
+    max_steps: int | None,
+    progress_bar: bool,
+    val_max_windows: int,
+) -> Path:
     ctx = init_distributed()
     out = stage_dir(runs, run_name, stage_name)
     ckpt_path = out / "ckpt.pt"
-    out.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(cfg.run.seed)  # identical initial weights on every rank
     resumed = load_checkpoint(ckpt_path) if ckpt_path.exists() else None
     if resumed is not None:

@@ -1,0 +1,42 @@
+"""Export from training checkpoints: finished runs, unfinished ones only on request, ablations."""
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from danceanyway.export.__main__ import main as export_main
+from danceanyway.train import loop
+from danceanyway.train.configs import tiny
+from danceanyway.train.data import load_dataset
+from danceanyway.train.synthetic import write_synthetic_dataset
+
+torch.set_num_threads(1)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    root = write_synthetic_dataset(tmp_path_factory.mktemp("dataset"), {"train": 16, "val": 4, "test": 4})
+    runs = tmp_path_factory.mktemp("runs")
+    data = load_dataset(root)
+    cfg = tiny()
+    for optim in (cfg.bps_optim, cfg.rps_optim, cfg.traj_optim):
+        optim.epochs = 1
+    for stage in ("bps", "traj"):
+        loop.train_stage(stage, cfg, data, "run", runs, progress_bar=False)
+    loop.train_stage("rps", cfg, data, "run", runs, max_steps=1, progress_bar=False)  # unfinished
+    return root, runs
+
+
+def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_path: Path) -> None:
+    root, runs = trained
+    args = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--out", str(tmp_path)]
+    with pytest.raises(ValueError, match="not finished"):
+        export_main(args)
+    export_main(args + ["--allow-unfinished"])
+    spec = json.loads((tmp_path / "spec.json").read_text())
+    assert spec["training"]["epochs"] == {"bps": 1, "rps": 0, "traj": 1}
+    assert "stopped early" in spec["training"]["data"] and spec["training"]["config"] == "tiny"
+    assert spec["boneLengths"] == json.loads((root / "skeleton.json").read_text())["boneLengths"]
+    seeds = json.loads((tmp_path / "seeds.json").read_text())
+    assert seeds["source"].startswith("train split") and 0.5 < seeds["seeds"][0]["rootHeight"] < 2.0
