@@ -156,36 +156,34 @@ export function renderSong(description: SongDescription, options: RenderOptions 
   const stems = options.stems
     ? { drums: new Float32Array(length), kick: new Float32Array(length), bass: new Float32Array(length), chords: new Float32Array(length), arp: new Float32Array(length) }
     : undefined;
-  let scratch = new Float32Array(sampleRateHz);
+  const voices = new VoiceCache(sampleRateHz);
   for (const note of notes) {
     const first = Math.ceil(note.timeSeconds * sampleRateHz);
     const count = Math.min(Math.ceil(voiceLengthSeconds(note.instrument, note.durationSeconds) * sampleRateHz), length - first);
     if (count <= 0) continue;
-    if (scratch.length < count) scratch = new Float32Array(count);
-    const timing: VoiceTiming = { offsetSeconds: first / sampleRateHz - note.timeSeconds, sampleRateHz, count };
     const { gain, pan } = MIX[note.instrument];
     // Chords render one detuned voice per side; everything else once, panned equal-power.
     const passes = note.instrument === 'chord' ? [-0.6, 0.6] : [pan];
     for (let p = 0; p < passes.length; p++) {
-      renderNote(note, scratch, timing, p / passes.length);
+      const voice = voices.get(note, p / passes.length, first / sampleRateHz - note.timeSeconds, count);
       const angle = ((passes[p] + 1) * Math.PI) / 4;
-      const left = Math.cos(angle) * Math.SQRT2;
-      const right = Math.sin(angle) * Math.SQRT2;
+      const left = Math.cos(angle) * Math.SQRT2 * note.velocity;
+      const right = Math.sin(angle) * Math.SQRT2 * note.velocity;
       const monoGain = (gain * (left + right)) / 2;
       if (channelCount === 1) {
-        addScaled(channels[0], first, scratch, count, monoGain);
+        addScaled(channels[0], first, voice, count, monoGain);
       } else {
         const outLeft = channels[0];
         const outRight = channels[1];
         const gainLeft = gain * left;
         const gainRight = gain * right;
         for (let k = 0; k < count; k++) {
-          const x = scratch[k];
+          const x = voice[k];
           outLeft[first + k] += gainLeft * x;
           outRight[first + k] += gainRight * x;
         }
       }
-      if (stems) addScaled(stems[stemOf(note.instrument)], first, scratch, count, monoGain);
+      if (stems) addScaled(stems[stemOf(note.instrument)], first, voice, count, monoGain);
     }
   }
   finishMix(channels, stems ? Object.values(stems) : [], sampleRateHz);
@@ -201,6 +199,45 @@ export function renderSong(description: SongDescription, options: RenderOptions 
     notes,
     ...(stems ? { stems } : {}),
   };
+}
+
+// Drum onsets keep 1/16-sample timing; a pitched note may start up to a sample early.
+const DRUM_OFFSET_STEPS = 16;
+const CACHE_LIMIT_SAMPLES = 32 * 1024 * 1024; // 128 MiB of voices at most
+
+/**
+ * Renders each distinct voice once, at velocity 1 (every voice is linear in velocity), and
+ * hands back the same samples for its repeats, as a sampler plays one recorded hit many
+ * times. Drums are keyed by their sub-sample onset offset too, so beats stay exact.
+ */
+class VoiceCache {
+  private readonly voices = new Map<string, Float32Array>();
+  private cachedSamples = 0;
+  private scratch = new Float32Array(0);
+
+  constructor(private readonly sampleRateHz: number) {}
+
+  get(note: Note, channelPhase: number, offsetSeconds: number, count: number): Float32Array {
+    const isDrum = note.instrument === 'kick' || note.instrument === 'snare' || note.instrument === 'hat' || note.instrument === 'openHat';
+    const step = isDrum ? Math.min(DRUM_OFFSET_STEPS - 1, Math.floor(offsetSeconds * this.sampleRateHz * DRUM_OFFSET_STEPS)) : 0;
+    const key = `${note.instrument}|${note.midi}|${note.durationSeconds}|${channelPhase}|${step}|${count}`;
+    const found = this.voices.get(key);
+    if (found) return found;
+    const full = this.cachedSamples + count <= CACHE_LIMIT_SAMPLES;
+    if (!full && this.scratch.length < count) this.scratch = new Float32Array(count);
+    const out = full ? new Float32Array(count) : this.scratch;
+    const timing: VoiceTiming = {
+      offsetSeconds: isDrum ? (step + 0.5) / (DRUM_OFFSET_STEPS * this.sampleRateHz) : 0,
+      sampleRateHz: this.sampleRateHz,
+      count,
+    };
+    renderNote({ ...note, velocity: 1 }, out, timing, channelPhase);
+    if (full) {
+      this.voices.set(key, out);
+      this.cachedSamples += count;
+    }
+    return out;
+  }
 }
 
 function addScaled(out: Float32Array, first: number, source: Float32Array, count: number, gain: number): void {
