@@ -1,5 +1,7 @@
 import { afterAll, beforeAll, expect, test } from 'vitest';
 import type { ViteDevServer } from 'vite';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
 
 let server: ViteDevServer;
@@ -48,10 +50,14 @@ test('malformed files give clear errors, never a crash', async () => {
   expect(session.problems.list).toEqual([]);
 });
 
-test('a dropped rig shows in the view', async () => {
-  await session.page.evaluate(() => window.characterHarness!.showGlbFixture());
-  const coverage = await session.page.evaluate(() => window.characterHarness!.characterCoverage(1.0));
-  // The fixture has bones only (no mesh): what differs is the absence of the default body.
-  expect(coverage).toBe(0);
+test('a dropped rig shows in the view and dances', async () => {
+  const { page } = session;
+  await page.evaluate(() => window.characterHarness!.showGlbFixture());
+  const coverage = await page.evaluate(() => window.characterHarness!.characterCoverage(1.0));
+  expect(coverage).toBeGreaterThan(0.01); // its skinned cylinders and their shadow
+  await page.evaluate(() => window.characterHarness!.renderAt(1.0, 'rig-a'));
+  await page.evaluate(() => window.characterHarness!.renderAt(1.3, 'rig-b'));
+  expect(await page.evaluate(() => window.characterHarness!.differingFraction('rig-a', 'rig-b'))).toBeGreaterThan(0.002);
+  await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-glb-rig.png') });
   expect(session.problems.list).toEqual([]);
 });

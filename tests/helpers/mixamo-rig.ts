@@ -1,7 +1,10 @@
 // A synthetic Mixamo-named rig, shaped like an FBX→glTF conversion: an "Armature" node
 // scaled by 0.01 and turned Z-up → Y-up, bones in centimetres, and every bone with its
 // own arbitrary rest orientation (real rigs' bone axes follow no convention we rely on).
-import { Bone, Group, Object3D, Quaternion, Vector3 } from 'three';
+import {
+  Bone, BufferAttribute, BufferGeometry, CylinderGeometry, Group, Matrix4, MeshStandardMaterial, Object3D, Quaternion, Skeleton,
+  SkinnedMesh, Vector3,
+} from 'three';
 import { MIXAMO_NAME, type HumanoidRole } from '../../web/character/humanoid.ts';
 import { seededRandom } from './dance-motion.ts';
 
@@ -15,6 +18,8 @@ export interface MixamoFixtureOptions {
   seed?: number;
   /** Roles to leave out (for the missing-bone error). */
   omit?: readonly HumanoidRole[];
+  /** Adds a skinned mesh: one rigid cylinder per bone segment, so the rig can be seen. */
+  withMesh?: boolean;
 }
 
 type Layout = Partial<Record<HumanoidRole, [number, number, number]>>;
@@ -75,5 +80,41 @@ export function buildMixamoFixture(options: MixamoFixtureOptions = {}): { root: 
     bone.updateMatrixWorld(true);
     bones.set(role, bone);
   }
+  if (options.withMesh) root.add(limbMesh(bones));
+  root.updateMatrixWorld(true);
   return { root, armature, bones };
+}
+
+/** Cylinders from each bone to its children, weighted fully to that bone. */
+function limbMesh(bones: Map<HumanoidRole, Bone>): SkinnedMesh {
+  const list = [...bones.values()];
+  const positions: number[] = [];
+  const skinIndex: number[] = [];
+  const up = new Vector3(0, 1, 0);
+  for (const [index, bone] of list.entries()) {
+    const from = bone.getWorldPosition(new Vector3());
+    for (const child of bone.children) {
+      const to = child.getWorldPosition(new Vector3());
+      const length = from.distanceTo(to);
+      if (length < 1e-3) continue;
+      const part = new CylinderGeometry(0.035, 0.03, length, 8);
+      const rotation = new Quaternion().setFromUnitVectors(up, to.clone().sub(from).normalize());
+      part.applyMatrix4(new Matrix4().compose(from.clone().lerp(to, 0.5), rotation, new Vector3(1, 1, 1)));
+      const triangles = part.toNonIndexed().getAttribute('position');
+      for (let i = 0; i < triangles.count; i++) {
+        positions.push(triangles.getX(i), triangles.getY(i), triangles.getZ(i));
+        skinIndex.push(index, 0, 0, 0);
+      }
+    }
+  }
+  // (Merged by hand: BufferGeometryUtils would be one more dependency for the dev server to discover.)
+  const geometry = new BufferGeometry();
+  geometry.setAttribute('position', new BufferAttribute(new Float32Array(positions), 3));
+  geometry.setAttribute('skinIndex', new BufferAttribute(new Uint16Array(skinIndex), 4));
+  geometry.setAttribute('skinWeight', new BufferAttribute(new Float32Array(skinIndex.length).map((_, i) => (i % 4 === 0 ? 1 : 0)), 4));
+  geometry.computeVertexNormals();
+  const mesh = new SkinnedMesh(geometry, new MeshStandardMaterial({ color: 0xb05ad0 }));
+  mesh.name = 'FixtureBody';
+  mesh.bind(new Skeleton(list));
+  return mesh;
 }

@@ -30,9 +30,24 @@ export const DEFAULT_PROPORTIONS: Readonly<BodyProportions> = Object.freeze({
   shouldersAboveWaist: 0.29, shoulderHalfWidth: 0.17, upperArm: 0.28, forearm: 0.25, hand: 0.08, neckToHead: 0.23,
 });
 
-/** Proportions from the skeleton's bone lengths where the tree has that bone (by joint names). */
-export function proportionsFromSkeleton(skeleton: SkeletonDefinition): BodyProportions {
+/**
+ * Proportions from the skeleton's bone lengths where the tree has that bone (by joint
+ * names). Widths are not bone lengths: they come from `referencePose` (one frame,
+ * joints × 3) when given, kept within human limits, else from the defaults.
+ */
+export function proportionsFromSkeleton(skeleton: SkeletonDefinition, referencePose?: Float32Array): BodyProportions {
   const p: BodyProportions = { ...DEFAULT_PROPORTIONS };
+  if (referencePose) {
+    const halfWidth = (a: string, b: string, lo: number, hi: number, fallback: number) => {
+      const i = skeleton.jointNames.indexOf(a) * 3;
+      const j = skeleton.jointNames.indexOf(b) * 3;
+      if (i < 0 || j < 0) return fallback;
+      const d = Math.hypot(referencePose[i] - referencePose[j], referencePose[i + 1] - referencePose[j + 1], referencePose[i + 2] - referencePose[j + 2]) / 2;
+      return Number.isFinite(d) ? Math.min(Math.max(d, lo), hi) : fallback;
+    };
+    p.hipHalfWidth = halfWidth('left_hip', 'right_hip', 0.07, 0.14, p.hipHalfWidth);
+    p.shoulderHalfWidth = halfWidth('left_shoulder', 'right_shoulder', 0.14, 0.24, p.shoulderHalfWidth);
+  }
   const length = (parent: string, child: string): number | null => {
     const lengths = (['left', 'right'] as const).map((side) => {
       const c = skeleton.jointNames.indexOf(`${side}_${child}`.replace(/^(left|right)_spine$/, 'spine'));
@@ -57,6 +72,8 @@ export function proportionsFromSkeleton(skeleton: SkeletonDefinition): BodyPropo
 
 export interface DefaultCharacterOptions {
   proportions?: Partial<BodyProportions>;
+  /** One frame of the motion (joints × 3, metres), for the hip and shoulder widths. */
+  referencePose?: Float32Array;
   shirt?: Color;
   trousers?: Color;
 }
@@ -155,7 +172,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
   const top = shoulderY + 0.03 - torsoBottom;
   parts.push({
     origin: new Vector3(0, torsoBottom, 0), ...partFrame(Y, X),
-    profile: lerpRings([[0.03, 0.13, 0.095], [0.1, 0.168, 0.115], [waist, 0.13, 0.1], [top * 0.75, 0.165, 0.115], [top - 0.06, 0.18, 0.1], [top, 0.14, 0.085]], 22),
+    profile: lerpRings([[0.035, 0.16, 0.1], [0.1, 0.178, 0.115], [0.17, 0.165, 0.11], [waist, 0.13, 0.1], [top * 0.75, 0.165, 0.115], [top - 0.06, 0.18, 0.1], [top, 0.14, 0.085]], 22),
     weights: (_x, pos) => {
       const heights = spineBones.map((r) => L[r].y);
       let w: Weights = [[bone('upperChest'), 1]];
@@ -175,7 +192,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
       }
       return w;
     },
-    color: (_x, pos) => (pos.y < hipY + 0.03 ? trousers : shirt),
+    color: (_x, pos) => (pos.y < hipY + 0.07 ? trousers : shirt), // belt line above the hip joints
   });
   // Neck and head.
   const neckBottom = shoulderY - 0.03;
@@ -228,7 +245,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
     // Hand, a mitten.
     parts.push({
       origin: new Vector3(sx * (wristX - 0.015), shoulderY, 0.0), ...partFrame(new Vector3(sx, 0, 0), Y),
-      profile: ellipsoidProfile(Math.max(p.hand, 0.06) * 0.6 + 0.04, 0.026, 0.05, 12),
+      profile: ellipsoidProfile(Math.max(p.hand, 0.06) * 0.5 + 0.04, 0.025, 0.047, 12),
       weights: (_x, pos) => blend(r('LowerArm'), r('Hand'), Math.abs(pos.x), wristX - 0.02, wristX + 0.01),
       color: () => skin,
     });
@@ -262,7 +279,7 @@ function bodyParts(L: Record<BoneRole, Vector3>, p: BodyProportions, shirt: Colo
 
 /** Builds the default character; pass the motion's skeleton to size it like the dancer. */
 export function createDefaultCharacter(skeleton?: SkeletonDefinition, options: DefaultCharacterOptions = {}): Character {
-  const proportions = { ...(skeleton ? proportionsFromSkeleton(skeleton) : DEFAULT_PROPORTIONS), ...options.proportions };
+  const proportions = { ...(skeleton ? proportionsFromSkeleton(skeleton, options.referencePose) : DEFAULT_PROPORTIONS), ...options.proportions };
   const layout = restLayout(proportions);
   const bones = BONES.map((role) => {
     const b = new Bone();

@@ -60,7 +60,7 @@ function worstDirectionError(target: Character): number {
 }
 
 async function fixtureGlb(): Promise<ArrayBuffer> {
-  const { root } = buildMixamoFixture({ prefix: 'mixamorig:', armatureScale: 0.01 });
+  const { root } = buildMixamoFixture({ prefix: 'mixamorig:', armatureScale: 0.01, withMesh: true });
   const result = await new GLTFExporter().parseAsync(root, { binary: true });
   if (!(result instanceof ArrayBuffer)) throw new Error('GLTFExporter returned JSON, expected GLB');
   return result;
@@ -134,6 +134,20 @@ const harness = {
     } catch (error) {
       return error instanceof Error ? `${error.name}: ${error.message}` : String(error);
     }
+  },
+  /** Rebuilds the default dancer for another skeleton (e.g. public/models/spec.json's). */
+  useSkeleton(skeleton: { jointNames: string[]; parents: number[]; boneChildren: number[]; boneLengthsMetres: number[] }): void {
+    const next = createDefaultCharacter(skeleton);
+    view.setCharacter(next);
+    character.dispose();
+    character = next;
+  },
+  /** Camera at `distance` metres from the dancer's chest, for a closer look. */
+  lookFrom(x: number, y: number, z: number): void {
+    const camera = view.stage.camera;
+    const target = view.camera.controls.target;
+    camera.position.set(target.x + x, target.y + y, target.z + z);
+    view.camera.controls.update();
   },
   /** Shows a dropped rig in the view instead of the default dancer. */
   async showGlbFixture(): Promise<void> {
