@@ -7,7 +7,7 @@ import torch
 
 from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, Skeleton, TrajectoryPredictor
 from danceanyway.nets.graph import BODY_PARTS, joint_graph, part_pooling
-from danceanyway.train.configs import tiny
+from danceanyway.train.configs import preset, tiny
 
 torch.set_num_threads(1)
 SKELETON = Skeleton.canonical()
@@ -121,3 +121,11 @@ def test_autoregressive_trajectory_feeds_back_its_own_output() -> None:
     assert free.shape == (2, 70, 3) and torch.equal(free[:, 0], torch.zeros(2, 3))
     assert torch.allclose(free, forced, atol=1e-5)
     assert not torch.allclose(free[:, 2:], other[:, 2:], atol=1e-4)  # the fed-back displacements matter
+
+
+@pytest.mark.parametrize("name", ["cpu", "paper"])
+def test_shipped_networks_fit_the_15_mb_budget(name: str) -> None:
+    c = preset(name)
+    nets = (BeatPoseSynthesis(SKELETON, c.bps), RepletionGenerator(SKELETON, c.rps), TrajectoryPredictor(SKELETON, c.traj))
+    tensors = [t for n in nets for t in list(n.parameters()) + list(n.buffers()) if t.is_floating_point()]
+    assert 4 * sum(t.numel() for t in tensors) <= 15e6

@@ -83,18 +83,21 @@ class TrainConfig:
 
 
 def paper() -> TrainConfig:
+    """The paper's heads, blocks, optimizer, batch and epochs. Widths are not published;
+    BPS takes the authors' code's 84, RPS and traj the widest that keep the three ONNX
+    files within the app's 15 MB together (≈ 14.3 MB)."""
     pose = PoseEncoderConfig(joint_channels=(64, 64), part_channels=64, out_dim=16)
     return TrainConfig(
         name="paper",
         bps=BpsConfig(audio=AudioEncoderConfig(chroma_dim=4, hidden=64), pose=pose,
-                      transformer=TransformerConfig(width=128, heads=4, blocks=6, mlp_ratio=4)),
+                      transformer=TransformerConfig(width=84, heads=4, blocks=6, mlp_ratio=4)),
         rps=RpsConfig(audio=AudioEncoderConfig(chroma_dim=6, hidden=64), pose=pose,
-                      encoder=TransformerConfig(width=192, heads=8, blocks=6, mlp_ratio=4),
-                      latent=TransformerConfig(width=192, heads=3, blocks=8, mlp_ratio=4),
-                      motion=TransformerConfig(width=192, heads=3, blocks=4, mlp_ratio=4)),
+                      encoder=TransformerConfig(width=96, heads=8, blocks=6, mlp_ratio=2),
+                      latent=TransformerConfig(width=96, heads=3, blocks=8, mlp_ratio=2),
+                      motion=TransformerConfig(width=96, heads=3, blocks=4, mlp_ratio=2)),
         disc=DiscriminatorConfig(pose=pose, gru_hidden=64, frame_hidden=16),
-        traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=128, heads=4, blocks=6, mlp_ratio=4),
-                        decoder=TransformerConfig(width=128, heads=1, blocks=8, mlp_ratio=4)),
+        traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=4),
+                        decoder=TransformerConfig(width=64, heads=1, blocks=8, mlp_ratio=4)),
         bps_optim=OptimConfig(lr=1e-4, betas=(0.5, 0.99), batch_size=8, epochs=500),
         rps_optim=OptimConfig(lr=1e-4, betas=(0.5, 0.99), batch_size=8, epochs=250),
         traj_optim=OptimConfig(lr=1e-5, betas=(0.8, 0.99), batch_size=8, epochs=700),
