@@ -8,6 +8,7 @@ import { Retargeter, motionLegLength } from '../character/retarget.ts';
 import type { Character } from '../character/character.ts';
 import { DanceView } from '../render/dance-view.ts';
 import { PlaybackClock } from '../playback/clock.ts';
+import { SongPlayer } from '../playback/song-player.ts';
 import { proceduralDance, randomPoses } from '../../tests/helpers/dance-motion.ts';
 import { buildMixamoFixture } from '../../tests/helpers/mixamo-rig.ts';
 import { boneDirectionErrors } from '../../tests/helpers/rig-accuracy.ts';
@@ -68,6 +69,8 @@ async function fixtureGlb(): Promise<ArrayBuffer> {
 
 const harness = {
   motionDurationSeconds: motion.durationSeconds,
+  /** Modules for tests that drive them directly in the page. */
+  modules: { SongPlayer },
   /** Renders song time `t` and keeps its pixels under `name`. */
   renderAt(t: number, name?: string): void {
     view.renderAt(t, 0);

@@ -6,12 +6,13 @@ import { PlaybackClock } from './clock.ts';
 
 export class SongPlayer {
   readonly clock: PlaybackClock;
-  private readonly context: AudioContext;
+  private readonly context: BaseAudioContext;
   private readonly buffer: AudioBuffer;
   private readonly output: GainNode;
   private source: AudioBufferSourceNode | null = null;
 
-  constructor(context: AudioContext, buffer: AudioBuffer) {
+  /** `context`: the page's AudioContext, or an OfflineAudioContext (tests step its time with suspend()). */
+  constructor(context: BaseAudioContext, buffer: AudioBuffer) {
     this.context = context;
     this.buffer = buffer;
     this.clock = new PlaybackClock(context, { durationSeconds: buffer.duration });
@@ -25,7 +26,8 @@ export class SongPlayer {
 
   /** Starts (or resumes) playback where the clock stands. */
   async play(): Promise<void> {
-    if (this.context.state === 'suspended') await this.context.resume();
+    // A realtime context may start suspended (autoplay policy); an offline one is driven by its owner.
+    if (this.context.state === 'suspended' && 'close' in this.context) await (this.context as AudioContext).resume();
     if (this.clock.playing) return;
     const now = this.context.currentTime;
     this.clock.play(now);
