@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from danceanyway.data import skeleton as sk
+from danceanyway.data.checks import side_check
 from data_synth import TEMPLATE_CM
 
 
@@ -72,3 +73,11 @@ def test_reference_lengths_give_a_standing_figure_of_human_height():
     pose = sk.forward_kinematics(standing, lengths, np.zeros(3))
     height = pose[:, 1].max() - pose[:, 1].min()
     assert 1.3 < height < 2.0
+
+
+def test_mirrored_dancer_is_still_anatomically_named_and_a_swap_is_caught():
+    positions = TEMPLATE_CM[None] / 100 + np.zeros((4, 1, 1))
+    assert side_check(sk.mirror_positions(positions))["toeForward"] == 1.0
+    assert side_check(sk.mirror_positions(positions))["headLeftCm"] == side_check(positions)["headLeftCm"] > 0
+    swapped_names = positions[:, sk.mirror_permutation()]  # the dataset's own labels: sides exchanged
+    assert side_check(swapped_names)["toeForward"] == 0.0
