@@ -12,23 +12,25 @@ export const CANONICAL_JOINT_NAMES: readonly string[] = Object.freeze([
   'left_toe', 'left_hand_extra', 'right_hand_extra',
 ]);
 
-// A plausible tree rooted at the spine (waist). Consumers map by name, never by this tree.
+// The tree of models/danceanyway/data/skeleton.py (consumers map by name, never by it):
+// head points and hips hang from the spine, forearm markers from the elbows, toe from heel.
 const PARENT_BY_NAME: Readonly<Record<string, string | null>> = {
-  spine: null, head_a: 'spine', head_b: 'head_a',
+  spine: null, head_a: 'spine', head_b: 'spine',
   left_shoulder: 'spine', left_elbow: 'left_shoulder', left_wrist: 'left_elbow', left_hand: 'left_wrist',
-  left_hand_extra: 'left_wrist', right_shoulder: 'spine', right_elbow: 'right_shoulder',
-  right_wrist: 'right_elbow', right_hand: 'right_wrist', right_hand_extra: 'right_wrist',
+  left_hand_extra: 'left_elbow', right_shoulder: 'spine', right_elbow: 'right_shoulder',
+  right_wrist: 'right_elbow', right_hand: 'right_wrist', right_hand_extra: 'right_elbow',
   left_hip: 'spine', left_knee: 'left_hip', left_ankle: 'left_knee', left_heel: 'left_ankle',
-  left_toe: 'left_ankle', right_hip: 'spine', right_knee: 'right_hip', right_ankle: 'right_knee',
-  right_heel: 'right_ankle', right_toe: 'right_ankle',
+  left_toe: 'left_heel', right_hip: 'spine', right_knee: 'right_hip', right_ankle: 'right_knee',
+  right_heel: 'right_ankle', right_toe: 'right_heel',
 };
 
 // Standing rest layout, metres, facing +Z, the person's left along +X, floor at y = 0.
-// Legs 0.45 + 0.42, spine → shoulder about 0.33, upper arm 0.28, forearm 0.25.
+// Legs 0.45 + 0.42, spine → shoulder about 0.33, upper arm 0.28, forearm 0.25; the head
+// points are ear-level, head_b on the left (as the data has them in most sequences).
 const REST_POSITION: Readonly<Record<string, readonly [number, number, number]>> = {
-  spine: [0, 1.07, 0], head_a: [0, 1.5, 0.03], head_b: [0, 1.66, 0],
+  spine: [0, 1.07, 0], head_a: [-0.055, 1.55, 0.0], head_b: [0.055, 1.55, 0.0],
   left_shoulder: [0.17, 1.36, 0], left_elbow: [0.21, 1.08, 0], left_wrist: [0.23, 0.83, 0.01],
-  left_hand: [0.235, 0.75, 0.015], left_hand_extra: [0.22, 0.79, 0.06],
+  left_hand: [0.235, 0.75, 0.015], left_hand_extra: [0.22, 0.97, 0.01],
   left_hip: [0.09, 0.95, 0], left_knee: [0.09, 0.5, 0.0], left_ankle: [0.09, 0.08, 0],
   left_heel: [0.09, 0.02, -0.05], left_toe: [0.09, 0.02, 0.15],
 };

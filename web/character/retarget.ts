@@ -33,7 +33,7 @@ type Drive =
   | { kind: 'hips' }
   | { kind: 'spine'; fraction: number }
   | { kind: 'limb'; side: 0 | 1; limb: 'arm' | 'leg'; segment: 0 | 1 | 2 }
-  | { kind: 'head' }
+  | { kind: 'head'; share: number } // share of the head line's twist: neck ½, head 1
   | { kind: 'follow' }; // not driven: keeps its local rotation
 
 interface Node {
@@ -52,6 +52,10 @@ const UP = new Vector3(0, 1, 0);
 // Below this sine of the bend angle the limb plane is noise: fall back to the rest twist.
 const STRAIGHT_SIN_LOW = Math.sin((8 * Math.PI) / 180);
 const STRAIGHT_SIN_HIGH = Math.sin((25 * Math.PI) / 180);
+
+// Head points closer than this (metres, across the head's aim) give no usable head line.
+const HEAD_LINE_SHORT = 0.02;
+const HEAD_LINE_LONG = 0.05;
 
 // Per-frame scratch (the retargeter allocates nothing per frame).
 const m4 = new Matrix4();
@@ -131,6 +135,9 @@ export class Retargeter {
   private readonly sides: readonly [SideJoints, SideJoints];
   private readonly parentInverse = new Matrix4();
   private readonly neck = new Vector3(); // mid-shoulders of the current pose
+  private readonly headAim = new Vector3(); // neck → mid head points
+  private readonly chestLeft = new Vector3(); // the body's left, turned with the chest
+  private readonly headLeft = new Vector3(); // the head's left, from the head points
 
   /** Captures the rig's current pose as its rest pose: build it before animating. */
   constructor(rig: HumanoidRig, skeleton: SkeletonDefinition, motionLegLength: number, options: RetargeterOptions = {}) {
@@ -165,8 +172,8 @@ export class Retargeter {
     const spineRoles = (['spine', 'chest', 'upperChest'] as const).filter((r) => b[r]);
     spineRoles.forEach((role, i) => drives.set(b[role]!, { role, drive: { kind: 'spine', fraction: (i + 1) / spineRoles.length } }));
     drives.set(b.hips, { role: 'hips', drive: { kind: 'hips' } });
-    drives.set(b.neck, { role: 'neck', drive: { kind: 'head' } });
-    drives.set(b.head, { role: 'head', drive: { kind: 'head' } });
+    drives.set(b.neck, { role: 'neck', drive: { kind: 'head', share: 0.5 } });
+    drives.set(b.head, { role: 'head', drive: { kind: 'head', share: 1 } });
     for (const side of ['left', 'right'] as const) {
       for (const limb of ['arm', 'leg'] as const) {
         LIMB_ROLES[limb].forEach((name, segment) => {
@@ -244,6 +251,7 @@ export class Retargeter {
     const neck = readJoint(pose, j.left_shoulder, this.neck).add(readJoint(pose, j.right_shoulder, vc)).multiplyScalar(0.5);
     const chestUp = vc.copy(neck).sub(readJoint(pose, j.spine, vd));
     frameRotation(shoulderLine, chestUp, this.chestDelta).multiply(this.chestRestFrameInverse);
+    this.headFrame(pose);
     for (let s = 0; s < 2; s++) {
       const side = this.sides[s];
       limbPlaneNormal(pose, side.arm, side.armHint);
@@ -274,12 +282,9 @@ export class Retargeter {
         case 'spine':
           node.world.slerpQuaternions(this.hipsDelta, this.chestDelta, drive.fraction).multiply(node.restWorld);
           break;
-        case 'head': {
-          const headMid = readJoint(pose, j.head_a, va).add(readJoint(pose, j.head_b, vb)).multiplyScalar(0.5).sub(neck);
-          const hint = vb.copy(this.restLeft).applyQuaternion(this.chestDelta);
-          this.aimedWorld(node, headMid, hint);
+        case 'head':
+          this.aimedWorld(node, this.headAim, vb.copy(this.chestLeft).lerp(this.headLeft, drive.share));
           break;
-        }
         case 'limb':
           this.limbWorld(node, parentWorld, pose, this.sides[drive.side], drive.limb, drive.segment);
           break;
@@ -294,6 +299,27 @@ export class Retargeter {
     if (top) target.applyMatrix4(this.parentInverse.copy(top.matrixWorld).invert());
     hips.position.copy(target);
     hips.updateMatrixWorld(true);
+  }
+
+  /**
+   * Head aim (neck → mid head points) and the head's left. The two head points are
+   * ear-level but neutral (which one is left is not part of the contract), so the line
+   * between them is signed to agree with the chest's left: it gives the head's turn
+   * relative to the chest up to ±90°. When the line is short or along the aim, the
+   * chest's left is used instead.
+   */
+  private headFrame(pose: Float32Array): void {
+    const j = this.j;
+    const a = readJoint(pose, j.head_a, va);
+    const b = readJoint(pose, j.head_b, vb);
+    this.headAim.addVectors(a, b).multiplyScalar(0.5).sub(this.neck);
+    this.chestLeft.copy(this.restLeft).applyQuaternion(this.chestDelta);
+    const line = b.sub(a);
+    const aimLengthSq = this.headAim.lengthSq();
+    if (aimLengthSq > 1e-12) line.addScaledVector(this.headAim, -line.dot(this.headAim) / aimLengthSq);
+    if (line.dot(this.chestLeft) < 0) line.negate();
+    const w = smoothstep(HEAD_LINE_SHORT, HEAD_LINE_LONG, line.length());
+    this.headLeft.copy(line.normalize()).multiplyScalar(w).addScaledVector(this.chestLeft, 1 - w);
   }
 
   private limbWorld(node: Node, parentWorld: Quaternion, pose: Float32Array, side: SideJoints, limb: 'arm' | 'leg', segment: 0 | 1 | 2): void {

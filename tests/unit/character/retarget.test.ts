@@ -1,5 +1,5 @@
 import { describe, expect, test } from 'vitest';
-import { Vector3 } from 'three';
+import { Quaternion, Vector3 } from 'three';
 import { findMixamoRig, MissingBonesError } from '../../../web/character/humanoid.ts';
 import { Retargeter, motionLegLength } from '../../../web/character/retarget.ts';
 import { randomPoses } from '../../helpers/dance-motion.ts';
@@ -59,6 +59,31 @@ describe('Retargeter on a Mixamo-named rig', () => {
       const wanted = bendNormal(p('left_shoulder'), p('left_elbow'), p('left_wrist'));
       worst = Math.max(worst, (hingeNow.angleTo(wanted) * 180) / Math.PI);
     }
+    expect(worst).toBeLessThan(2);
+  });
+
+  test('the head turns with the head points (their line, across the head aim)', () => {
+    const fixture = buildMixamoFixture({ seed: 4 });
+    const rig = findMixamoRig(fixture.root);
+    const retargeter = new Retargeter(rig, motion.skeleton, motionLegLength(motion.skeleton, poseAt(0)));
+    const headRest = rig.bones.head.getWorldQuaternion(new Quaternion()).invert();
+    const leftInHead = rig.bones.leftUpperLeg.getWorldPosition(new Vector3()).sub(rig.bones.rightUpperLeg.getWorldPosition(new Vector3())).normalize().applyQuaternion(headRest);
+    let worst = 0;
+    let turned = 0;
+    for (let k = 0; k < motion.frameCount; k++) {
+      const pose = poseAt(k);
+      retargeter.apply(pose);
+      const p = (name: string) => new Vector3().fromArray(pose, motion.skeleton.jointNames.indexOf(name) * 3);
+      const neck = p('left_shoulder').add(p('right_shoulder')).multiplyScalar(0.5);
+      const aim = p('head_a').add(p('head_b')).multiplyScalar(0.5).sub(neck).normalize();
+      const line = p('head_b').sub(p('head_a')); // head_b is the left one in this generator
+      const wanted = line.addScaledVector(aim, -line.dot(aim)).normalize();
+      const now = leftInHead.clone().applyQuaternion(rig.bones.head.getWorldQuaternion(new Quaternion()));
+      worst = Math.max(worst, (now.angleTo(wanted) * 180) / Math.PI);
+      const chestLeft = p('left_shoulder').sub(p('right_shoulder')).normalize();
+      if (wanted.angleTo(chestLeft) > 0.3) turned++;
+    }
+    expect(turned).toBeGreaterThan(20); // the test poses do turn the head against the chest
     expect(worst).toBeLessThan(2);
   });
 
