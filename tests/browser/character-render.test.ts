@@ -52,6 +52,16 @@ test('the stick figure toggle shows the joints instead of the mesh', async () =>
   expect(session.problems.list).toEqual([]);
 });
 
+test('a motion still streaming is shown as its frames arrive', async () => {
+  const [none, first, beyond, complete] = await session.page.evaluate(() => window.characterHarness!.streaming());
+  // Before any frame the dancer stands in its rest pose; then it dances on what has arrived.
+  expect(none).toBeGreaterThan(0.02);
+  expect(first).toBeGreaterThan(0.03);
+  expect(beyond).toBeGreaterThan(0.03); // past the last frame: holds it, no crash
+  expect(complete).toBeGreaterThan(0.03);
+  expect(session.problems.list).toEqual([]);
+});
+
 test('the pose time follows the real AudioContext clock', async () => {
   const times = await session.page.evaluate(() => window.characterHarness!.audioClockTimes());
   expect(times.length).toBe(20);

@@ -138,6 +138,22 @@ const harness = {
       return error instanceof Error ? `${error.name}: ${error.message}` : String(error);
     }
   },
+  /**
+   * Streams the dance as generation would: no frames, then 30, then all. Returns the
+   * dancer's coverage at each step (0 while there is nothing to show is fine).
+   */
+  streaming(): number[] {
+    const streamed = { ...motion, frameCount: 0, complete: false };
+    view.setMotion(streamed);
+    const coverage = [harness.characterCoverage(1.0)];
+    streamed.frameCount = 30;
+    coverage.push(harness.characterCoverage(1.0), harness.characterCoverage(5.0));
+    streamed.frameCount = motion.frameCount;
+    streamed.complete = true;
+    coverage.push(harness.characterCoverage(5.0));
+    view.setMotion(motion);
+    return coverage;
+  },
   /** Rebuilds the default dancer for another skeleton (e.g. public/models/spec.json's). */
   useSkeleton(skeleton: { jointNames: string[]; parents: number[]; boneChildren: number[]; boneLengthsMetres: number[] }): void {
     const next = createDefaultCharacter(skeleton);
