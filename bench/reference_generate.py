@@ -9,12 +9,18 @@ this) and by the generation benchmark (the same song, in the same run).
 --features DIR holds features.json + motion.f32 (docs/ARCHITECTURE.md "Feature file").
 Writes positions (frames x joints x 3 float32 LE) to --out and prints one JSON line:
 {frames, joints, windows, firstWindowMs, totalMs, loadMs}.
+
+  reference_generate.py --models DIR --serve
+loads the networks once, then answers one JSON line per request line on stdin,
+{"features": DIR, "seed": N, "maxWindows": K or null} -> {"windows", "firstWindowMs", "totalMs"}
+(the benchmark times generation without Python's start-up).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -107,7 +113,7 @@ class ReferenceEngine:
                          for name in ("bps", "rps", "traj")}
 
     def generate(self, motion: np.ndarray, beat_times, seed: int = 0, seed_index: int | None = None,
-                 silence: np.ndarray | None = None):
+                 silence: np.ndarray | None = None, max_windows: int | None = None):
         s = self.spec
         T, S, K, hop, fps = s["windowFrames"], s["seedFrames"], s["maxBeats"], s["hopFrames"], s["fps"]
         B = len(s["boneChildren"])
@@ -121,6 +127,8 @@ class ReferenceEngine:
         noise = GaussianNoise(seed)
         frames = beat_frames_of(beat_times, fps, total)
         count = window_count(total, T, hop)
+        if max_windows is not None:
+            count = min(count, max_windows)
         positions = np.zeros((total, len(s["parents"]), 3), np.float32)
         first_window_s = None
         t_start = time.perf_counter()
@@ -177,8 +185,9 @@ def read_features(folder: Path) -> tuple[np.ndarray, list[float]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", type=Path, required=True)
-    ap.add_argument("--features", type=Path, required=True)
-    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--features", type=Path)
+    ap.add_argument("--out", type=Path)
+    ap.add_argument("--serve", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--seed-index", type=int, default=None)
     ap.add_argument("--silence", type=Path, default=None, help="73 float32 LE: the feature row of silence")
@@ -187,6 +196,17 @@ def main() -> None:
     t0 = time.perf_counter()
     engine = ReferenceEngine(args.models, args.threads)
     load_s = time.perf_counter() - t0
+    if args.serve:
+        print(json.dumps({"ready": True, "loadMs": load_s * 1e3}), flush=True)
+        for line in sys.stdin:
+            request = json.loads(line)
+            motion, beats = read_features(Path(request["features"]))
+            _, count, first_s, total_s = engine.generate(motion, beats, request.get("seed", 0),
+                                                         max_windows=request.get("maxWindows"))
+            print(json.dumps({"windows": count, "firstWindowMs": first_s * 1e3, "totalMs": total_s * 1e3}), flush=True)
+        return
+    if args.features is None or args.out is None:
+        ap.error("--features and --out are required unless --serve")
     motion, beats = read_features(args.features)
     silence = np.fromfile(args.silence, dtype="<f4") if args.silence else None
     positions, count, first_s, total_s = engine.generate(motion, beats, args.seed, args.seed_index, silence)

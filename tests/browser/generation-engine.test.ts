@@ -1,0 +1,206 @@
+// The generation engine in headless Chromium: a Web Worker running onnxruntime-web on
+// the shipped models (public/models), driven through the app's facade (client.ts).
+import { afterAll, beforeAll, expect, test } from 'vitest';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import type { ViteDevServer } from 'vite';
+import type { Page } from 'playwright-core';
+import { openPage, repoRoot, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+import { GenerationEngine, type SongFeatures } from '../../web/generation/engine.ts';
+import { loadModelSet } from '../../web/generation/model-store.ts';
+import { folderModelSource } from '../../web/generation/node-source.ts';
+import { python, syntheticSong, writeFeatureFolder } from '../unit/generation/fixtures.ts';
+
+type ClientModule = typeof import('../../web/generation/client.ts');
+const modelDir = path.join(repoRoot, 'public/models');
+
+let server: ViteDevServer;
+let url: string;
+let session: BrowserSession;
+
+beforeAll(async () => {
+  ({ server, url } = await startAppServer());
+  // The harness page loads the facade alone; the app page would start its own generator.
+  session = await openPage(`${url}generation/harness.html`);
+});
+afterAll(async () => {
+  await session?.close();
+  await server?.close();
+});
+
+interface PageRun {
+  backend: { backend: string; fallbacks: { backend: string; reason: string }[] };
+  origins: Record<string, string>;
+  fixture: Record<string, number>;
+  positions: number[];
+  firstWindowMs: number;
+  totalMs: number;
+  windowsSeen: number;
+  frameCountAtFirst: number;
+  longTasks: number[];
+}
+
+/**
+ * Waits for the harness page's `window.danceClient` (the facade module, loaded by a module
+ * script: the test runner would rewrite an import() written inside page.evaluate).
+ */
+async function installClient(page: Page): Promise<void> {
+  await page.waitForFunction(() => 'danceClient' in window);
+}
+
+/**
+ * Vite's dependency optimizer may reload a page it has just served (a dependency first
+ * seen in the worker, or a cache another server rewrote); the harness reloads to the same
+ * state, so a run cut off that way is run again once.
+ */
+async function onStablePage<T>(page: Page, run: () => Promise<T>): Promise<T> {
+  for (let attempt = 1; ; attempt++) {
+    try {
+      return await run();
+    } catch (error) {
+      const reloaded = error instanceof Error && error.message.includes('Execution context was destroyed');
+      if (!reloaded || attempt === 3) throw error;
+      reloads++;
+      await page.waitForLoadState('load');
+      await installClient(page);
+    }
+  }
+}
+
+let reloads = 0;
+/** The page's problems, less the requests that a dev-server reload cut off. */
+function pageProblems(): string[] {
+  return session.problems.list.filter((p) => !(reloads > 0 && /^request failed: .*\(net::ERR_ABORTED\)$/.test(p)));
+}
+
+/** Creates a generator in the page, optionally checks the fixture, generates one song. */
+async function runInPage(page: Page, song: SongFeatures, options: { seed: number; fixture: boolean; cacheName: string | null }): Promise<PageRun> {
+  await installClient(page);
+  return onStablePage(page, () => page.evaluate(
+    async ({ motion, beats, duration, seed, fixture, cacheName }) => {
+      const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
+      const generator = await DanceGenerator.create({ modelsUrl: '/models/', cacheName });
+      try {
+        const fixtureDiffs = fixture ? await generator.checkFixture() : {};
+        const longTasks: number[] = [];
+        const observer = new PerformanceObserver((list) => {
+          for (const entry of list.getEntries()) longTasks.push(entry.duration);
+        });
+        observer.observe({ type: 'longtask' });
+        const t0 = performance.now();
+        let windowsSeen = 0;
+        const job = generator.generate(
+          { durationSeconds: duration, beatTimesSeconds: beats, motion: Float32Array.from(motion) },
+          { seed, onWindow: () => windowsSeen++ },
+        );
+        const first = await job.firstWindow;
+        const firstWindowMs = performance.now() - t0;
+        const frameCountAtFirst = first.frameCount;
+        const done = await job.done;
+        const totalMs = performance.now() - t0;
+        // Let the observer deliver entries of the last task before reading them.
+        await new Promise((resolve) => setTimeout(resolve, 50));
+        observer.disconnect();
+        return {
+          backend: { backend: generator.backend.backend, fallbacks: [...generator.backend.fallbacks] },
+          origins: { ...generator.modelOrigins },
+          fixture: fixtureDiffs,
+          positions: Array.from(done.positions),
+          firstWindowMs,
+          totalMs,
+          windowsSeen,
+          frameCountAtFirst,
+          longTasks,
+        };
+      } finally {
+        await generator.dispose();
+      }
+    },
+    { motion: Array.from(song.motion), beats: Array.from(song.beatTimesSeconds), duration: song.durationSeconds, ...options },
+  ));
+}
+
+function maxAbsDiff(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  expect(a.length).toBe(b.length);
+  let m = 0;
+  for (let i = 0; i < a.length; i++) m = Math.max(m, Math.abs(a[i] - b[i]));
+  return m;
+}
+
+test('WASM in a worker: WebGPU fallback reported, fixture and engine parity with Node and Python', async () => {
+  const song = syntheticSong(190, 128);
+  const run = await runInPage(session.page, song, { seed: 4, fixture: true, cacheName: null });
+  // Headless Chromium without --enable-unsafe-webgpu has no WebGPU adapter.
+  expect(run.backend.backend).toBe('wasm');
+  expect(run.backend.fallbacks).toHaveLength(1);
+  expect(run.backend.fallbacks[0].backend).toBe('webgpu');
+  expect(run.backend.fallbacks[0].reason).toMatch(/navigator\.gpu|adapter/);
+  console.log(`browser fixture parity (WASM): ${JSON.stringify(run.fixture)}`);
+  expect(Object.keys(run.fixture).sort()).toEqual(['bps.beat_poses', 'rps.poses_out', 'traj.root_disp']);
+  for (const d of Object.values(run.fixture)) expect(d).toBeLessThan(1e-3);
+
+  const engine = await GenerationEngine.create(await loadModelSet(folderModelSource(modelDir)));
+  const node = await engine.generate(song, { seed: 4 });
+  await engine.dispose();
+  const out = path.join(mkdtempSync(path.join(tmpdir(), 'dance-ref-')), 'positions.f32');
+  execFileSync(python, [path.join(repoRoot, 'bench/reference_generate.py'), '--models', modelDir, '--features', writeFeatureFolder(song), '--out', out, '--seed', '4']);
+  const buf = readFileSync(out);
+  const reference = new Float32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4);
+  const vsNode = maxAbsDiff(run.positions, node.positions);
+  const vsPython = maxAbsDiff(run.positions, reference);
+  console.log(`browser engine vs Node ${vsNode.toExponential(2)} m, vs Python ${vsPython.toExponential(2)} m`);
+  expect(vsNode).toBeLessThan(1e-3);
+  expect(vsPython).toBeLessThan(1e-3);
+  expect(pageProblems()).toEqual([]);
+}, 240_000);
+
+test('a 3-minute song streams window by window with no long task on the page', async () => {
+  const song = syntheticSong(1800, 120);
+  const run = await runInPage(session.page, song, { seed: 1, fixture: false, cacheName: null });
+  console.log(`browser WASM, 3-min song: first window ${run.firstWindowMs.toFixed(0)} ms, whole ${run.totalMs.toFixed(0)} ms; long tasks ${JSON.stringify(run.longTasks)}`);
+  expect(run.windowsSeen).toBe(36);
+  expect(run.frameCountAtFirst).toBe(70);
+  expect(run.firstWindowMs).toBeLessThan(run.totalMs / 4);
+  expect(run.longTasks).toEqual([]);
+  expect(run.positions.slice(-69).every((v) => Number.isFinite(v) && v !== 0)).toBe(true);
+  expect(pageProblems()).toEqual([]);
+}, 240_000);
+
+test('the networks are cached by hash: a later visit reads Cache Storage, a damaged copy is fetched again', async () => {
+  const song = syntheticSong(40, 0);
+  await session.page.evaluate(() => caches.delete('generation-test-cache'));
+  const first = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  expect(first.origins).toEqual({ bps: 'network', rps: 'network', traj: 'network' });
+  await session.page.reload();
+  const again = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  expect(again.origins).toEqual({ bps: 'cache', rps: 'cache', traj: 'cache' });
+  const spec = JSON.parse(readFileSync(path.join(modelDir, 'spec.json'), 'utf8')) as { models: { bps: { sha256: string } } };
+  await session.page.evaluate(async (sha) => {
+    const cache = await caches.open('generation-test-cache');
+    await cache.put(new URL(`/__danceanyway-model-cache/${sha}.onnx`, location.href).href, new Response('not a model'));
+  }, spec.models.bps.sha256);
+  const repaired = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  expect(repaired.origins).toEqual({ bps: 'network', rps: 'cache', traj: 'cache' });
+  expect(maxAbsDiff(repaired.positions, again.positions)).toBe(0);
+  expect(maxAbsDiff(first.positions, again.positions)).toBe(0);
+  expect(pageProblems()).toEqual([]);
+}, 240_000);
+
+test('a corrupt model file is refused with a message naming the file', async () => {
+  await session.page.route('**/models/traj.onnx', (route) => route.fulfill({ status: 200, body: Buffer.from('corrupt') }));
+  try {
+    await installClient(session.page);
+    const message = await session.page.evaluate(async () => {
+      const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
+      return DanceGenerator.create({ modelsUrl: '/models/', cacheName: null }).then(
+        () => 'opened',
+        (error: Error) => error.message,
+      );
+    });
+    expect(message).toMatch(/^traj\.onnx: field "models\.traj\.bytes": expected \d+ bytes, got 7 bytes/);
+  } finally {
+    await session.page.unroute('**/models/traj.onnx');
+  }
+});

@@ -1,0 +1,107 @@
+// The generation Web Worker: loads and verifies the model set once, then generates
+// dances window by window, posting each window's positions as soon as it exists. All
+// network runs happen here, so the page's main thread never runs a long task for them.
+/// <reference lib="webworker" />
+import { GenerationEngine } from './engine.ts';
+import { fixtureDifferences, parseFixture } from './fixture.ts';
+import { httpModelSource, loadModelSet } from './model-store.ts';
+import { silenceFeatures } from './silence.ts';
+import type { FromWorker, ToWorker } from './protocol.ts';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+let engine: Promise<GenerationEngine> | null = null;
+let silence: Promise<Float32Array> | null = null;
+const jobs = new Map<number, AbortController>();
+/** Jobs cancelled while still waiting in the queue. */
+const cancelledEarly = new Set<number>();
+// Network runs of one session must not interleave: jobs and checks run one after another.
+let queue: Promise<void> = Promise.resolve();
+const enqueue = (task: () => Promise<void>, fail: (error: unknown) => void): void => {
+  queue = queue.then(task).catch(fail);
+};
+
+const post = (message: FromWorker, transfer: Transferable[] = []): void => self.postMessage(message, transfer);
+const messageOf = (error: unknown): string => (error instanceof Error ? error.message : String(error));
+
+async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void> {
+  const t0 = performance.now();
+  silence = silenceFeatures();
+  const models = await loadModelSet(httpModelSource(message.modelsUrl), { cacheName: message.cacheName });
+  engine = GenerationEngine.create(models, { backends: message.backends });
+  const e = await engine;
+  post({
+    type: 'opened',
+    backend: e.backend,
+    skeleton: e.skeleton,
+    fps: e.spec.fps,
+    seedNames: e.seeds.seeds.map((s) => s.name),
+    modelOrigins: models.origins,
+    modelVersion: e.spec.version,
+    loadMs: performance.now() - t0,
+  });
+}
+
+async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promise<void> {
+  if (!engine || !silence) throw new Error('generation worker: "generate" before "open"');
+  if (cancelledEarly.delete(message.jobId)) return;
+  const e = await engine;
+  const controller = new AbortController();
+  jobs.set(message.jobId, controller);
+  try {
+    const features = { durationSeconds: message.durationSeconds, beatTimesSeconds: message.beatTimesSeconds, motion: message.motion };
+    const motion = e.createMotion(features);
+    const options = { seed: message.seed, seedIndex: message.seedIndex, silenceFeatures: await silence, signal: controller.signal };
+    for await (const w of e.windows(features, motion, options)) {
+      const positions = w.positions.slice();
+      post({ type: 'window', jobId: message.jobId, index: w.index, windowCount: w.windowCount, startFrame: w.startFrame, frameCount: w.frameCount, positions, timings: w.timings }, [positions.buffer]);
+    }
+    post({ type: 'done', jobId: message.jobId });
+  } finally {
+    jobs.delete(message.jobId);
+  }
+}
+
+async function checkFixture(message: Extract<ToWorker, { type: 'check-fixture' }>): Promise<void> {
+  if (!engine) throw new Error('generation worker: "check-fixture" before "open"');
+  const e = await engine;
+  const response = await fetch(message.url);
+  if (!response.ok) throw new Error(`Could not fetch ${message.url}: HTTP ${response.status}`);
+  const fixture = parseFixture(await response.json(), 'fixture.json');
+  const differences = await fixtureDifferences((name, feeds) => e.runNetwork(name, feeds), fixture);
+  post({ type: 'fixture', requestId: message.requestId, differences, tolerance: fixture.tolerance });
+}
+
+self.onmessage = (event: MessageEvent<ToWorker>): void => {
+  const message = event.data;
+  const fail = (error: unknown): void => {
+    const ids = message.type === 'generate' ? { jobId: message.jobId } : message.type === 'check-fixture' ? { requestId: message.requestId } : {};
+    post({ type: 'error', ...ids, message: messageOf(error) });
+  };
+  switch (message.type) {
+    case 'open':
+      open(message).catch(fail);
+      break;
+    case 'generate':
+      enqueue(() => generate(message), fail);
+      break;
+    case 'cancel': {
+      const job = jobs.get(message.jobId);
+      if (job) job.abort();
+      else cancelledEarly.add(message.jobId);
+      break;
+    }
+    case 'check-fixture':
+      enqueue(() => checkFixture(message), fail);
+      break;
+    case 'close':
+      for (const job of jobs.values()) job.abort();
+      // After the running job stops: release the sessions, then say so.
+      enqueue(async () => {
+        await (await engine)?.dispose();
+        engine = null;
+        post({ type: 'closed' });
+      }, fail);
+      break;
+  }
+};

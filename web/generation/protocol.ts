@@ -1,0 +1,55 @@
+// Messages between the app (client.ts) and the generation worker (generation.worker.ts).
+import type { BackendName, BackendReport } from './onnx.ts';
+import type { ModelOrigin } from './model-store.ts';
+import type { SkeletonDefinition } from '../motion/types.ts';
+import type { WindowTimings } from './engine.ts';
+
+export type ToWorker =
+  | {
+      readonly type: 'open';
+      readonly modelsUrl: string;
+      readonly backends?: readonly BackendName[];
+      readonly cacheName?: string | null;
+    }
+  | {
+      readonly type: 'generate';
+      readonly jobId: number;
+      readonly durationSeconds: number;
+      readonly beatTimesSeconds: Float64Array;
+      /** (frames × 73), transferred. */
+      readonly motion: Float32Array;
+      readonly seed: number;
+      readonly seedIndex?: number;
+    }
+  | { readonly type: 'cancel'; readonly jobId: number }
+  | { readonly type: 'check-fixture'; readonly requestId: number; readonly url: string }
+  | { readonly type: 'close' };
+
+export interface OpenedInfo {
+  readonly backend: BackendReport;
+  readonly skeleton: SkeletonDefinition;
+  readonly fps: number;
+  readonly seedNames: readonly string[];
+  readonly modelOrigins: Readonly<Record<string, ModelOrigin>>;
+  readonly modelVersion: string | number;
+  /** Fetch + verify + session creation, milliseconds. */
+  readonly loadMs: number;
+}
+
+export type FromWorker =
+  | ({ readonly type: 'opened' } & OpenedInfo)
+  | {
+      readonly type: 'window';
+      readonly jobId: number;
+      readonly index: number;
+      readonly windowCount: number;
+      readonly startFrame: number;
+      readonly frameCount: number;
+      /** (frameCount × joints × 3), transferred. */
+      readonly positions: Float32Array;
+      readonly timings: WindowTimings;
+    }
+  | { readonly type: 'done'; readonly jobId: number }
+  | { readonly type: 'closed' }
+  | { readonly type: 'fixture'; readonly requestId: number; readonly differences: Record<string, number>; readonly tolerance: number }
+  | { readonly type: 'error'; readonly jobId?: number; readonly requestId?: number; readonly message: string };
