@@ -78,7 +78,9 @@ def find_variant(exports: Path, variant: str, config: str | None) -> Path | None
 
 def model_info(model: DanceModel) -> dict:
     training = model.spec.get("training", {})
-    return {"folder": str(model.folder), "createdAt": model.spec.get("createdAt"), "training": training,
+    folder = model.folder.resolve()
+    shown = folder.relative_to(REPO) if folder.is_relative_to(REPO) else folder
+    return {"folder": str(shown), "createdAt": model.spec.get("createdAt"), "training": training,
             "untrained": str(training.get("data", "")).lower() == "untrained"}
 
 
