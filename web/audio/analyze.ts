@@ -179,13 +179,18 @@ export async function analyzeMono(
   const chroma = new Float32Array(frames * CHROMA_BINS);
   const meyda = new MeydaFeatures();
   const onset = new OnsetStrength(frames);
-  const power = new Float64Array(SPECTRUM_BINS);
+  const powerA = new Float64Array(SPECTRUM_BINS);
+  const powerB = new Float64Array(SPECTRUM_BINS);
   for (let start = 0; start < frames; start += FRAMES_PER_SLICE) {
     const end = Math.min(frames, start + FRAMES_PER_SLICE);
-    for (let i = start; i < end; i++) {
-      spectra.read(i, power);
-      meyda.compute(power, analysis, i * FEATURE_DIM, chroma, i * CHROMA_BINS);
-      onset.addFrame(i, power);
+    for (let i = start; i < end; i += 2) {
+      spectra.readPair(i, powerA, powerB);
+      meyda.compute(powerA, analysis, i * FEATURE_DIM, chroma, i * CHROMA_BINS);
+      onset.addFrame(i, powerA);
+      if (i + 1 < frames) {
+        meyda.compute(powerB, analysis, (i + 1) * FEATURE_DIM, chroma, (i + 1) * CHROMA_BINS);
+        onset.addFrame(i + 1, powerB);
+      }
     }
     report('spectrum', end / frames);
     if (options.signal?.aborted) throw abortedError();

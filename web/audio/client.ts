@@ -6,6 +6,7 @@ import { AudioAnalysisError, abortedError, type AudioErrorCode } from './errors.
 import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest } from './worker-protocol.ts';
 
 export type { AnalysisPayload } from './worker-protocol.ts';
+export { decodeInBrowser } from './decode-browser.ts';
 
 export interface ClientAnalyzeOptions {
   onProgress?: (progress: AnalysisProgress) => void;

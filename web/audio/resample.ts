@@ -1,15 +1,22 @@
-// Anti-aliased sample-rate conversion: a Kaiser-windowed sinc, applied polyphase.
+// Anti-aliased sample-rate conversion with Kaiser-windowed sinc filters.
 //
 // The same code runs under Node and in the browser's worker, so both sides see the same
 // 22050 Hz signal. Design, in fractions of the lower of the two Nyquist frequencies:
 // passband flat to 0.8 (8.8 kHz at 22050 Hz out), stopband from 1.0 with 80 dB of
-// rejection, so nothing above the output's Nyquist folds back. The cut-off sits in the
-// middle of the transition band; every phase's taps are normalized to unit DC gain.
+// rejection, so nothing above the output's Nyquist folds back.
+//
+// Downsampling (every common source rate) runs in two stages, because the sharp filter
+// is long (~100 taps at 44.1 kHz, ~440 at 192 kHz): (1) that low-pass at the input rate,
+// by FFT overlap-save (fir-stream.ts), then (2) band-limited interpolation to the output
+// instants with a short kernel, which only has to keep the images of the now narrow-band
+// signal (above fs_in − 11025 Hz) out. Upsampling (8–22 kHz sources) is one polyphase stage.
 //
 // Positions are exact rationals: output sample n sits at input position n·M/L with
 // L/M = outRate/inRate in lowest terms. When L is small (every common rate: 44100 → L=1,
 // 48000 → 147, 8000 → 441) each phase gets its own row of taps; for odd rates the
 // table holds MAX_PHASES rows and interpolates linearly between neighbouring rows.
+import { OverlapSaveFir } from './fir-stream.ts';
+import { besselI0, kaiserBeta, kaiserLength, lowpassTaps, windowedSinc } from './kaiser.ts';
 
 export interface ResamplerDesign {
   /** Passband edge as a fraction of the lower Nyquist frequency. */
@@ -35,26 +42,7 @@ function gcd(a: number, b: number): number {
   return x;
 }
 
-/** Zeroth-order modified Bessel function of the first kind (series; converges fast for β ≤ 20). */
-function besselI0(x: number): number {
-  let sum = 1;
-  let term = 1;
-  const q = (x * x) / 4;
-  for (let k = 1; k < 64; k++) {
-    term *= q / (k * k);
-    sum += term;
-    if (term < sum * 1e-17) break;
-  }
-  return sum;
-}
-
-function kaiserBeta(attenuationDb: number): number {
-  if (attenuationDb > 50) return 0.1102 * (attenuationDb - 8.7);
-  if (attenuationDb >= 21) return 0.5842 * (attenuationDb - 21) ** 0.4 + 0.07886 * (attenuationDb - 21);
-  return 0;
-}
-
-/** The polyphase kernel table for one rate pair. */
+/** The polyphase kernel table of one stage. */
 interface Kernel {
   /** Taps per phase (2·halfWidth), input samples. */
   taps: number;
@@ -65,17 +53,13 @@ interface Kernel {
   table: Float32Array;
 }
 
-function designKernel(inRateHz: number, outRateHz: number, phaseCount: number, design: ResamplerDesign): Kernel {
-  const ratio = Math.min(1, outRateHz / inRateHz);
-  // Frequencies in cycles per input sample.
-  const lowerNyquist = 0.5 * ratio;
-  const cutoff = lowerNyquist * 0.5 * (design.passbandEdge + design.stopbandEdge);
-  const transition = lowerNyquist * (design.stopbandEdge - design.passbandEdge);
-  const length = Math.ceil((design.attenuationDb - 7.95) / (14.36 * transition)) + 1;
+/** cutoff and transition in cycles per input sample. */
+function designKernel(phaseCount: number, cutoff: number, transition: number, attenuationDb: number): Kernel {
+  const length = kaiserLength(attenuationDb, transition);
   // Even half-width: taps are a multiple of 4, for the 4-accumulator loop in produce().
   const halfWidth = 2 * Math.ceil(length / 4);
   const taps = 2 * halfWidth;
-  const beta = kaiserBeta(design.attenuationDb);
+  const beta = kaiserBeta(attenuationDb);
   const i0Beta = besselI0(beta);
   const table = new Float32Array((phaseCount + 1) * taps);
   const row = new Float64Array(taps);
@@ -83,13 +67,8 @@ function designKernel(inRateHz: number, outRateHz: number, phaseCount: number, d
     const phase = p / phaseCount;
     let sum = 0;
     for (let k = 0; k < taps; k++) {
-      // Tap k multiplies input sample (i - halfWidth + 1 + k); its distance from the output position i + phase:
-      const t = k - halfWidth + 1 - phase;
-      const u = t / halfWidth;
-      const window = Math.abs(u) >= 1 ? 0 : besselI0(beta * Math.sqrt(1 - u * u)) / i0Beta;
-      const x = 2 * cutoff * t;
-      const sinc = x === 0 ? 1 : Math.sin(Math.PI * x) / (Math.PI * x);
-      row[k] = 2 * cutoff * sinc * window;
+      // Tap k multiplies input sample (i − halfWidth + 1 + k); its distance from the output position i + phase:
+      row[k] = windowedSinc(k - halfWidth + 1 - phase, cutoff, halfWidth, beta, i0Beta);
       sum += row[k];
     }
     for (let k = 0; k < taps; k++) table[p * taps + k] = row[k] / sum;
@@ -99,67 +78,54 @@ function designKernel(inRateHz: number, outRateHz: number, phaseCount: number, d
 
 const kernelCache = new Map<string, Kernel>();
 
-function kernelFor(inRateHz: number, outRateHz: number, up: number, design: ResamplerDesign): Kernel {
-  const phaseCount = Math.min(up, MAX_PHASES);
-  const key = `${inRateHz}/${outRateHz}/${phaseCount}/${design.passbandEdge}/${design.stopbandEdge}/${design.attenuationDb}`;
+function cachedKernel(phaseCount: number, cutoff: number, transition: number, attenuationDb: number): Kernel {
+  const key = `${phaseCount}/${cutoff}/${transition}/${attenuationDb}`;
   let kernel = kernelCache.get(key);
   if (!kernel) {
-    kernel = designKernel(inRateHz, outRateHz, phaseCount, design);
+    kernel = designKernel(phaseCount, cutoff, transition, attenuationDb);
     kernelCache.set(key, kernel);
   }
   return kernel;
 }
 
 /**
- * Converts a stream of mono samples from one rate to another. Feed chunks with `push`,
- * then call `flush` once; the concatenated outputs are ceil(inputLength · out / in) samples,
- * output sample n being the band-limited input at time n / outRateHz.
+ * Evaluates a stream at the instants n·down/up + offset (input samples) with a polyphase
+ * kernel; zeros before the stream's start and after its end.
  */
-export class StreamingResampler {
-  readonly inRateHz: number;
-  readonly outRateHz: number;
+class PolyphaseStage {
   private readonly up: number;
   private readonly down: number;
+  private readonly offset: number;
   private readonly kernel: Kernel;
   /** Unconsumed input, preceded by halfWidth samples of history; (bufferLength,). */
   private buffer: Float32Array;
   private bufferLength: number;
   /** Absolute input index of buffer[0] (negative at the start: the zero history). */
   private bufferStart: number;
-  private inputCount = 0;
   private outputCount = 0;
-  private flushed = false;
+  /** Outputs past this are never produced (set once the stream's length is known). */
+  maxOutputs = Number.POSITIVE_INFINITY;
 
-  constructor(inRateHz: number, outRateHz: number, design: ResamplerDesign = DEFAULT_RESAMPLER_DESIGN) {
-    if (!(inRateHz > 0 && outRateHz > 0 && Number.isInteger(inRateHz) && Number.isInteger(outRateHz))) {
-      throw new RangeError(`sample rates must be positive integers, got ${inRateHz} → ${outRateHz} Hz`);
-    }
-    this.inRateHz = inRateHz;
-    this.outRateHz = outRateHz;
-    const g = gcd(inRateHz, outRateHz);
-    this.up = outRateHz / g;
-    this.down = inRateHz / g;
-    this.kernel = kernelFor(inRateHz, outRateHz, this.up, design);
-    const history = this.kernel.halfWidth;
+  constructor(up: number, down: number, offset: number, kernel: Kernel) {
+    this.up = up;
+    this.down = down;
+    this.offset = offset;
+    this.kernel = kernel;
+    const history = kernel.halfWidth;
     this.buffer = new Float32Array(Math.max(4096, 2 * history + 4096));
-    this.bufferLength = history; // zeros before the first sample
+    this.bufferLength = history;
     this.bufferStart = -history;
   }
 
-  /** Consumes a chunk; returns the output samples that are now complete. */
   push(input: Float32Array): Float32Array {
-    if (this.flushed) throw new Error('StreamingResampler: push after flush');
     this.append(input);
-    this.inputCount += input.length;
-    return this.produce(false);
+    return this.produce(-1);
   }
 
-  /** Ends the stream (zeros after the last sample) and returns the remaining output. */
-  flush(): Float32Array {
-    if (this.flushed) return new Float32Array(0);
-    this.append(new Float32Array(this.kernel.halfWidth + 1));
-    this.flushed = true;
-    return this.produce(true);
+  /** Appends the zeros the last outputs need and returns outputs up to `totalOutputs`. */
+  finish(totalOutputs: number): Float32Array {
+    this.append(new Float32Array(this.kernel.halfWidth + this.offset + 2));
+    return this.produce(totalOutputs);
   }
 
   private append(input: Float32Array): void {
@@ -173,20 +139,18 @@ export class StreamingResampler {
     this.bufferLength += input.length;
   }
 
-  private produce(final: boolean): Float32Array {
+  private produce(totalOutputs: number): Float32Array {
     const { taps, halfWidth, phaseCount, table } = this.kernel;
-    const up = this.up;
-    const down = this.down;
+    const { up, down, offset } = this;
     const exact = phaseCount === up;
-    // Output n needs input up to floor(n·down/up) + halfWidth.
     const availableEnd = this.bufferStart + this.bufferLength; // exclusive absolute index
     let last: number;
-    if (final) {
-      last = Math.ceil((this.inputCount * up) / down); // total output count
-    } else {
+    if (totalOutputs >= 0) last = totalOutputs;
+    else {
+      // Outputs n whose centre floor(n·down/up) + offset ≤ maxCentre, i.e. n < (maxCentre − offset + 1)·up/down.
       const maxCentre = availableEnd - 1 - halfWidth;
-      // Outputs n with floor(n·down/up) ≤ maxCentre, i.e. n < (maxCentre + 1)·up/down.
-      last = maxCentre < 0 ? 0 : Math.ceil(((maxCentre + 1) * up) / down);
+      last = maxCentre < offset ? 0 : Math.ceil(((maxCentre - offset + 1) * up) / down);
+      last = Math.min(last, this.maxOutputs);
     }
     const count = Math.max(0, last - this.outputCount);
     const out = new Float32Array(count);
@@ -195,9 +159,9 @@ export class StreamingResampler {
     for (let j = 0; j < count; j++) {
       const n = this.outputCount + j;
       const numerator = n * down;
-      const centre = Math.floor(numerator / up);
-      const remainder = numerator - centre * up;
-      const base = centre - halfWidth + 1 - start;
+      const whole = Math.floor(numerator / up);
+      const remainder = numerator - whole * up;
+      const base = whole + offset - halfWidth + 1 - start;
       let acc = 0;
       if (exact) {
         // Four independent sums: one running sum is bound by the floating-point add latency.
@@ -231,7 +195,7 @@ export class StreamingResampler {
     }
     this.outputCount += count;
     // Drop input no later output can need (keep halfWidth of history before the next centre).
-    const nextCentre = Math.floor((this.outputCount * down) / up);
+    const nextCentre = Math.floor((this.outputCount * down) / up) + offset;
     const keepFrom = Math.min(nextCentre - halfWidth + 1, availableEnd) - start;
     if (keepFrom > 0) {
       buffer.copyWithin(0, keepFrom, this.bufferLength);
@@ -242,17 +206,87 @@ export class StreamingResampler {
   }
 }
 
+function concat(a: Float32Array, b: Float32Array): Float32Array {
+  if (a.length === 0) return b;
+  if (b.length === 0) return a;
+  const out = new Float32Array(a.length + b.length);
+  out.set(a);
+  out.set(b, a.length);
+  return out;
+}
+
+/**
+ * Converts a stream of mono samples from one rate to another. Feed chunks with `push`,
+ * then call `flush` once; the concatenated outputs are ceil(inputLength · out / in) samples,
+ * output sample n being the band-limited input at time n / outRateHz, whatever the chunking.
+ */
+export class StreamingResampler {
+  readonly inRateHz: number;
+  readonly outRateHz: number;
+  private readonly up: number;
+  private readonly down: number;
+  private readonly lowpass: OverlapSaveFir | null;
+  private readonly stage: PolyphaseStage | null;
+  private inputCount = 0;
+  private flushed = false;
+
+  constructor(inRateHz: number, outRateHz: number, design: ResamplerDesign = DEFAULT_RESAMPLER_DESIGN) {
+    if (!(inRateHz > 0 && outRateHz > 0 && Number.isInteger(inRateHz) && Number.isInteger(outRateHz))) {
+      throw new RangeError(`sample rates must be positive integers, got ${inRateHz} → ${outRateHz} Hz`);
+    }
+    this.inRateHz = inRateHz;
+    this.outRateHz = outRateHz;
+    const g = gcd(inRateHz, outRateHz);
+    this.up = outRateHz / g;
+    this.down = inRateHz / g;
+    const phases = Math.min(this.up, MAX_PHASES);
+    const { passbandEdge: pass, stopbandEdge: stop, attenuationDb: a } = design;
+    if (inRateHz === outRateHz) {
+      this.lowpass = null;
+      this.stage = null;
+    } else if (outRateHz > inRateHz) {
+      // Cycles per input sample; the lower Nyquist is the input's (0.5).
+      this.lowpass = null;
+      this.stage = new PolyphaseStage(this.up, this.down, 0, cachedKernel(phases, 0.25 * (pass + stop), 0.5 * (stop - pass), a));
+    } else {
+      const nyquist = (0.5 * outRateHz) / inRateHz; // output Nyquist, cycles per input sample
+      const taps = lowpassTaps(0.5 * nyquist * (pass + stop), nyquist * (stop - pass), a);
+      this.lowpass = new OverlapSaveFir(taps);
+      // Stage 2 passes the low-passed band (< pass·nyquist) and rejects its images (> 1 − stop·nyquist).
+      const passEdge = pass * nyquist;
+      const stopEdge = 1 - stop * nyquist;
+      const kernel = cachedKernel(phases, 0.5 * (passEdge + stopEdge), stopEdge - passEdge, a);
+      this.stage = new PolyphaseStage(this.up, this.down, (taps.length - 1) / 2, kernel);
+    }
+  }
+
+  /** Consumes a chunk; returns the output samples that are now complete. */
+  push(input: Float32Array): Float32Array {
+    if (this.flushed) throw new Error('StreamingResampler: push after flush');
+    this.inputCount += input.length;
+    if (!this.stage) return input.slice();
+    return this.stage.push(this.lowpass ? this.lowpass.push(input) : input);
+  }
+
+  /** Ends the stream (zeros after the last sample) and returns the remaining output. */
+  flush(): Float32Array {
+    if (this.flushed || !this.stage) {
+      this.flushed = true;
+      return new Float32Array(0);
+    }
+    this.flushed = true;
+    const total = Math.ceil((this.inputCount * this.up) / this.down);
+    this.stage.maxOutputs = total;
+    const tail = this.lowpass ? this.stage.push(this.lowpass.flush()) : new Float32Array(0);
+    return concat(tail, this.stage.finish(total));
+  }
+}
+
 /** Whole-signal conversion; returns the input itself when the rates are equal. */
 export function resample(samples: Float32Array, inRateHz: number, outRateHz: number): Float32Array {
   if (inRateHz === outRateHz) return samples;
   const resampler = new StreamingResampler(inRateHz, outRateHz);
-  const head = resampler.push(samples);
-  const tail = resampler.flush();
-  if (tail.length === 0) return head;
-  const out = new Float32Array(head.length + tail.length);
-  out.set(head);
-  out.set(tail, head.length);
-  return out;
+  return concat(resampler.push(samples), resampler.flush());
 }
 
 /** Averages channels into one (each channel weighs the same, LFE included). */

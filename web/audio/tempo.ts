@@ -15,7 +15,12 @@ const AC_FFT_SIZE = 1024; // ≥ 2·344 − 1: linear (not circular) autocorrela
 const START_BPM = 120;
 const STD_OCTAVES = 1;
 const MAX_BPM = 320;
-/** Local tempo is read every 8 frames (~0.19 s): the 8 s window makes it smooth anyway. */
+/**
+ * The tempogram is computed every TEMPOGRAM_STRIDE frames (~93 ms): successive 8 s windows
+ * overlap by 99%, so the song's mean over every 4th frame is librosa's mean over all frames
+ * to ~1e-3, at a quarter of the cost. Local tempo is read every 8 frames (~0.19 s).
+ */
+const TEMPOGRAM_STRIDE = 4;
 export const LOCAL_TEMPO_DECIMATION = 8;
 
 export function lagToBpm(lag: number): number {
@@ -96,7 +101,8 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
   const meanProfile = new Float64Array(win);
   const localLags = new Float32Array(Math.ceil(n / LOCAL_TEMPO_DECIMATION));
 
-  for (let t = 0; t < n; t++) {
+  let profiles = 0;
+  for (let t = 0; t < n; t += TEMPOGRAM_STRIDE) {
     for (let i = 0; i < win; i++) frame[i] = padded[t + i] * window[i];
     fft.realTransform(spectrum, frame);
     for (let k = 0; k <= AC_FFT_SIZE / 2; k++) {
@@ -119,12 +125,13 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
       profile[lag] *= scale;
       meanProfile[lag] += profile[lag];
     }
+    profiles++;
     if (t % LOCAL_TEMPO_DECIMATION === 0) localLags[t / LOCAL_TEMPO_DECIMATION] = refineLag(profile, bestLag(profile));
   }
   let any = false;
   for (let i = 0; i < n && !any; i++) any = onset[i] !== 0;
   if (!any) return { globalBpm: 0, localLags };
-  for (let lag = 0; lag < win; lag++) meanProfile[lag] /= n;
+  for (let lag = 0; lag < win; lag++) meanProfile[lag] /= profiles;
   return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags };
 }
 

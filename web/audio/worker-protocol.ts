@@ -1,6 +1,6 @@
 // Messages between the UI thread (client.ts) and the analysis worker. Sample and feature
 // buffers travel as transferables: nothing is copied.
-import type { AnalysisProgress } from './analyze.ts';
+import type { AnalysisProgress, AudioAnalysis } from './analyze.ts';
 import type { AudioErrorCode } from './errors.ts';
 import type { FeatureBlock } from './constants.ts';
 
@@ -21,20 +21,8 @@ export interface CancelRequest {
 
 export type WorkerRequest = AnalyzeRequest | CancelRequest;
 
-/** AudioAnalysis as it crosses the thread boundary (typed arrays, plain objects). */
-export interface AnalysisPayload {
-  durationSeconds: number;
-  tempoBpm: number;
-  tempoSegments: { startSeconds: number; bpm: number }[];
-  beatFrames: Int32Array;
-  beatTimesSeconds: Float64Array;
-  analysisFrames: number;
-  motionFrames: number;
-  analysis: Float32Array;
-  motion: Float32Array;
-  layout: FeatureBlock[];
-  warnings: string[];
-}
+/** AudioAnalysis as it crosses the thread boundary (structured clone keeps the typed arrays). */
+export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureBlock[] };
 
 export type WorkerResponse =
   | { type: 'progress'; id: number; progress: AnalysisProgress }

@@ -42,6 +42,22 @@ describe('MeydaFeatures (meyda MFCC and chroma over one shared spectrum)', () =>
     expect(compared).toBeGreaterThan(5);
   });
 
+  it('gets the same spectra from one complex FFT per pair of frames as from one real FFT per frame', () => {
+    const x = music(0.5);
+    const spectra = new PowerSpectra(x);
+    const single = new Float64Array(SPECTRUM_BINS);
+    const a = new Float64Array(SPECTRUM_BINS);
+    const b = new Float64Array(SPECTRUM_BINS);
+    for (const i of [0, 3, spectra.frameCount - 2]) {
+      spectra.readPair(i, a, b);
+      spectra.read(i, single);
+      const scale = Math.max(...single);
+      for (let k = 0; k < SPECTRUM_BINS; k++) expect(Math.abs(a[k] - single[k])).toBeLessThan(1e-9 * scale);
+      spectra.read(i + 1, single);
+      for (let k = 0; k < SPECTRUM_BINS; k++) expect(Math.abs(b[k] - single[k])).toBeLessThan(1e-9 * scale);
+    }
+  });
+
   it('puts an A4 tone in chroma bin A (meyda starts its chroma at C)', () => {
     const n = 22050;
     const x = new Float32Array(n);
