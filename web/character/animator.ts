@@ -4,7 +4,7 @@ import { MotionSampler } from '../motion/interpolate.ts';
 import type { DanceMotion, Seconds } from '../motion/types.ts';
 import type { Character } from './character.ts';
 import { FootContacts, FootLock, type FootContactOptions } from './foot-lock.ts';
-import { Retargeter, motionJointIndices, motionLegLength } from './retarget.ts';
+import { Retargeter, motionJointIndices, motionLegLength, restoreRestPose } from './retarget.ts';
 
 export interface CharacterAnimatorOptions {
   /** Keep feet planted during contacts (default true). */
@@ -12,8 +12,26 @@ export interface CharacterAnimatorOptions {
   contact?: FootContactOptions;
 }
 
-/** Frames used to find the motion's floor (its lowest foot point). */
-const FLOOR_FRAMES = 100;
+/** Frames used to find the motion's floor, and the share of them allowed below it. */
+const FLOOR_FRAMES = 600;
+const FLOOR_PERCENTILE = 0.05;
+
+/**
+ * The motion's floor: a low percentile of each frame's lowest foot point over the frames
+ * there are (up to FLOOR_FRAMES), so a few noisy low frames do not lift the whole dance.
+ */
+function motionFloor(motion: DanceMotion, footJoints: readonly number[]): number {
+  const stride = motion.skeleton.jointNames.length * 3;
+  const frames = Math.min(motion.frameCount, FLOOR_FRAMES);
+  const lowest = new Float32Array(frames);
+  for (let k = 0; k < frames; k++) {
+    let y = Infinity;
+    for (const joint of footJoints) y = Math.min(y, motion.positions[k * stride + joint * 3 + 1]);
+    lowest[k] = y;
+  }
+  lowest.sort();
+  return lowest[Math.floor((frames - 1) * FLOOR_PERCENTILE)];
+}
 
 export class CharacterAnimator {
   readonly character: Character;
@@ -39,17 +57,21 @@ export class CharacterAnimator {
     this.pose = new Float32Array(stride);
     this.sampler = new MotionSampler(skeleton);
     const first = motion.positions.subarray(0, stride);
-    const rest = lowestFootRestHeight(character);
-    let floorY = Infinity;
-    for (let k = 0; k < Math.min(motion.frameCount, FLOOR_FRAMES); k++) {
-      for (const joint of [j.left_heel, j.left_toe, j.right_heel, j.right_toe]) floorY = Math.min(floorY, motion.positions[k * stride + joint * 3 + 1]);
-    }
+    restoreRestPose(character.rig.bones.hips); // another animator may have posed this character
+    const lowestFootBoneY = lowestFootRestHeight(character);
+    const floorY = motionFloor(motion, [j.left_heel, j.left_toe, j.right_heel, j.right_toe]);
     const legLength = motionLegLength(skeleton, first);
-    // The rig's lowest foot bone sits `rest` above its floor: the motion's lowest foot point maps there.
     this.retargeter = new Retargeter(character.rig, skeleton, legLength);
-    this.retargeter.motionFloorY = floorY - rest / this.retargeter.scale;
+    // The rig's lowest foot bone sits `sole` above the floor (its rest height, when the rig's
+    // origin is at its feet as usual; a rig with its origin elsewhere gets a small default).
+    const rigLeg = this.retargeter.rigLegLength;
+    const sole = lowestFootBoneY >= 0 && lowestFootBoneY <= 0.15 * rigLeg ? lowestFootBoneY : 0.03 * rigLeg;
+    this.retargeter.motionFloorY = floorY - sole / this.retargeter.scale;
     this.contacts = new FootContacts(motion, floorY, options.contact);
-    this.footLock = options.footLock === false ? null : new FootLock(character.rig, this.retargeter.rigLegLength);
+    const b = character.rig.bones;
+    const ankleRestY = Math.min(b.leftFoot.getWorldPosition(scratch).y, b.rightFoot.getWorldPosition(scratch).y);
+    const ankleFloorY = sole + (ankleRestY - lowestFootBoneY);
+    this.footLock = options.footLock === false ? null : new FootLock(character.rig, this.retargeter.rigLegLength, ankleFloorY);
   }
 
   /** Poses the character for song time `timeSeconds`; `deltaSeconds` is wall time (VRM springs). */
@@ -84,5 +106,5 @@ function lowestFootRestHeight(character: Character): number {
   const b = character.rig.bones;
   const v = new Vector3();
   const heights = [b.leftToes, b.rightToes, b.leftFoot, b.rightFoot].filter((o) => o).map((o) => o!.getWorldPosition(v).y);
-  return Math.max(Math.min(...heights), 0);
+  return Math.min(...heights);
 }

@@ -80,6 +80,7 @@ const hip = new Vector3();
 const knee = new Vector3();
 const ankle = new Vector3();
 const target = new Vector3();
+const free = new Vector3();
 
 /** Sets a bone's world rotation (its parent's world matrix must be current). */
 function setWorldRotation(bone: Object3D, world: Quaternion): void {
@@ -113,13 +114,24 @@ export function solveLegIk(upper: Object3D, lower: Object3D, foot: Object3D, goa
   setWorldRotation(foot, qFoot);
 }
 
-/** Holds each foot during contact; stateful over time, reset by a seek. */
+/** How far (× leg length) a locked foot may lag where the motion puts it before the lock is dragged along. */
+const MAX_DRIFT_LEGS = 0.1;
+
+/**
+ * Holds each foot during contact and keeps ankles above the floor; stateful over time,
+ * reset by a seek. A lock never snaps: when the motion's foot moves further than the
+ * allowed drift (a pivot, a glide), the lock point is dragged along at that distance.
+ */
 export class FootLock {
   private readonly locked = [false, false];
   private readonly lockAt = [new Vector3(), new Vector3()];
   private lastTime = Number.NaN;
+  private readonly maxDrift: number;
 
-  constructor(private readonly rig: HumanoidRig, private readonly legLength: number) {}
+  /** `ankleFloorY`: the ankle bones' height when the rig stands on the floor (rest pose, world). */
+  constructor(private readonly rig: HumanoidRig, legLength: number, private readonly ankleFloorY = 0) {
+    this.maxDrift = MAX_DRIFT_LEGS * legLength;
+  }
 
   reset(): void {
     this.locked[0] = this.locked[1] = false;
@@ -134,19 +146,25 @@ export class FootLock {
     const b = this.rig.bones;
     for (let side = 0; side < 2; side++) {
       const weight = side === 0 ? leftWeight : rightWeight;
-      const upper = side === 0 ? b.leftUpperLeg : b.rightUpperLeg;
-      const lower = side === 0 ? b.leftLowerLeg : b.rightLowerLeg;
       const foot = side === 0 ? b.leftFoot : b.rightFoot;
-      if (weight <= 0) { this.locked[side] = false; continue; }
-      foot.getWorldPosition(target);
-      // Too far from where the motion puts the foot: re-plant rather than stretch the leg.
-      if (!this.locked[side] || target.distanceTo(this.lockAt[side]) > 0.25 * this.legLength) {
-        this.lockAt[side].copy(target);
-        this.locked[side] = true;
-        continue;
-      }
-      target.lerp(this.lockAt[side], weight);
-      solveLegIk(upper, lower, foot, target);
+      foot.getWorldPosition(free);
+      target.copy(free);
+      if (weight > 0) {
+        const lock = this.lockAt[side];
+        if (!this.locked[side]) {
+          lock.copy(free);
+          lock.y = Math.max(lock.y, this.ankleFloorY);
+          this.locked[side] = true;
+        }
+        const drift = vc.subVectors(lock, free);
+        const lag = drift.length();
+        if (lag > this.maxDrift) lock.copy(free).addScaledVector(drift, this.maxDrift / lag);
+        target.lerp(lock, weight);
+      } else this.locked[side] = false;
+      // Never through the floor, in contact or not.
+      target.y = Math.max(target.y, this.ankleFloorY);
+      if (target.distanceToSquared(free) < 1e-10) continue;
+      solveLegIk(side === 0 ? b.leftUpperLeg : b.rightUpperLeg, side === 0 ? b.leftLowerLeg : b.rightLowerLeg, foot, target);
     }
   }
 }

@@ -154,6 +154,18 @@ const harness = {
     view.setMotion(motion);
     return coverage;
   },
+  /** Shows another motion (e.g. a real sequence, for a visual check), on a dancer built for it. */
+  useMotion(other: { fps: number; positions: number[]; skeleton: { jointNames: string[]; parents: number[]; boneChildren: number[]; boneLengthsMetres: number[] } }): void {
+    const frameCount = other.positions.length / (other.skeleton.jointNames.length * 3);
+    const next = createDefaultCharacter(other.skeleton);
+    view.setCharacter(next);
+    character.dispose();
+    character = next;
+    view.setMotion({
+      skeleton: other.skeleton, fps: other.fps, positions: Float32Array.from(other.positions), frameCount, complete: true,
+      beatTimesSeconds: new Float32Array(0), durationSeconds: frameCount / other.fps,
+    });
+  },
   /** Rebuilds the default dancer for another skeleton (e.g. public/models/spec.json's). */
   useSkeleton(skeleton: { jointNames: string[]; parents: number[]; boneChildren: number[]; boneLengthsMetres: number[] }): void {
     const next = createDefaultCharacter(skeleton);

@@ -48,6 +48,25 @@ describe('foot contact and lock', () => {
     expect(locked.drift).toBeLessThan(0.005);
   });
 
+  test('ankles stay above the floor when a few frames dip below it', () => {
+    const dipped = { ...motion, positions: motion.positions.slice() };
+    const stride = motion.skeleton.jointNames.length * 3;
+    for (const k of [20, 21]) for (let j = 1; j < stride; j += 3) dipped.positions[k * stride + j] -= 0.1;
+    const lowestAnkle = (footLock: boolean) => {
+      const character = createDefaultCharacter(motion.skeleton);
+      const restAnkle = character.rig.bones.leftFoot.getWorldPosition(new Vector3()).y;
+      const animator = new CharacterAnimator(character, dipped, { footLock });
+      let lowest = Infinity;
+      for (let t = 1.8; t <= 2.4; t += 1 / 60) {
+        animator.update(t);
+        for (const foot of [character.rig.bones.leftFoot, character.rig.bones.rightFoot]) lowest = Math.min(lowest, foot.getWorldPosition(new Vector3()).y);
+      }
+      return lowest - restAnkle;
+    };
+    expect(lowestAnkle(false)).toBeLessThan(-0.05);
+    expect(lowestAnkle(true)).toBeGreaterThan(-0.001);
+  });
+
   test('two-bone IK reaches a reachable ankle target on a scaled armature', () => {
     const fixture = buildMixamoFixture({ seed: 9 });
     const rig = findMixamoRig(fixture.root);
