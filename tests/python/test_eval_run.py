@@ -16,9 +16,13 @@ def run(tmp_path_factory):
     dataset = write_tiny_dataset(root / "dataset")
     models = write_tiny_export(root / "models")
     shutil.copytree(models, root / "exports" / "cpu-no-rtc")
+    broken = root / "runs" / "none-no-rand" / "rps"  # an ablation run whose checkpoint cannot be exported
+    broken.mkdir(parents=True)
+    (broken / "ckpt.pt").write_bytes(b"not a checkpoint")
     card = root / "MODEL_CARD.md"
     card.write_text("# Model card\n\nTraining notes stay as they are.\n")
     args = ["--dataset", str(dataset), "--models", str(models), "--exports", str(root / "exports"),
+            "--runs", str(root / "runs"),
             "--songs", str(root / "songs"), "--features-cache", str(root / "features"),
             "--out", str(root / "results.json"), "--card", str(card),
             "--threads", "1"]
@@ -38,6 +42,12 @@ def test_table_has_every_row_and_notes_the_missing_ablations(run):
     for name in ("Ground truth", "DanceAnyWay (full)", "Still mean pose"):
         for key in ("fid_k", "fid_g", "div_k", "div_g", "bas", "pfc", "fid_k_2d", "div_k_2d", "bas_2d"):
             assert rows[name][key] is not None, (name, key)
+
+
+def test_an_ablation_run_that_fails_to_export_is_logged_not_fatal(run):
+    rows = {r["name"]: r for r in run[0]["table"]}
+    assert "could not be exported" in rows["− rand."]["note"]
+    assert any(line.startswith("no-rand: export of run none-no-rand failed") for line in run[0]["provenance"]["log"])
 
 
 def test_known_orderings_on_the_synthetic_data(run):

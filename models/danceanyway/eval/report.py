@@ -124,7 +124,7 @@ def markdown(results: dict) -> str:
                   f"({'met' if goal['diversityWithin10Percent'] else 'not met'})."]
     lines += ["", "Extra tests (module doc of `eval/extras.py`):", ""]
     lines += [f"- {line}" for line in results.get("extrasSummary", [])]
-    notes = [n for n in prov.get("log", []) if "not trained" not in n]
+    notes = [n for n in prov.get("log", []) if "not trained" not in n and " scored in " not in n]
     if notes:
         lines += ["", "Run notes:", ""] + [f"- {n}" for n in notes]
     lines += [""] + definitions(results)

@@ -6,7 +6,9 @@ python -m danceanyway.eval.run [--dataset DIR] [--models public/models]
 
 Rows: the test split's ground truth; the full model (public/models); the ablations
 −BPS, −RTC, −rand. from <exports>/<variant>/ (a folder named no-bps, no-rtc, no-rand,
-or ending in -no-bps etc.; those not there are listed as not trained); the baselines.
+or ending in -no-bps etc.); a finished ablation run <runs>/<config>-<variant> without an
+export is exported there first (`python -m danceanyway.export --run-name <config>
+--rps-run <config>-<variant>`); those not trained are listed as such; the baselines.
 Extras (full model): tempo scaling, tempo shift (public/songs/tempo-jump.*), seeds,
 window joins; 2D keypoint metrics are columns of the table.
 """
@@ -15,7 +17,9 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import json
+import os
 import subprocess
+import sys
 import time
 import wave
 from dataclasses import dataclass, field, replace
@@ -42,6 +46,7 @@ class RunConfig:
     dataset: Path | None = None
     models: Path = REPO / "public" / "models"
     exports: Path = CACHE / "exports"
+    runs: Path = CACHE / "runs"  # training runs: finished ablation runs not yet exported get exported
     songs: Path = REPO / "public" / "songs"
     features_cache: Path = CACHE / "eval" / "features"
     out: Path = REPO / "models" / "eval" / "results.json"
@@ -76,6 +81,27 @@ def find_variant(exports: Path, variant: str, config: str | None) -> Path | None
     return max(found, key=lambda p: (p / "spec.json").stat().st_mtime) if found else None
 
 
+def export_ablation(cfg: RunConfig, variant: str, config: str | None, log: list[str]) -> Path | None:
+    """Export a finished ablation run (RPS from <config>-<variant>, BPS and trajectory from <config>)."""
+    run = f"{config}-{variant}"
+    if config is None or not (cfg.runs / run / "rps" / "ckpt.pt").is_file():
+        return None
+    out = cfg.exports / variant
+    cmd = [sys.executable, "-m", "danceanyway.export", "--runs-dir", str(cfg.runs), "--run-name", config,
+           "--rps-run", run, "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(REPO / "models")}
+    try:
+        done = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=1800)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        log.append(f"{variant}: export of run {run} failed ({err})")
+        return None
+    if done.returncode != 0 or not (out / "spec.json").is_file():
+        log.append(f"{variant}: export of run {run} failed: {(done.stderr or done.stdout).strip()[-300:]}")
+        return None
+    log.append(f"{variant}: exported run {run} to {out}")
+    return out
+
+
 def model_info(model: DanceModel) -> dict:
     training = model.spec.get("training", {})
     folder = model.folder.resolve()
@@ -96,13 +122,15 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
     has_full = (cfg.models / "spec.json").is_file()
     config = json.loads((cfg.models / "spec.json").read_text()).get("training", {}).get("config") if has_full else None
     candidates = [("full", "DanceAnyWay (full)", cfg.models if has_full else None)]
-    candidates += [(v, label, find_variant(cfg.exports, v, config)) for v, label in ABLATIONS]
+    candidates += [(v, label, find_variant(cfg.exports, v, config) or export_ablation(cfg, v, config, log))
+                   for v, label in ABLATIONS]
     for variant, label, folder in candidates:
         if folder is None:
-            where = cfg.models if variant == "full" else cfg.exports / variant
-            note = (f"not exported: no spec.json in {where}" if variant == "full" else
-                    f"not trained: `python -m danceanyway.train --ablation {variant}`, then `python -m "
-                    f"danceanyway.export --run-name cpu-{variant} --out {where}`")
+            failed = next((line for line in log if line.startswith(f"{variant}: export of run")), None)
+            note = (f"not exported: no spec.json in {cfg.models}" if variant == "full" else
+                    f"run {config}-{variant} could not be exported (run notes)" if failed else
+                    f"not trained: `python -m danceanyway.train --ablation {variant}` (run {config}-{variant}; "
+                    "this evaluation exports it when finished)")
             rows.append({"name": label, "kind": "model" if variant == "full" else "ablation", "note": note})
             log.append(f"{label}: {note}")
             continue
@@ -291,6 +319,7 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--dataset", type=Path, default=None, help="dataset build (default: the latest under ~/.cache)")
     p.add_argument("--models", type=Path, default=d.models)
     p.add_argument("--exports", type=Path, default=d.exports, help="folder of ablation exports")
+    p.add_argument("--runs", type=Path, default=d.runs, help="training runs (finished ablations get exported)")
     p.add_argument("--songs", type=Path, default=d.songs)
     p.add_argument("--features-cache", type=Path, default=d.features_cache, help="TS feature folders (silence, tempo-jump)")
     p.add_argument("--out", type=Path, default=d.out)
@@ -301,7 +330,7 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--quick", action="store_true", help="cut songs to 30 s, 3 seeds (a smoke run)")
     p.add_argument("--no-extras", action="store_true")
     a = p.parse_args(argv)
-    cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, songs=a.songs,
+    cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, runs=a.runs, songs=a.songs,
                     features_cache=a.features_cache, out=a.out,
                     card=None if a.no_card else a.card, threads=a.threads, noise_seed=a.seed,
                     run_extras=not a.no_extras)
