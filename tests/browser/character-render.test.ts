@@ -3,6 +3,7 @@ import type { ViteDevServer } from 'vite';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+import { proceduralDance } from '../helpers/dance-motion.ts';
 
 let server: ViteDevServer;
 let session: BrowserSession;
@@ -59,6 +60,27 @@ test('a motion still streaming is shown as its frames arrive', async () => {
   expect(first).toBeGreaterThan(0.03);
   expect(beyond).toBeGreaterThan(0.03); // past the last frame: holds it, no crash
   expect(complete).toBeGreaterThan(0.03);
+  expect(session.problems.list).toEqual([]);
+});
+
+test('the follow camera tracks a dancer that travels; the orbit camera stays put', async () => {
+  const { page } = session;
+  // The procedural dance, moved 2 m along +x and 1 m along −z: the camera must come along.
+  const moved = proceduralDance({ frames: 100, tempoBpm: 120 });
+  const positions = Array.from(moved.positions, (v, i) => (i % 3 === 0 ? v + 2 : i % 3 === 2 ? v - 1 : v));
+  await page.evaluate((m) => window.characterHarness!.useMotion(m), {
+    fps: moved.fps, positions, skeleton: { ...moved.skeleton, jointNames: [...moved.skeleton.jointNames], parents: [...moved.skeleton.parents], boneChildren: [...moved.skeleton.boneChildren], boneLengthsMetres: [...moved.skeleton.boneLengthsMetres] },
+  });
+  const orbit = await page.evaluate(() => window.characterHarness!.cameraAfter('orbit', 1, 2));
+  const follow = await page.evaluate(() => window.characterHarness!.cameraAfter('follow', 3, 3));
+  expect(Math.hypot(follow[0] - 2, follow[2] + 1)).toBeLessThan(0.1);
+  expect(follow[1]).toBeGreaterThan(0.9); // about chest height
+  expect(follow[1]).toBeLessThan(1.5);
+  // Back in orbit mode the centre holds wherever the user left it.
+  const still = await page.evaluate(() => window.characterHarness!.cameraAfter('orbit', 4, 2));
+  expect(Math.hypot(still[0] - follow[0], still[2] - follow[2])).toBeLessThan(0.01);
+  // Orbit did not chase the dancer: its centre stayed where the default dance had been framed.
+  expect(Math.hypot(orbit[0] - 2, orbit[2] + 1)).toBeGreaterThan(1);
   expect(session.problems.list).toEqual([]);
 });
 

@@ -166,6 +166,13 @@ const harness = {
       beatTimesSeconds: new Float32Array(0), durationSeconds: frameCount / other.fps,
     });
   },
+  /** Switches the camera mode and plays `seconds` of wall time from song time `t`; returns the orbit centre. */
+  cameraAfter(mode: 'orbit' | 'follow', t: number, seconds: number): [number, number, number] {
+    view.setCameraMode(mode);
+    for (let s = 0; s < seconds; s += 1 / 60) view.renderAt(t + s, 1 / 60);
+    const target = view.camera.controls.target;
+    return [target.x, target.y, target.z];
+  },
   /** Rebuilds the default dancer for another skeleton (e.g. public/models/spec.json's). */
   useSkeleton(skeleton: { jointNames: string[]; parents: number[]; boneChildren: number[]; boneLengthsMetres: number[] }): void {
     const next = createDefaultCharacter(skeleton);
