@@ -28,9 +28,9 @@ test('a GLB with mixamorig: bones under a 0.01 Armature loads and retargets with
   expect(session.problems.list).toEqual([]);
 });
 
-test('a VRM humanoid loads through three-vrm and retargets within 2°', async () => {
-  const result = await session.page.evaluate(() => window.characterHarness!.vrmRoundTrip());
-  console.log(`VRM fixture: max FK direction error ${result.worstDegrees.toExponential(2)}°`);
+test.each([1, 0] as const)('a VRM %i.x humanoid loads through three-vrm and retargets within 2°', async (version) => {
+  const result = await session.page.evaluate((v) => window.characterHarness!.vrmRoundTrip(v), version);
+  console.log(`VRM ${version}.x fixture: max FK direction error ${result.worstDegrees.toExponential(2)}°`);
   expect(result.kind).toBe('vrm');
   expect(result.name).toBe('Fixture dancer');
   expect(result.worstDegrees).toBeLessThan(2);

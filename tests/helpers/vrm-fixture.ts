@@ -5,7 +5,8 @@ import { MIXAMO_NAME, type HumanoidRole } from '../../web/character/humanoid.ts'
 const GLB_MAGIC = 0x46546c67;
 const JSON_CHUNK = 0x4e4f534a;
 
-export function addVrmExtension(glb: ArrayBuffer, title = 'Fixture dancer'): ArrayBuffer {
+/** `version` 1: VRMC_vrm (VRM 1.0); 0: the older "VRM" extension (VRM 0.x, facing −Z in its spec). */
+export function addVrmExtension(glb: ArrayBuffer, title = 'Fixture dancer', version: 0 | 1 = 1): ArrayBuffer {
   const view = new DataView(glb);
   if (view.getUint32(0, true) !== GLB_MAGIC) throw new Error('not a GLB');
   const jsonLength = view.getUint32(12, true);
@@ -20,15 +21,23 @@ export function addVrmExtension(glb: ArrayBuffer, title = 'Fixture dancer'): Arr
       if (name === bare && role !== 'headTop') humanBones[role] = { node: index };
     }
   });
-  json.extensionsUsed = [...(json.extensionsUsed ?? []), 'VRMC_vrm'];
-  json.extensions = {
-    ...json.extensions,
-    VRMC_vrm: {
-      specVersion: '1.0',
-      meta: { name: title, authors: ['DanceAnyWay tests'], licenseUrl: 'https://vrm.dev/licenses/1.0/' },
-      humanoid: { humanBones },
-    },
-  };
+  const extension = version === 1
+    ? {
+      VRMC_vrm: {
+        specVersion: '1.0',
+        meta: { name: title, authors: ['DanceAnyWay tests'], licenseUrl: 'https://vrm.dev/licenses/1.0/' },
+        humanoid: { humanBones },
+      },
+    }
+    : {
+      VRM: {
+        specVersion: '0.0',
+        meta: { title, author: 'DanceAnyWay tests', allowedUserName: 'Everyone', licenseName: 'CC0' },
+        humanoid: { humanBones: Object.entries(humanBones).map(([bone, { node }]) => ({ bone, node, useDefaultValues: true })) },
+      },
+    };
+  json.extensionsUsed = [...(json.extensionsUsed ?? []), ...Object.keys(extension)];
+  json.extensions = { ...json.extensions, ...extension };
   const text = new TextEncoder().encode(JSON.stringify(json));
   const padded = Math.ceil(text.length / 4) * 4;
   const rest = new Uint8Array(glb, 20 + jsonLength); // the BIN chunk, header included

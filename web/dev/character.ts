@@ -6,6 +6,7 @@ import { createDefaultCharacter } from '../character/default-character.ts';
 import { loadCharacterFromBytes } from '../character/load.ts';
 import { Retargeter, motionLegLength } from '../character/retarget.ts';
 import type { Character } from '../character/character.ts';
+import { findMixamoRig, type HumanoidRig } from '../character/humanoid.ts';
 import { DanceView } from '../render/dance-view.ts';
 import { PlaybackClock } from '../playback/clock.ts';
 import { SongPlayer } from '../playback/song-player.ts';
@@ -44,8 +45,11 @@ function differingFraction(a: Uint8ClampedArray, b: Uint8ClampedArray): number {
 
 const snapshots = new Map<string, Uint8ClampedArray>();
 
-/** Retargets random poses onto `target` and returns the worst FK direction error, degrees. */
-function worstDirectionError(target: Character): number {
+/**
+ * Retargets random poses onto `target` and returns the worst FK direction error, degrees,
+ * measured on `measured` (for a VRM: its raw, skinned bones, posed by vrm.update()).
+ */
+function worstDirectionError(target: Character, measured: HumanoidRig = target.rig, skip: readonly string[] = []): number {
   const poses = randomPoses(40, 21);
   const stride = poses.skeleton.jointNames.length * 3;
   const pose = (k: number) => poses.positions.subarray(k * stride, (k + 1) * stride);
@@ -55,7 +59,7 @@ function worstDirectionError(target: Character): number {
     retargeter.apply(pose(k));
     target.afterPose(0);
     target.object.updateMatrixWorld(true);
-    for (const e of boneDirectionErrors(target.rig, poses.skeleton, pose(k))) worst = Math.max(worst, e.degrees);
+    for (const e of boneDirectionErrors(measured, poses.skeleton, pose(k))) if (!skip.includes(e.name)) worst = Math.max(worst, e.degrees);
   }
   return worst;
 }
@@ -123,9 +127,13 @@ const harness = {
     loaded.dispose();
     return { name: loaded.name, kind: loaded.kind, worstDegrees, hipsY };
   },
-  async vrmRoundTrip(): Promise<{ name: string; kind: string; worstDegrees: number }> {
-    const loaded = await loadCharacterFromBytes(addVrmExtension(await fixtureGlb()), 'fixture.vrm');
-    const worstDegrees = worstDirectionError(loaded);
+  async vrmRoundTrip(version: 0 | 1 = 1): Promise<{ name: string; kind: string; worstDegrees: number }> {
+    const loaded = await loadCharacterFromBytes(addVrmExtension(await fixtureGlb(), 'Fixture dancer', version), 'fixture.vrm');
+    // The raw bones keep the file's Mixamo names; the retargeter drives the normalized ones.
+    const raw = findMixamoRig(loaded.object);
+    if (raw.bones.hips === loaded.rig.bones.hips) throw new Error('expected separate normalized bones');
+    // VRM has no head-end bone, so the head is aimed like the neck: its raw end bone is not checked.
+    const worstDegrees = worstDirectionError(loaded, raw, ['head']);
     loaded.dispose();
     return { name: loaded.name, kind: loaded.kind, worstDegrees };
   },
