@@ -129,3 +129,17 @@ def test_shipped_networks_fit_the_15_mb_budget(name: str) -> None:
     nets = (BeatPoseSynthesis(SKELETON, c.bps), RepletionGenerator(SKELETON, c.rps), TrajectoryPredictor(SKELETON, c.traj))
     tensors = [t for n in nets for t in list(n.parameters()) + list(n.buffers()) if t.is_floating_point()]
     assert 4 * sum(t.numel() for t in tensors) <= 15e6
+
+
+def test_rps_residual_interpolation_starts_at_the_interpolation_of_the_key_poses() -> None:
+    torch.manual_seed(0)
+    gen = RepletionGenerator(SKELETON, dataclasses.replace(CFG.rps, residual_interpolation=True)).eval()
+    a, b = torch.randn(22, 3), torch.randn(22, 3)
+    x, m = torch.zeros(1, 70, 22, 3), torch.zeros(1, 70)
+    x[0, 10], x[0, 20], m[0, 10], m[0, 20] = a, b, 1.0, 1.0
+    inter = gen.interpolate(x, m).reshape(70, 22, 3)
+    assert torch.allclose(inter[5], a) and torch.allclose(inter[10], a)  # held before the first key
+    assert torch.allclose(inter[12], 0.8 * a + 0.2 * b, atol=1e-6)
+    assert torch.allclose(inter[20], b) and torch.allclose(inter[69], b)  # held after the last key
+    out, _ = gen(torch.randn(1, 70, 73), x, m, torch.randn(1, 70, CFG.rps.noise_dim))
+    assert torch.allclose(out[0], inter / inter.norm(dim=-1, keepdim=True), atol=1e-5)

@@ -20,7 +20,7 @@ OPSET = 17
 WEB_OPS = frozenset({
     "Add", "BatchNormalization", "Cast", "Concat", "Constant", "ConstantOfShape", "Conv", "Div", "Equal",
     "Expand", "Gather", "Gemm", "Identity", "LayerNormalization", "LeakyRelu", "MatMul", "Mul", "Pow",
-    "ReduceMean", "ReduceSum", "Reshape", "Shape", "Slice", "Softmax", "Split", "Sqrt", "Squeeze", "Sub", "Tanh",
+    "ReduceMax", "ReduceMean", "ReduceSum", "Reshape", "Shape", "Slice", "Softmax", "Split", "Sqrt", "Squeeze", "Sub", "Tanh",
     "Transpose", "Unsqueeze", "Where",
 })
 

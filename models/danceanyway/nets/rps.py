@@ -5,6 +5,11 @@ Generator, all 70 frames in one parallel pass:
   tokens [audio ‖ pose enc(X) ‖ m ‖ noise] → Θ_R (encoder, 8 heads)          → E_R
   queries [X ‖ m] + positions, memory E_R → Φ_R^Z (decoder, 3 heads)         → Z
   queries Z + positions, memory Z         → Φ_R^U (decoder, 3 heads) → bones → Û
+
+With residual_interpolation (our addition, for the CPU budget; off in the paper
+config) the motion decoder predicts a correction to the linear interpolation of X
+between its known frames, and starts as exactly that interpolation (zero-initialized
+output layer): the network learns the motion between key poses, not how to copy them.
 """
 from __future__ import annotations
 
@@ -29,6 +34,7 @@ class RpsConfig:
     encoder: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=72, heads=8, blocks=6))
     latent: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=72, heads=3, blocks=8))
     motion: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=72, heads=3, blocks=4))
+    residual_interpolation: bool = False
 
     def __post_init__(self) -> None:
         widths = {self.encoder.width, self.latent.width, self.motion.width}
@@ -51,6 +57,31 @@ class RepletionGenerator(nn.Module):
         self.latent_decoder = TransformerStack(cfg.latent, cross=True)  # Φ_R^Z
         self.motion_decoder = TransformerStack(cfg.motion, cross=True)  # Φ_R^U
         self.out = nn.Linear(w, self.bones * 3)
+        t = cfg.window_frames
+        frame = torch.arange(t, dtype=torch.float32)
+        self.register_buffer("frame", frame)  # (T,)
+        self.register_buffer("at_or_before", (frame[None, :] <= frame[:, None]).float())  # (T, T): s ≤ t
+        if cfg.residual_interpolation:
+            nn.init.zeros_(self.out.weight)
+            nn.init.zeros_(self.out.bias)
+
+    def interpolate(self, poses: torch.Tensor, pose_mask: torch.Tensor) -> torch.Tensor:
+        """Linear interpolation of X between its known frames, held beyond the first and
+        last: (B, T, bones, 3), (B, T) → (B, T, bones·3). Only Mul/ReduceMax/Equal/MatMul."""
+        b, t = pose_mask.shape
+        s = self.frame  # (T,) frame index of the key candidates
+        before = self.at_or_before[None] * pose_mask[:, None, :]  # (B, T, T): known s ≤ t
+        after = self.at_or_before.transpose(0, 1)[None] * pose_mask[:, None, :]  # known s ≥ t
+        prev = ((s + 1) * before).amax(dim=-1) - 1  # (B, T), −1 if none
+        nxt = t - ((t - s) * after).amax(dim=-1)  # (B, T), T if none
+        has_prev, has_next = before.amax(dim=-1), after.amax(dim=-1)
+        span = nxt - prev
+        toward_next = (s - prev) / (span + (span == 0).float())  # 0 on a known frame
+        w_next = has_next * (has_prev * toward_next + (1 - has_prev))
+        w_prev = has_prev * (1 - has_next * toward_next)
+        weights = (w_prev.unsqueeze(-1) * (s == prev.unsqueeze(-1)).float()
+                   + w_next.unsqueeze(-1) * (s == nxt.unsqueeze(-1)).float())  # (B, T, T)
+        return weights @ poses.reshape(b, t, -1)
 
     def forward(
         self,
@@ -66,8 +97,10 @@ class RepletionGenerator(nn.Module):
         memory = self.encoder(self.token(tokens) + pos)  # E_R (B, T, W)
         queries = self.query(torch.cat([poses.reshape(b, t, -1), m], dim=-1)) + pos  # (B, T, W)
         z = self.latent_decoder(queries, memory=memory)  # Z (B, T, W)
-        u = self.motion_decoder(z + pos, memory=z)  # (B, T, W)
-        return unit_bones(self.out(u).reshape(b, t, self.bones, 3)), z  # Û (B, T, bones, 3), Z
+        u = self.out(self.motion_decoder(z + pos, memory=z))  # (B, T, bones·3)
+        if self.cfg.residual_interpolation:
+            u = u + self.interpolate(poses, pose_mask)
+        return unit_bones(u.reshape(b, t, self.bones, 3)), z  # Û (B, T, bones, 3), Z
 
 
 @dataclass

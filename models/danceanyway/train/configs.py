@@ -108,13 +108,15 @@ def cpu() -> TrainConfig:
     """Widths 64/72/64 (≈ 8 MB of ONNX together); epochs from measured step times.
 
     The pose encoder is the costliest part per frame on a CPU, so its joint level is
-    16 channels with a 3-frame temporal kernel (the paper config: 64, kernel 5).
+    16 channels with a 3-frame temporal kernel (the paper config: 64, kernel 5). RPS
+    predicts a correction to the interpolation of its key poses (RpsConfig), which it
+    otherwise needs many more steps to learn to reproduce.
     """
     pose = PoseEncoderConfig(joint_channels=(16, 16), part_channels=32, out_dim=16, temporal_kernel=3)
     return TrainConfig(
         name="cpu",
         bps=BpsConfig(pose=pose, transformer=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2)),
-        rps=RpsConfig(pose=pose,
+        rps=RpsConfig(pose=pose, residual_interpolation=True,
                       encoder=TransformerConfig(width=72, heads=8, blocks=6, mlp_ratio=2),
                       latent=TransformerConfig(width=72, heads=3, blocks=8, mlp_ratio=2),
                       motion=TransformerConfig(width=72, heads=3, blocks=4, mlp_ratio=2)),
