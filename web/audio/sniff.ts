@@ -124,7 +124,7 @@ export function declaredSampleCount(bytes: Uint8Array): number | null {
     for (let offset = 12; offset + 8 <= bytes.length; ) {
       const id = ascii(bytes, offset, 4);
       const size = view.getUint32(offset + 4, true);
-      if (id === 'fmt ' && offset + 14 <= bytes.length) blockAlign = view.getUint16(offset + 8 + 12, true);
+      if (id === 'fmt ' && offset + 22 <= bytes.length) blockAlign = view.getUint16(offset + 8 + 12, true);
       if (id === 'data') return blockAlign > 0 && size !== 0xffffffff ? Math.floor(size / blockAlign) : null;
       offset += 8 + size + (size & 1);
     }
