@@ -28,6 +28,13 @@ test('a GLB with mixamorig: bones under a 0.01 Armature loads and retargets with
   expect(session.problems.list).toEqual([]);
 });
 
+test('a rig in centimetres without a scaling node is brought to human size', async () => {
+  const result = await session.page.evaluate(() => window.characterHarness!.glbRoundTrip(100));
+  expect(result.worstDegrees).toBeLessThan(2);
+  expect(result.hipsY).toBeGreaterThan(0.7); // the posed hips at human height, not 100 m up
+  expect(result.hipsY).toBeLessThan(1.3);
+});
+
 test.each([1, 0] as const)('a VRM %i.x humanoid loads through three-vrm and retargets within 2°', async (version) => {
   const result = await session.page.evaluate((v) => window.characterHarness!.vrmRoundTrip(v), version);
   console.log(`VRM ${version}.x fixture: max FK direction error ${result.worstDegrees.toExponential(2)}°`);

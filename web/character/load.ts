@@ -1,6 +1,6 @@
 // Characters users bring: a dropped .glb, .gltf (self-contained) or .vrm file.
 // Every failure becomes a CharacterLoadError with a message that says what to do.
-import type { Object3D } from 'three';
+import { Vector3, type Object3D } from 'three';
 import { GLTFLoader, type GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { VRMLoaderPlugin, VRMUtils, type VRM, type VRMHumanBoneName } from '@pixiv/three-vrm';
 import type { Character } from './character.ts';
@@ -100,8 +100,29 @@ function prepareMeshes(root: Object3D): void {
   });
 }
 
+/** Leg lengths outside this range (metres) mean the file's units are not metres. */
+const PLAUSIBLE_LEG_METRES = [0.3, 3] as const;
+const TYPICAL_LEG_METRES = 0.85;
+
+/**
+ * A rig exported in centimetres without a scaling node would dance 100 times too large:
+ * scale the whole character to a human leg length when its legs are implausible.
+ */
+function normalizeSize(root: Object3D, rig: HumanoidRig): void {
+  root.updateMatrixWorld(true);
+  const p = (o: Object3D) => o.getWorldPosition(new Vector3());
+  const b = rig.bones;
+  const leg = p(b.leftUpperLeg).distanceTo(p(b.leftLowerLeg)) + p(b.leftLowerLeg).distanceTo(p(b.leftFoot));
+  if (!(leg > 0)) throw new Error('its left leg bones all sit at one point, so it cannot be sized or posed');
+  if (leg < PLAUSIBLE_LEG_METRES[0] || leg > PLAUSIBLE_LEG_METRES[1]) {
+    root.scale.multiplyScalar(TYPICAL_LEG_METRES / leg);
+    root.updateMatrixWorld(true);
+  }
+}
+
 function gltfCharacter(gltf: GLTF, fileName: string): Character {
   const rig = findMixamoRig(gltf.scene, `"${fileName}"`);
+  normalizeSize(gltf.scene, rig);
   prepareMeshes(gltf.scene);
   return {
     name: fileName.replace(/\.[^.]+$/, ''), kind: 'gltf', object: gltf.scene, rig,

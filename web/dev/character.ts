@@ -1,6 +1,6 @@
 // Harness for the character and render modules: the default dancer on a procedural
 // dance, driven at explicit song times; browser tests call window.characterHarness.
-import { Vector3 } from 'three';
+import { Group, Vector3 } from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
 import { createDefaultCharacter } from '../character/default-character.ts';
 import { loadCharacterFromBytes } from '../character/load.ts';
@@ -64,8 +64,18 @@ function worstDirectionError(target: Character, measured: HumanoidRig = target.r
   return worst;
 }
 
-async function fixtureGlb(): Promise<ArrayBuffer> {
+/** The Mixamo fixture as a GLB; `unitsScale` 100 makes it a rig in centimetres with no scaling node. */
+async function fixtureGlb(unitsScale = 1): Promise<ArrayBuffer> {
   const { root } = buildMixamoFixture({ prefix: 'mixamorig:', armatureScale: 0.01, withMesh: true });
+  if (unitsScale !== 1) {
+    // Bake the scale into the exported node, as an exporter writing centimetres would.
+    const units = new Group();
+    units.scale.setScalar(unitsScale);
+    units.add(root);
+    const result = await new GLTFExporter().parseAsync(units, { binary: true });
+    if (!(result instanceof ArrayBuffer)) throw new Error('GLTFExporter returned JSON, expected GLB');
+    return result;
+  }
   const result = await new GLTFExporter().parseAsync(root, { binary: true });
   if (!(result instanceof ArrayBuffer)) throw new Error('GLTFExporter returned JSON, expected GLB');
   return result;
@@ -120,8 +130,8 @@ const harness = {
     return seen;
   },
   /** Exports the Mixamo fixture to GLB and loads it back as a user would drop it. */
-  async glbRoundTrip(): Promise<{ name: string; kind: string; worstDegrees: number; hipsY: number }> {
-    const loaded = await loadCharacterFromBytes(await fixtureGlb(), 'fixture.glb');
+  async glbRoundTrip(unitsScale = 1): Promise<{ name: string; kind: string; worstDegrees: number; hipsY: number }> {
+    const loaded = await loadCharacterFromBytes(await fixtureGlb(unitsScale), 'fixture.glb');
     const worstDegrees = worstDirectionError(loaded);
     const hipsY = loaded.rig.bones.hips.getWorldPosition(new Vector3()).y;
     loaded.dispose();

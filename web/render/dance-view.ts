@@ -35,6 +35,7 @@ export class DanceView {
   private readonly resizeObserver: ResizeObserver | null;
   private readonly options: DanceViewOptions;
   private disposed = false;
+  private readonly sizePx = [0, 0];
   /** The current animator's motion → world mapping, made once (no closure per frame). */
   private readonly toRigWorld = (pose: Float32Array, joint: number, out: Vector3): Vector3 =>
     this.animator ? this.animator.retargeter.toRigWorld(pose, joint, out) : out.fromArray(pose, joint * 3);
@@ -125,10 +126,17 @@ export class DanceView {
     this.lastWallTime = null;
   }
 
+  /** Follows the canvas's CSS size (cheap when unchanged: call it as often as you like). */
   resize(): void {
-    const width = this.canvas.clientWidth || this.canvas.width;
-    const height = this.canvas.clientHeight || this.canvas.height;
-    if (width > 0 && height > 0) this.stage.setSize(width, height);
+    // Before layout (not in the document yet) the attribute size stands in, once.
+    const laidOut = this.canvas.clientWidth > 0 && this.canvas.clientHeight > 0;
+    if (!laidOut && this.sizePx[0] > 0) return;
+    const width = laidOut ? this.canvas.clientWidth : this.canvas.width;
+    const height = laidOut ? this.canvas.clientHeight : this.canvas.height;
+    if (width <= 0 || height <= 0 || (width === this.sizePx[0] && height === this.sizePx[1])) return;
+    this.sizePx[0] = width;
+    this.sizePx[1] = height;
+    this.stage.setSize(width, height);
   }
 
   /** Frees the stage and the stick figure; the character stays the caller's to dispose. */
