@@ -18,11 +18,11 @@ from danceanyway.train.configs import tiny
 torch.set_num_threads(1)
 
 
-@pytest.fixture(scope="module", params=[False, True], ids=["rps", "rps-residual"])
+@pytest.fixture(scope="module", params=[False, True], ids=["plain", "residual"])
 def exported(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, NetSet, dict]:
     torch.manual_seed(0)
     cfg = tiny()
-    cfg.rps.residual_interpolation = request.param
+    cfg.rps.residual_interpolation = cfg.bps.residual_seed = request.param
     skeleton = Skeleton.canonical(tuple(0.1 + 0.01 * i for i in range(22)))
     nets = NetSet(skeleton, BeatPoseSynthesis(skeleton, cfg.bps).eval(), RepletionGenerator(skeleton, cfg.rps).eval(),
                   TrajectoryPredictor(skeleton, cfg.traj).eval(),
@@ -36,7 +36,8 @@ def exported(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFa
             m.running_mean.uniform_(-0.5, 0.5)
             m.running_var.uniform_(0.5, 2.0)
     nets.traj.set_stats(torch.tensor([0.02, 0.005, 0.03]))
-    torch.nn.init.normal_(nets.rps.out.weight, std=0.1)  # the residual variant starts at zero
+    for net in (nets.bps, nets.rps):
+        torch.nn.init.normal_(net.out.weight, std=0.1)  # the residual variants start at zero
     out = tmp_path_factory.mktemp("models")
     seeds, source = seed_bank(None, count=3)
     spec = export_set(nets, out, seeds, source, fixture_window(None))

@@ -143,3 +143,19 @@ def test_rps_residual_interpolation_starts_at_the_interpolation_of_the_key_poses
     assert torch.allclose(inter[20], b) and torch.allclose(inter[69], b)  # held after the last key
     out, _ = gen(torch.randn(1, 70, 73), x, m, torch.randn(1, 70, CFG.rps.noise_dim))
     assert torch.allclose(out[0], inter / inter.norm(dim=-1, keepdim=True), atol=1e-5)
+
+
+def test_bps_residual_seed_starts_by_holding_the_seed() -> None:
+    torch.manual_seed(0)
+    net = BeatPoseSynthesis(SKELETON, dataclasses.replace(CFG.bps, residual_seed=True)).eval()
+    x = _bps_inputs(2, 6, torch.Generator().manual_seed(5))
+    x["seed_poses"] = x["seed_poses"] / x["seed_poses"].norm(dim=-1, keepdim=True)
+    x["beat_frames"][:, :6] = torch.tensor([3, 11, 19, 20, 40, 69])
+    x["seed_beat_mask"] = x["beat_mask"] * (x["beat_frames"] < 20).float()
+    out = net(**x)
+    for slot, frame in enumerate([3, 11, 19]):
+        assert torch.allclose(out[:, slot], x["seed_poses"][:, frame], atol=1e-5)
+    for slot in (3, 4, 5):
+        assert torch.allclose(out[:, slot], x["seed_poses"][:, 19], atol=1e-5)
+    torch.nn.init.normal_(net.out.weight, std=0.1)
+    assert not torch.allclose(net(**x)[:, 0], x["seed_poses"][:, 3], atol=1e-3)

@@ -4,6 +4,13 @@ One token per beat slot: [audio features at the beat ‖ seed pose features (or 
 seed mask ‖ noise], projected to the transformer width, plus a positional encoding of
 the beat's frame index (beats are irregularly spaced). Padded beat slots are masked out
 of attention; their outputs are meaningless and ignored downstream.
+
+With residual_seed (our addition, on in the CPU config) the network predicts a
+correction to an anchor pose: the seed pose itself for beats inside the seed, the last
+seed frame for later beats; the output layer starts at zero, so training starts from
+"hold the seed". Without it, on our 28 training sequences BPS memorized the training
+dances and its first beats after the seed were farther from the truth than the seed's
+last frame (mean bone error 0.77 vs 0.51 on val), which shows as a jump every window.
 """
 from __future__ import annotations
 
@@ -29,6 +36,7 @@ class BpsConfig:
     audio: AudioEncoderConfig = field(default_factory=lambda: AudioEncoderConfig(chroma_dim=4))
     pose: PoseEncoderConfig = field(default_factory=PoseEncoderConfig)
     transformer: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=4, blocks=6))
+    residual_seed: bool = False
 
 
 class BeatPoseSynthesis(nn.Module):
@@ -46,6 +54,9 @@ class BeatPoseSynthesis(nn.Module):
         self.register_buffer("seed_range", torch.arange(cfg.seed_frames))
         self.encoder = TransformerStack(cfg.transformer)
         self.out = nn.Linear(w, self.bones * 3)
+        if cfg.residual_seed:
+            nn.init.zeros_(self.out.weight)
+            nn.init.zeros_(self.out.bias)
 
     def forward(
         self,
@@ -64,4 +75,9 @@ class BeatPoseSynthesis(nn.Module):
         tokens = torch.cat([audio_at_beat, seed_feat, seed_beat_mask.unsqueeze(-1), noise], dim=-1)
         x = self.token(tokens) + at_beat @ self.pos_table  # (B, K, W)
         x = self.encoder(x, self_bias=key_bias(beat_mask))  # (B, K, W)
-        return unit_bones(self.out(x).reshape(b, k, self.bones, 3))  # (B, K, bones, 3)
+        out = self.out(x)  # (B, K, bones·3)
+        if self.cfg.residual_seed:
+            seed = seed_poses.reshape(b, seed_poses.shape[1], -1)  # (B, T_S, bones·3)
+            anchor = at_seed @ seed + (1.0 - seed_beat_mask).unsqueeze(-1) * seed[:, -1:]  # (B, K, bones·3)
+            out = out + anchor
+        return unit_bones(out.reshape(b, k, self.bones, 3))  # (B, K, bones, 3)

@@ -108,14 +108,16 @@ def cpu() -> TrainConfig:
     """Widths 64/72/64 (≈ 8 MB of ONNX together); epochs from measured step times.
 
     The pose encoder is the costliest part per frame on a CPU, so its joint level is
-    16 channels with a 3-frame temporal kernel (the paper config: 64, kernel 5). RPS
-    predicts a correction to the interpolation of its key poses (RpsConfig), which it
-    otherwise needs many more steps to learn to reproduce.
+    16 channels with a 3-frame temporal kernel (the paper config: 64, kernel 5). BPS
+    and RPS predict corrections to the seed pose and to the interpolation of the key
+    poses (BpsConfig.residual_seed, RpsConfig.residual_interpolation): from our small
+    data the plain networks memorize, or need many more steps to reproduce their inputs.
     """
     pose = PoseEncoderConfig(joint_channels=(16, 16), part_channels=32, out_dim=16, temporal_kernel=3)
     return TrainConfig(
         name="cpu",
-        bps=BpsConfig(pose=pose, transformer=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2)),
+        bps=BpsConfig(pose=pose, residual_seed=True,
+                      transformer=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2)),
         rps=RpsConfig(pose=pose, residual_interpolation=True,
                       encoder=TransformerConfig(width=72, heads=8, blocks=6, mlp_ratio=2),
                       latent=TransformerConfig(width=72, heads=3, blocks=8, mlp_ratio=2),
