@@ -121,7 +121,8 @@ function peakOf(samples: Float32Array): number {
     if (a > peak) peak = a;
     else if (!(a <= peak)) return Number.NaN; // NaN sample
   }
-  return peak;
+  // An infinite sample passes the comparisons above but makes every feature NaN.
+  return Number.isFinite(peak) ? peak : Number.NaN;
 }
 
 /**

@@ -19,7 +19,7 @@ import {
   tooLongError,
 } from './errors.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
-import { declaredSampleCount, isLossy, sniffContainer } from './sniff.ts';
+import { declaredSampleCount, estimateDurationSeconds, isLossy, sniffContainer } from './sniff.ts';
 
 export interface DecodedMono {
   /** (N,) mono at 22050 Hz. */
@@ -70,6 +70,10 @@ export async function decodeFileToMono(filePath: string): Promise<DecodedMono> {
   }
   const container = sniffContainer(head);
   if (!container) throw notAudioError(name);
+  // As in the browser: a header that states a length past the limit is refused before
+  // decoding 30 minutes of it (10% slack: lossy estimates come from the first frame).
+  const estimate = estimateDurationSeconds(head, info.size);
+  if (estimate !== null && estimate > AUDIO_LIMITS.maxDurationSeconds * 1.1) throw tooLongError(estimate);
 
   const stream = createReadStream(filePath, { highWaterMark: 1 << 18 });
   const sink = new SampleSink();
