@@ -126,7 +126,8 @@ def cpu() -> TrainConfig:
         traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2),
                         decoder=TransformerConfig(width=64, heads=1, blocks=8, mlp_ratio=2)),
         # Larger batches and learning rates than the paper's: fewer, cheaper steps per epoch.
-        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=60),
+        # BPS: val loss is lowest after 1–2 epochs and rises as it memorizes (MODEL_CARD.md).
+        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=20),
         rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=20),
         traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=30),
     )
