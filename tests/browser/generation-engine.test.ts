@@ -6,24 +6,23 @@ import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import type { ViteDevServer } from 'vite';
-import type { Page } from 'playwright-core';
-import { openPage, repoRoot, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+import { repoRoot, startAppServer } from '../helpers/browser.ts';
+import { openHarness, type ClientModule, type HarnessSession } from './generation-harness.ts';
 import { GenerationEngine, type SongFeatures } from '../../web/generation/engine.ts';
 import { loadModelSet } from '../../web/generation/model-store.ts';
 import { folderModelSource } from '../../web/generation/node-source.ts';
 import { python, syntheticSong, writeFeatureFolder } from '../unit/generation/fixtures.ts';
 
-type ClientModule = typeof import('../../web/generation/client.ts');
 const modelDir = path.join(repoRoot, 'public/models');
 
 let server: ViteDevServer;
 let url: string;
-let session: BrowserSession;
+let session: HarnessSession;
 
 beforeAll(async () => {
   ({ server, url } = await startAppServer());
   // The harness page loads the facade alone; the app page would start its own generator.
-  session = await openPage(`${url}generation/harness.html`);
+  session = await openHarness(url);
 });
 afterAll(async () => {
   await session?.close();
@@ -42,43 +41,9 @@ interface PageRun {
   longTasks: number[];
 }
 
-/**
- * Waits for the harness page's `window.danceClient` (the facade module, loaded by a module
- * script: the test runner would rewrite an import() written inside page.evaluate).
- */
-async function installClient(page: Page): Promise<void> {
-  await page.waitForFunction(() => 'danceClient' in window);
-}
-
-/**
- * Vite's dependency optimizer may reload a page it has just served (a dependency first
- * seen in the worker, or a cache another server rewrote); the harness reloads to the same
- * state, so a run cut off that way is run again once.
- */
-async function onStablePage<T>(page: Page, run: () => Promise<T>): Promise<T> {
-  for (let attempt = 1; ; attempt++) {
-    try {
-      return await run();
-    } catch (error) {
-      const reloaded = error instanceof Error && error.message.includes('Execution context was destroyed');
-      if (!reloaded || attempt === 3) throw error;
-      reloads++;
-      await page.waitForLoadState('load');
-      await installClient(page);
-    }
-  }
-}
-
-let reloads = 0;
-/** The page's problems, less the requests that a dev-server reload cut off. */
-function pageProblems(): string[] {
-  return session.problems.list.filter((p) => !(reloads > 0 && /^request failed: .*\(net::ERR_ABORTED\)$/.test(p)));
-}
-
 /** Creates a generator in the page, optionally checks the fixture, generates one song. */
-async function runInPage(page: Page, song: SongFeatures, options: { seed: number; fixture: boolean; cacheName: string | null }): Promise<PageRun> {
-  await installClient(page);
-  return onStablePage(page, () => page.evaluate(
+async function runInPage(session: HarnessSession, song: SongFeatures, options: { seed: number; fixture: boolean; cacheName: string | null }): Promise<PageRun> {
+  return session.evaluate(
     async ({ motion, beats, duration, seed, fixture, cacheName }) => {
       const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
       const generator = await DanceGenerator.create({ modelsUrl: '/models/', cacheName });
@@ -119,7 +84,7 @@ async function runInPage(page: Page, song: SongFeatures, options: { seed: number
       }
     },
     { motion: Array.from(song.motion), beats: Array.from(song.beatTimesSeconds), duration: song.durationSeconds, ...options },
-  ));
+  );
 }
 
 function maxAbsDiff(a: ArrayLike<number>, b: ArrayLike<number>): number {
@@ -131,7 +96,7 @@ function maxAbsDiff(a: ArrayLike<number>, b: ArrayLike<number>): number {
 
 test('WASM in a worker: WebGPU fallback reported, fixture and engine parity with Node and Python', async () => {
   const song = syntheticSong(190, 128);
-  const run = await runInPage(session.page, song, { seed: 4, fixture: true, cacheName: null });
+  const run = await runInPage(session, song, { seed: 4, fixture: true, cacheName: null });
   // Headless Chromium without --enable-unsafe-webgpu has no WebGPU adapter.
   expect(run.backend.backend).toBe('wasm');
   expect(run.backend.fallbacks).toHaveLength(1);
@@ -153,52 +118,51 @@ test('WASM in a worker: WebGPU fallback reported, fixture and engine parity with
   console.log(`browser engine vs Node ${vsNode.toExponential(2)} m, vs Python ${vsPython.toExponential(2)} m`);
   expect(vsNode).toBeLessThan(1e-3);
   expect(vsPython).toBeLessThan(1e-3);
-  expect(pageProblems()).toEqual([]);
+  expect(session.problems.list).toEqual([]);
 }, 240_000);
 
 test('a 3-minute song streams window by window with no long task on the page', async () => {
   const song = syntheticSong(1800, 120);
-  const run = await runInPage(session.page, song, { seed: 1, fixture: false, cacheName: null });
+  const run = await runInPage(session, song, { seed: 1, fixture: false, cacheName: null });
   console.log(`browser WASM, 3-min song: first window ${run.firstWindowMs.toFixed(0)} ms, whole ${run.totalMs.toFixed(0)} ms; long tasks ${JSON.stringify(run.longTasks)}`);
   expect(run.windowsSeen).toBe(36);
   expect(run.frameCountAtFirst).toBe(70);
   expect(run.firstWindowMs).toBeLessThan(run.totalMs / 4);
   expect(run.longTasks).toEqual([]);
   expect(run.positions.slice(-69).every((v) => Number.isFinite(v) && v !== 0)).toBe(true);
-  expect(pageProblems()).toEqual([]);
+  expect(session.problems.list).toEqual([]);
 }, 240_000);
 
 test('the networks are cached by hash: a later visit reads Cache Storage, a damaged copy is fetched again', async () => {
   const song = syntheticSong(40, 0);
   await session.page.evaluate(() => caches.delete('generation-test-cache'));
-  const first = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  const first = await runInPage(session, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
   expect(first.origins).toEqual({ bps: 'network', rps: 'network', traj: 'network' });
   await session.page.reload();
-  const again = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  const again = await runInPage(session, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
   expect(again.origins).toEqual({ bps: 'cache', rps: 'cache', traj: 'cache' });
   const spec = JSON.parse(readFileSync(path.join(modelDir, 'spec.json'), 'utf8')) as { models: { bps: { sha256: string } } };
   await session.page.evaluate(async (sha) => {
     const cache = await caches.open('generation-test-cache');
     await cache.put(new URL(`/__danceanyway-model-cache/${sha}.onnx`, location.href).href, new Response('not a model'));
   }, spec.models.bps.sha256);
-  const repaired = await runInPage(session.page, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
+  const repaired = await runInPage(session, song, { seed: 0, fixture: false, cacheName: 'generation-test-cache' });
   expect(repaired.origins).toEqual({ bps: 'network', rps: 'cache', traj: 'cache' });
   expect(maxAbsDiff(repaired.positions, again.positions)).toBe(0);
   expect(maxAbsDiff(first.positions, again.positions)).toBe(0);
-  expect(pageProblems()).toEqual([]);
+  expect(session.problems.list).toEqual([]);
 }, 240_000);
 
 test('a corrupt model file is refused with a message naming the file', async () => {
   await session.page.route('**/models/traj.onnx', (route) => route.fulfill({ status: 200, body: Buffer.from('corrupt') }));
   try {
-    await installClient(session.page);
-    const message = await session.page.evaluate(async () => {
+    const message = await session.evaluate(async () => {
       const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
       return DanceGenerator.create({ modelsUrl: '/models/', cacheName: null }).then(
         () => 'opened',
         (error: Error) => error.message,
       );
-    });
+    }, null);
     expect(message).toMatch(/^traj\.onnx: field "models\.traj\.bytes": expected \d+ bytes, got 7 bytes/);
   } finally {
     await session.page.unroute('**/models/traj.onnx');

@@ -19,6 +19,8 @@ export interface DanceGeneratorOptions {
   readonly backends?: readonly BackendName[];
   /** Cache Storage bucket for the networks; null disables caching. */
   readonly cacheName?: string | null;
+  /** Accept a software WebGPU adapter (SwiftShader); default false (WASM is faster). */
+  readonly allowSoftwareWebGPU?: boolean;
 }
 
 export interface DanceJobOptions {
@@ -70,13 +72,6 @@ function deferred<T>(): { promise: Promise<T>; resolve: (v: T) => void; reject: 
 }
 
 export class DanceGenerator {
-  readonly backend: BackendReport;
-  readonly skeleton: SkeletonDefinition;
-  readonly fps: number;
-  readonly seedNames: readonly string[];
-  readonly modelOrigins: Readonly<Record<string, ModelOrigin>>;
-  readonly modelVersion: string | number;
-  readonly loadMs: number;
   private readonly jobs = new Map<number, PendingJob>();
   private readonly requests = new Map<number, { resolve: (v: Record<string, number>) => void; reject: (e: Error) => void }>();
   private nextId = 1;
@@ -84,17 +79,25 @@ export class DanceGenerator {
 
   private constructor(
     private readonly worker: Worker,
-    info: OpenedInfo,
+    /** What the worker opened: backend, skeleton, fps, seed names, model origins, load time. */
+    readonly info: OpenedInfo,
   ) {
-    this.backend = info.backend;
-    this.skeleton = info.skeleton;
-    this.fps = info.fps;
-    this.seedNames = info.seedNames;
-    this.modelOrigins = info.modelOrigins;
-    this.modelVersion = info.modelVersion;
-    this.loadMs = info.loadMs;
     worker.onmessage = (event: MessageEvent<FromWorker>) => this.receive(event.data);
     worker.onerror = (event) => this.failAll(new Error(`generation worker crashed: ${event.message}`));
+  }
+
+  /** Which backend runs the networks, and why each one before it was not used. */
+  get backend(): BackendReport {
+    return this.info.backend;
+  }
+
+  get skeleton(): SkeletonDefinition {
+    return this.info.skeleton;
+  }
+
+  /** Where each network's bytes came from this time ('cache' on a later visit). */
+  get modelOrigins(): Readonly<Record<string, ModelOrigin>> {
+    return this.info.modelOrigins;
   }
 
   /** Starts the worker, loads (or reads from cache) and verifies the models, opens a backend. */
@@ -109,7 +112,7 @@ export class DanceGenerator {
           else if (m.type === 'error') reject(new Error(m.message));
         };
         worker.onerror = (event) => reject(new Error(`generation worker failed to start: ${event.message || 'script error'}`));
-        const open: ToWorker = { type: 'open', modelsUrl, backends: options.backends, cacheName: options.cacheName };
+        const open: ToWorker = { type: 'open', modelsUrl, backends: options.backends, allowSoftwareWebGPU: options.allowSoftwareWebGPU, cacheName: options.cacheName };
         worker.postMessage(open);
       });
       return new DanceGenerator(worker, info);
@@ -127,7 +130,7 @@ export class DanceGenerator {
     if (!Number.isInteger(frames)) throw new Error(`Song features: motion has ${features.motion.length} values, not a multiple of 73 per frame`);
     const motion: DanceMotion = {
       skeleton: this.skeleton,
-      fps: this.fps,
+      fps: this.info.fps,
       positions: new Float32Array(frames * this.skeleton.parents.length * 3),
       frameCount: 0,
       complete: false,

@@ -28,7 +28,7 @@ async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void>
   const t0 = performance.now();
   silence = silenceFeatures();
   const models = await loadModelSet(httpModelSource(message.modelsUrl), { cacheName: message.cacheName });
-  engine = GenerationEngine.create(models, { backends: message.backends });
+  engine = GenerationEngine.create(models, { backends: message.backends, allowSoftwareWebGPU: message.allowSoftwareWebGPU });
   const e = await engine;
   post({
     type: 'opened',

@@ -34,6 +34,11 @@ export interface RuntimeOptions {
   readonly backends?: readonly BackendName[];
   /** WASM threads; default 1 (no cross-origin isolation in the app, 2 shared cores here). */
   readonly wasmThreads?: number;
+  /**
+   * Use a software WebGPU adapter (SwiftShader) too. Off by default: measured here it
+   * runs these networks ~20× slower than WASM (12 s against 0.5 s per window).
+   */
+  readonly allowSoftwareWebGPU?: boolean;
 }
 
 function errorText(error: unknown): string {
@@ -41,8 +46,13 @@ function errorText(error: unknown): string {
 }
 
 /** Why WebGPU cannot be used here, or null when an adapter is available. */
-async function webgpuUnavailableReason(): Promise<string | null> {
-  const nav = (globalThis as { navigator?: { gpu?: { requestAdapter(): Promise<unknown> } } }).navigator;
+interface AdapterLike {
+  readonly isFallbackAdapter?: boolean;
+  readonly info?: { readonly vendor?: string; readonly architecture?: string; readonly isFallbackAdapter?: boolean };
+}
+
+async function webgpuUnavailableReason(allowSoftware: boolean): Promise<string | null> {
+  const nav = (globalThis as { navigator?: { gpu?: { requestAdapter(): Promise<AdapterLike | null> } } }).navigator;
   if (typeof process !== 'undefined' && process.versions?.node && typeof window === 'undefined' && !nav?.gpu) {
     return 'WebGPU is not available under Node (onnxruntime-web runs WASM there)';
   }
@@ -50,6 +60,11 @@ async function webgpuUnavailableReason(): Promise<string | null> {
   try {
     const adapter = await nav.gpu.requestAdapter();
     if (!adapter) return 'navigator.gpu.requestAdapter() returned null: no WebGPU adapter on this machine';
+    const software = adapter.info?.isFallbackAdapter ?? adapter.isFallbackAdapter ?? false;
+    if (software && !allowSoftware) {
+      const name = [adapter.info?.vendor, adapter.info?.architecture].filter(Boolean).join(' ') || 'unknown';
+      return `the only WebGPU adapter is a software fallback (${name}), slower than WASM`;
+    }
   } catch (error) {
     return `navigator.gpu.requestAdapter() failed: ${errorText(error)}`;
   }
@@ -152,7 +167,7 @@ export class OnnxRuntime {
     const fallbacks: { backend: BackendName; reason: string }[] = [];
     for (const backend of order) {
       if (backend === 'webgpu') {
-        const reason = await webgpuUnavailableReason();
+        const reason = await webgpuUnavailableReason(options.allowSoftwareWebGPU ?? false);
         if (reason) {
           fallbacks.push({ backend, reason });
           continue;
@@ -164,6 +179,8 @@ export class OnnxRuntime {
           const session = await ort.InferenceSession.create(m.bytes, {
             executionProviders: [backend],
             graphOptimizationLevel: 'all',
+            // Warnings (e.g. shape ops placed on the CPU) would reach the page as console errors.
+            logSeverityLevel: 3,
           });
           const wrapped = new OrtModelSession(m.label, session);
           sessions.push(wrapped);
@@ -188,7 +205,7 @@ export class OnnxRuntime {
 
   /** Opens one more model on the chosen backend. */
   async createSession(label: string, bytes: Uint8Array): Promise<ModelSession> {
-    const session = await ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider] });
+    const session = await ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
     return new OrtModelSession(label, session);
   }
 }

@@ -2,13 +2,14 @@
 import type { BackendName, BackendReport } from './onnx.ts';
 import type { ModelOrigin } from './model-store.ts';
 import type { SkeletonDefinition } from '../motion/types.ts';
-import type { WindowTimings } from './engine.ts';
+import type { WindowResult } from './engine.ts';
 
 export type ToWorker =
   | {
       readonly type: 'open';
       readonly modelsUrl: string;
       readonly backends?: readonly BackendName[];
+      readonly allowSoftwareWebGPU?: boolean;
       readonly cacheName?: string | null;
     }
   | {
@@ -38,17 +39,7 @@ export interface OpenedInfo {
 
 export type FromWorker =
   | ({ readonly type: 'opened' } & OpenedInfo)
-  | {
-      readonly type: 'window';
-      readonly jobId: number;
-      readonly index: number;
-      readonly windowCount: number;
-      readonly startFrame: number;
-      readonly frameCount: number;
-      /** (frameCount × joints × 3), transferred. */
-      readonly positions: Float32Array;
-      readonly timings: WindowTimings;
-    }
+  | ({ readonly type: 'window'; readonly jobId: number } & WindowResult)
   | { readonly type: 'done'; readonly jobId: number }
   | { readonly type: 'closed' }
   | { readonly type: 'fixture'; readonly requestId: number; readonly differences: Record<string, number>; readonly tolerance: number }
