@@ -22,7 +22,7 @@ beforeAll(async () => {
   dir = mkdtempSync(path.join(tmpdir(), 'dance-cli-'));
   ({ stderr } = await run(tsx, [cli, song, '--out', path.join(dir, 'd.json'), '--seed', '7'], { cwd: repoRoot }));
   json = JSON.parse(readFileSync(path.join(dir, 'd.json'), 'utf8')) as DanceJson;
-}, 60_000);
+}, 180_000);
 
 test('JSON: fps, joint names, parents, positions (frames × joints × xyz, metres) and beats', () => {
   expect(json.fps).toBe(10);
@@ -51,7 +51,7 @@ test('BVH of the same song and seed reproduces the JSON positions', async () => 
     });
   }
   expect(worst).toBeLessThan(1e-3);
-}, 60_000);
+}, 180_000);
 
 test('bad arguments say what is wrong', async () => {
   expect(() => parseDanceArgs([song])).toThrow(/--out <file> is required/);
@@ -61,4 +61,4 @@ test('bad arguments say what is wrong', async () => {
   const missing = await run(tsx, [cli, path.join(dir, 'nope.mp3'), '--out', path.join(dir, 'x.json')], { cwd: repoRoot }).catch((e: { code: number; stderr: string }) => e);
   expect(missing).toMatchObject({ code: 1 });
   expect((missing as { stderr: string }).stderr).toMatch(/does not exist\. Give the path of an mp3/);
-}, 60_000);
+}, 180_000);

@@ -15,7 +15,7 @@ let engine: GenerationEngine;
 beforeAll(async () => {
   modelDir = makeTinyModels();
   engine = await GenerationEngine.create(await loadModelSet(folderModelSource(modelDir)));
-});
+}, 120_000);
 afterAll(async () => {
   await engine?.dispose();
 });

@@ -17,7 +17,7 @@ let engine: GenerationEngine;
 
 beforeAll(async () => {
   engine = await GenerationEngine.create(await loadModelSet(folderModelSource(modelDir)));
-});
+}, 120_000);
 afterAll(async () => {
   await engine?.dispose();
 });

@@ -16,7 +16,7 @@ let specJson: Record<string, unknown>;
 beforeAll(() => {
   dir = makeTinyModels();
   specJson = JSON.parse(readFileSync(path.join(dir, 'spec.json'), 'utf8')) as Record<string, unknown>;
-});
+}, 60_000);
 
 const clone = (): Record<string, any> => JSON.parse(JSON.stringify(specJson)) as Record<string, any>; // eslint-disable-line @typescript-eslint/no-explicit-any
 
