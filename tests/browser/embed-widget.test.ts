@@ -1,0 +1,192 @@
+// <dance-anyway> from the library build, on a static page served without Vite and under
+// a strict CSP: two widgets share one model runtime and both dance; the page's styles
+// are untouched, and a hostile page style does not reach inside the widget.
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { mkdtemp, rm, writeFile, mkdir } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { build } from 'vite';
+import type { BrowserContext, Page } from 'playwright-core';
+import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
+import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
+import { startStaticServer, STRICT_CSP, type StaticServer } from './embed-static-server.ts';
+import { canvasDifference, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetTime } from './embed-page-probes.ts';
+
+let workDir = '';
+let server: StaticServer;
+let browser: Awaited<ReturnType<typeof launchChromium>>;
+
+const PAGE_CSS = `
+body { margin: 24px; font: 16px/1.5 Georgia, serif; color: rgb(20, 40, 60); background: rgb(250, 248, 240); }
+h1 { font-size: 28px; margin: 0 0 12px; }
+p.lead { color: rgb(90, 30, 30); padding: 4px; }
+button.page-button { font: 13px Verdana, sans-serif; padding: 6px 10px; border: 2px solid rgb(0, 90, 0); }
+dance-anyway { display: block; width: 320px; height: 240px; margin: 8px 0; }
+`;
+/** A page that styles everything it can reach: none of it may show inside the widget. */
+const HOSTILE_CSS = `* { color: red !important; border: 5px solid blue !important; font-family: 'Comic Sans MS', cursive !important; padding: 9px !important; background: yellow !important; }`;
+
+function pageHtml(options: { script: boolean; css: string[]; widgets: string }): string {
+  return [
+    '<!doctype html><html lang="en"><head><meta charset="utf-8"><title>embed test</title><link rel="icon" href="data:,">',
+    ...options.css.map((href) => `<link rel="stylesheet" href="${href}">`),
+    '</head><body>',
+    '<h1>A page about dancing</h1><p class="lead">Some text of the page itself.</p>',
+    '<button class="page-button" type="button">A page button</button>',
+    options.widgets,
+    '<script type="module" src="/site/page-events.js"></script>',
+    options.script ? '<script type="module" src="/lib/dance-anyway.js"></script>' : '',
+    '</body></html>',
+  ].join('\n');
+}
+
+// The page's own script (an external file: the CSP forbids inline ones) records events.
+const PAGE_EVENTS_JS = `
+window.__events = [];
+for (const el of document.querySelectorAll('dance-anyway')) {
+  for (const type of ['ready', 'progress', 'error', 'ended']) {
+    el.addEventListener(type, (e) => window.__events.push({ id: el.id, type, detail: e.detail }));
+  }
+}
+`;
+
+const TWO_WIDGETS = [
+  '<dance-anyway id="a" src="/site/song-a.mp3" seed="1" autoplay controls></dance-anyway>',
+  '<dance-anyway id="b" src="/site/song-b.mp3" seed="2" autoplay character="stick"></dance-anyway>',
+].join('\n');
+
+beforeAll(async () => {
+  workDir = await mkdtemp(path.join(tmpdir(), 'embed-widget-'));
+  const libDir = path.join(workDir, 'lib');
+  const siteDir = path.join(workDir, 'site');
+  await mkdir(siteDir, { recursive: true });
+  await build({ configFile: path.join(repoRoot, 'vite.lib.config.ts'), build: { outDir: libDir, emptyOutDir: true }, logLevel: 'warn' });
+  // Short songs of our own, so two whole dances generate quickly on the shared worker.
+  for (const [name, seconds, bpm] of [['song-a', 8, 120], ['song-b', 7, 100]] as const) {
+    const song = renderSong(longSong(seconds, { bpm, seed: bpm }));
+    await writeFile(path.join(siteDir, `${name}.mp3`), await encodeMp3(song.channels, song.sampleRateHz, { bitrateKbps: 128 }));
+  }
+  await writeFile(path.join(siteDir, 'page.css'), PAGE_CSS);
+  await writeFile(path.join(siteDir, 'hostile.css'), HOSTILE_CSS);
+  await writeFile(path.join(siteDir, 'page-events.js'), PAGE_EVENTS_JS);
+  await writeFile(path.join(siteDir, 'index.html'), pageHtml({ script: true, css: ['/site/page.css'], widgets: TWO_WIDGETS }));
+  await writeFile(path.join(siteDir, 'plain.html'), pageHtml({ script: false, css: ['/site/page.css'], widgets: TWO_WIDGETS }));
+  await writeFile(
+    path.join(siteDir, 'hostile.html'),
+    pageHtml({ script: true, css: ['/site/page.css', '/site/hostile.css'], widgets: '<dance-anyway id="h" src="/site/song-missing.mp3" controls></dance-anyway>' }),
+  );
+  await writeFile(
+    path.join(siteDir, 'calm.html'),
+    pageHtml({ script: true, css: ['/site/page.css'], widgets: '<dance-anyway id="h" src="/site/song-missing.mp3" controls></dance-anyway>' }),
+  );
+  server = await startStaticServer({
+    routes: { '/lib/': libDir, '/site/': siteDir, '/models/': path.join(repoRoot, 'public/models') },
+    csp: STRICT_CSP,
+  });
+  browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
+});
+
+afterAll(async () => {
+  await browser?.close();
+  await server?.close();
+  if (workDir) await rm(workDir, { recursive: true, force: true });
+});
+
+async function open(pathName: string): Promise<{ context: BrowserContext; page: Page; problems: PageProblems; requests: string[] }> {
+  const context = await browser.newContext({ viewport: { width: 800, height: 900 } });
+  const requests: string[] = [];
+  // Context-wide, so the workers' fetches (models, wasm) are counted too.
+  context.on('request', (request) => requests.push(new URL(request.url()).pathname));
+  const page = await context.newPage();
+  const problems = watchPage(page);
+  await page.goto(new URL(pathName, server.url).href);
+  return { context, page, problems, requests };
+}
+
+describe('<dance-anyway> on a static page', () => {
+  it('two widgets share one model runtime, both get ready and dance, the page styles stay as they were', async () => {
+    const plain = await open('/site/plain.html');
+    const before = await pageStyleSnapshot(plain.page);
+    await plain.context.close();
+
+    const { context, page, problems, requests } = await open('/site/index.html');
+    try {
+      await page.waitForFunction(() => {
+        const events = (window as unknown as { __events: { id: string; type: string }[] }).__events;
+        const failed = events.find((e) => e.type === 'error');
+        if (failed) return true;
+        return ['a', 'b'].every((id) => events.some((e) => e.id === id && e.type === 'ready'));
+      }, undefined, { timeout: 110_000, polling: 250 });
+      const events = await page.evaluate(() => (window as unknown as { __events: { id: string; type: string; detail: unknown }[] }).__events);
+      expect(events.filter((e) => e.type === 'error')).toEqual([]);
+      for (const id of ['a', 'b']) {
+        const ready = events.find((e) => e.id === id && e.type === 'ready');
+        expect(ready?.detail).toMatchObject({ backend: expect.stringMatching(/^(wasm|webgpu)$/) });
+        const stages = new Set(events.filter((e) => e.id === id && e.type === 'progress').map((e) => (e.detail as { stage: string }).stage));
+        expect([...stages].sort()).toEqual(['analysing', 'decoding', 'fetching', 'generating', 'models']);
+      }
+
+      // One runtime: each model file and each worker script came over the network once.
+      for (const file of ['spec.json', 'seeds.json', 'bps.onnx', 'rps.onnx', 'traj.onnx']) {
+        expect(requests.filter((r) => r === `/models/${file}`), file).toHaveLength(1);
+      }
+      expect(requests.filter((r) => /generation\.worker-[\w-]+\.js$/.test(r))).toHaveLength(1);
+      expect(requests.filter((r) => /\.wasm$/.test(r))).toHaveLength(1);
+
+      // Both dance: each canvas changes while its song plays (song time drives the pose).
+      // Each song is restarted first: the songs are short and may have ended meanwhile.
+      for (const id of ['a', 'b']) {
+        await page.evaluate(async (hostId) => {
+          const widget = document.getElementById(hostId) as HTMLElement & { pause(): void; play(): Promise<void>; currentTime: number };
+          widget.pause();
+          widget.currentTime = 0;
+          await widget.play();
+        }, id);
+        const t0 = await waitForWidgetTime(page, id, 0.3);
+        const first = await page.locator(`#${id} canvas`).screenshot();
+        await waitForWidgetTime(page, id, t0 + 1);
+        const later = await page.locator(`#${id} canvas`).screenshot();
+        expect(canvasDifference(first, later), `widget ${id} canvas changed`).toBeGreaterThan(0.002);
+      }
+      // The song plays to its end: 'ended' once.
+      await page.waitForFunction(() => (window as unknown as { __events: { id: string; type: string }[] }).__events.some((e) => e.id === 'b' && e.type === 'ended'), undefined, { timeout: 20_000 });
+
+      // Mounted and dancing, the widgets changed nothing of the page's own styles or layout.
+      expect(await pageStyleSnapshot(page)).toEqual(before);
+
+      // Sized by CSS: the canvas follows the host's box.
+      await page.evaluate(() => {
+        const a = document.getElementById('a')!;
+        a.style.width = '400px';
+        a.style.height = '200px';
+      });
+      await page.waitForFunction(() => {
+        const canvas = document.getElementById('a')!.shadowRoot!.querySelector('canvas')!;
+        return canvas.clientWidth === 400 && canvas.clientHeight === 200 && canvas.width === Math.round(400 * devicePixelRatio);
+      }, undefined, { timeout: 10_000 });
+
+      expect(problems.list).toEqual([]);
+    } finally {
+      await context.close();
+    }
+  });
+
+  it('a hostile page style does not reach inside; a missing song gives an error event that says what to check', async () => {
+    const snapshots = [];
+    for (const name of ['calm', 'hostile']) {
+      const { context, page, problems } = await open(`/site/${name}.html`);
+      try {
+        await page.waitForFunction(() => (window as unknown as { __events: { type: string }[] }).__events.some((e) => e.type === 'error'), undefined, { timeout: 30_000 });
+        const error = await page.evaluate(() => (window as unknown as { __events: { type: string; detail: { message: string } }[] }).__events.find((e) => e.type === 'error')!.detail.message);
+        expect(error).toMatch(/song-missing\.mp3: HTTP 404\. Check the src attribute/);
+        expect(await page.locator('#h .status').textContent()).toBe(error);
+        snapshots.push(await shadowStyleSnapshot(page, 'h'));
+        // The expected 404 shows twice: the failed response and Chromium's console line for it.
+        expect(problems.list.filter((p) => !p.includes('song-missing.mp3') && !p.includes('status of 404'))).toEqual([]);
+      } finally {
+        await context.close();
+      }
+    }
+    expect(snapshots[1]).toEqual(snapshots[0]);
+  });
+});
