@@ -15,6 +15,8 @@ export interface CharacterAnimatorOptions {
 /** Frames used to find the motion's floor, and the share of them allowed below it. */
 const FLOOR_FRAMES = 600;
 const FLOOR_PERCENTILE = 0.05;
+/** New frames after which an undecided head-point side is looked at again. */
+const HEAD_RECALIBRATE_FRAMES = 50;
 
 /**
  * The motion's floor: a low percentile of each frame's lowest foot point over the frames
@@ -44,6 +46,7 @@ export class CharacterAnimator {
   private readonly footLock: FootLock | null;
   private readonly hipJoints: [number, number];
   private lastTime: Seconds = 0;
+  private headCalibratedAt = 0;
 
   /** The motion needs at least one frame (its floor and leg length come from it). */
   constructor(character: Character, motion: DanceMotion, options: CharacterAnimatorOptions = {}) {
@@ -62,6 +65,7 @@ export class CharacterAnimator {
     const floorY = motionFloor(motion, [j.left_heel, j.left_toe, j.right_heel, j.right_toe]);
     const legLength = motionLegLength(skeleton, first);
     this.retargeter = new Retargeter(character.rig, skeleton, legLength);
+    this.calibrateHead();
     // The rig's lowest foot bone sits `sole` above the floor (its rest height, when the rig's
     // origin is at its feet as usual; a rig with its origin elsewhere gets a small default).
     const rigLeg = this.retargeter.rigLegLength;
@@ -76,6 +80,8 @@ export class CharacterAnimator {
 
   /** Poses the character for song time `timeSeconds`; `deltaSeconds` is wall time (VRM springs). */
   update(timeSeconds: Seconds, deltaSeconds = 0): void {
+    // While streaming, the head points' side may only become clear with more frames.
+    if (this.retargeter.headLineSign === 0 && this.motion.frameCount >= this.headCalibratedAt + HEAD_RECALIBRATE_FRAMES) this.calibrateHead();
     if (!this.sampler.sample(this.motion, timeSeconds, this.pose)) return;
     this.retargeter.apply(this.pose);
     if (this.footLock) {
@@ -85,6 +91,11 @@ export class CharacterAnimator {
     }
     this.lastTime = timeSeconds;
     this.character.afterPose(deltaSeconds);
+  }
+
+  private calibrateHead(): void {
+    this.headCalibratedAt = this.motion.frameCount;
+    this.retargeter.calibrateHead(this.motion.positions, this.motion.frameCount);
   }
 
   get timeSeconds(): Seconds {

@@ -49,9 +49,14 @@ interface Node {
 }
 
 const UP = new Vector3(0, 1, 0);
-// Below this sine of the bend angle the limb plane is noise: fall back to the rest twist.
-const STRAIGHT_SIN_LOW = Math.sin((8 * Math.PI) / 180);
-const STRAIGHT_SIN_HIGH = Math.sin((25 * Math.PI) / 180);
+const sinDeg = (degrees: number) => Math.sin((degrees * Math.PI) / 180);
+// Bend angles over which the limb plane takes over from the carried rest twist: below
+// the first the plane is noise. Knees start later: nearly straight legs in dance data
+// give planes that swing fast, while a thigh's twist stays close to the pelvis's.
+const PLANE_TRUST_SIN = { arm: [sinDeg(8), sinDeg(25)], leg: [sinDeg(15), sinDeg(45)] } as const;
+// Above these bends a limb plane is trusted even against the carried twist. Narrower for
+// arms: an upper arm swings far from rest (overhead), so its carried twist is less sure.
+const BENT_SIN = { arm: [sinDeg(12), sinDeg(25)], leg: [sinDeg(25), sinDeg(45)] } as const;
 
 // Head points closer than this (metres, across the head's aim) give no usable head line.
 const HEAD_LINE_SHORT = 0.02;
@@ -66,6 +71,7 @@ const va = new Vector3();
 const vb = new Vector3();
 const vc = new Vector3();
 const vd = new Vector3();
+const vc2 = new Vector3();
 const frameX = new Vector3();
 const frameY = new Vector3();
 const frameZ = new Vector3();
@@ -98,6 +104,9 @@ interface SideJoints {
   /** Bend-plane normals, scaled by how much the plane is trusted (0 = straight limb). */
   readonly armHint: Vector3;
   readonly legHint: Vector3;
+  /** Sine of the elbow and knee bend angles this frame. */
+  armSine: number;
+  legSine: number;
   /** Foot lateral axis, cross(toe − heel, ankle − heel). */
   readonly footHint: Vector3;
 }
@@ -133,11 +142,14 @@ export class Retargeter {
   private readonly hipsDelta = new Quaternion();
   private readonly chestDelta = new Quaternion();
   private readonly sides: readonly [SideJoints, SideJoints];
+  private readonly jointCount: number;
   private readonly parentInverse = new Matrix4();
   private readonly neck = new Vector3(); // mid-shoulders of the current pose
   private readonly headAim = new Vector3(); // neck → mid head points
   private readonly chestLeft = new Vector3(); // the body's left, turned with the chest
   private readonly headLeft = new Vector3(); // the head's left, from the head points
+  /** +1: head_b − head_a points to the left; −1: to the right; 0: unknown (use the chest). */
+  headLineSign: -1 | 0 | 1 = 0;
 
   /** Captures the rig's current pose as its rest pose: build it before animating. */
   constructor(rig: HumanoidRig, skeleton: SkeletonDefinition, motionLegLength: number, options: RetargeterOptions = {}) {
@@ -146,9 +158,10 @@ export class Retargeter {
     const side = (s: Side): SideJoints => ({
       arm: [j[`${s}_shoulder`], j[`${s}_elbow`], j[`${s}_wrist`], j[`${s}_hand`]],
       leg: [j[`${s}_hip`], j[`${s}_knee`], j[`${s}_ankle`], j[`${s}_toe`]],
-      heel: j[`${s}_heel`], armHint: new Vector3(), legHint: new Vector3(), footHint: new Vector3(),
+      heel: j[`${s}_heel`], armHint: new Vector3(), legHint: new Vector3(), footHint: new Vector3(), armSine: 0, legSine: 0,
     });
     this.sides = [side('left'), side('right')];
+    this.jointCount = skeleton.jointNames.length;
     this.motionFloorY = options.motionFloorY ?? 0;
     const b = rig.bones;
     restoreRestPose(b.hips);
@@ -233,6 +246,30 @@ export class Retargeter {
     return (childRole && b[childRole]) || null;
   }
 
+  /**
+   * Decides which way the head points' line runs from a motion's frames (joints × 3 each,
+   * `frames` of them): the side it agrees with the chest's left in most frames, if clearly.
+   * Per motion, not per frame, so a head turned near 90° cannot flip the head over.
+   */
+  calibrateHead(positions: Float32Array, frames: number): void {
+    frames = Math.min(frames, Math.floor(positions.length / (this.jointCount * 3)));
+    const j = this.j;
+    const stride = this.jointCount * 3;
+    let agree = 0;
+    let counted = 0;
+    for (let k = 0; k < frames; k++) {
+      const pose = positions.subarray(k * stride, (k + 1) * stride);
+      const line = readJoint(pose, j.head_b, va).sub(readJoint(pose, j.head_a, vb));
+      const chest = readJoint(pose, j.left_shoulder, vb).sub(readJoint(pose, j.right_shoulder, vc));
+      const d = line.dot(chest) / Math.max(line.length() * chest.length(), 1e-12);
+      if (Math.abs(d) < 0.3) continue; // head turned across: says nothing
+      counted++;
+      if (d > 0) agree++;
+    }
+    const share = counted > 0 ? agree / counted : 0.5;
+    this.headLineSign = counted < 3 ? 0 : share > 0.8 ? 1 : share < 0.2 ? -1 : 0;
+  }
+
   /** Rig world position (metres) of a motion point; used for root and foot targets. */
   toRigWorld(pose: Float32Array, joint: number, out: Vector3): Vector3 {
     const s = this.scale;
@@ -254,8 +291,8 @@ export class Retargeter {
     this.headFrame(pose);
     for (let s = 0; s < 2; s++) {
       const side = this.sides[s];
-      limbPlaneNormal(pose, side.arm, side.armHint);
-      limbPlaneNormal(pose, side.leg, side.legHint);
+      side.armSine = limbPlaneNormal(pose, side.arm, side.armHint, PLANE_TRUST_SIN.arm);
+      side.legSine = limbPlaneNormal(pose, side.leg, side.legHint, PLANE_TRUST_SIN.leg);
       const heel = readJoint(pose, side.heel, va);
       const toe = readJoint(pose, side.leg[3], vb).sub(heel);
       const ankle = readJoint(pose, side.leg[2], vc).sub(heel);
@@ -303,10 +340,9 @@ export class Retargeter {
 
   /**
    * Head aim (neck → mid head points) and the head's left. The two head points are
-   * ear-level but neutral (which one is left is not part of the contract), so the line
-   * between them is signed to agree with the chest's left: it gives the head's turn
-   * relative to the chest up to ±90°. When the line is short or along the aim, the
-   * chest's left is used instead.
+   * ear-level but neutral (which one is left is not part of the contract): calibrateHead()
+   * finds, once per motion, which way their line points relative to the chest; until
+   * then, or when the line is short or along the aim, the chest's left is used.
    */
   private headFrame(pose: Float32Array): void {
     const j = this.j;
@@ -317,7 +353,7 @@ export class Retargeter {
     const line = b.sub(a);
     const aimLengthSq = this.headAim.lengthSq();
     if (aimLengthSq > 1e-12) line.addScaledVector(this.headAim, -line.dot(this.headAim) / aimLengthSq);
-    if (line.dot(this.chestLeft) < 0) line.negate();
+    line.multiplyScalar(this.headLineSign);
     const w = smoothstep(HEAD_LINE_SHORT, HEAD_LINE_LONG, line.length());
     this.headLeft.copy(line.normalize()).multiplyScalar(w).addScaledVector(this.chestLeft, 1 - w);
   }
@@ -338,8 +374,24 @@ export class Retargeter {
       qa.setFromUnitVectors(vb.normalize(), va.copy(aim).normalize());
       hint.copy(node.restHint).applyQuaternion(qb).applyQuaternion(qa);
       const measured = limb === 'arm' ? side.armHint : side.legHint;
-      const w = measured.length();
-      hint.multiplyScalar(1 - w).add(measured);
+      const trust = measured.length();
+      // Elbows and knees bend one way: a nearly straight limb whose plane normal is opposite
+      // to the carried twist is bent backwards by noise, not turned half round. Clear bends
+      // are believed whatever the carried twist says (it drifts after large swings).
+      const agreement = trust > 0 ? measured.dot(hint.normalize()) / trust : 0;
+      const clearBend = smoothstep(BENT_SIN[limb][0], BENT_SIN[limb][1], limb === 'arm' ? side.armSine : side.legSine);
+      // Only the upper segment turns to the plane: the lower one and the hand hang from it
+      // through a hinge, so their carried twist already is the upper one's.
+      const w = segment === 0 ? trust * (smoothstep(0, 0.5, agreement) * (1 - clearBend) + clearBend) : 0;
+      if (w > 0) {
+        // Turn the carried twist towards the plane's by the share w, about the bone: an even
+        // turn, where a weighted sum of two far-apart hints would swing round at one instant.
+        const axis = va; // the aim, unit (set above)
+        const plane = vb.copy(measured).addScaledVector(axis, -measured.dot(axis));
+        hint.addScaledVector(axis, -hint.dot(axis));
+        const angle = Math.atan2(vc2.crossVectors(hint, plane).dot(axis), hint.dot(plane));
+        hint.applyQuaternion(qa.setFromAxisAngle(axis, angle * w));
+      }
     }
     this.aimedWorld(node, aim, hint);
   }
@@ -375,8 +427,9 @@ export function restoreRestPose(hips: Object3D): void {
 /**
  * Normal of a limb's upper/lower segment plane (chain: root, middle, end joints) into
  * `out`, scaled by how much to trust it: 0 for a straight limb, whose plane is noise.
+ * Returns the sine of the bend angle.
  */
-function limbPlaneNormal(pose: Float32Array, chain: readonly number[], out: Vector3): void {
+function limbPlaneNormal(pose: Float32Array, chain: readonly number[], out: Vector3, trustSin: readonly [number, number]): number {
   const a = chain[0] * 3;
   const m = chain[1] * 3;
   const e = chain[2] * 3;
@@ -384,7 +437,8 @@ function limbPlaneNormal(pose: Float32Array, chain: readonly number[], out: Vect
   vb.set(pose[e] - pose[m], pose[e + 1] - pose[m + 1], pose[e + 2] - pose[m + 2]);
   out.crossVectors(va, vb);
   const sine = out.length() / Math.max(va.length() * vb.length(), 1e-12);
-  out.normalize().multiplyScalar(smoothstep(STRAIGHT_SIN_LOW, STRAIGHT_SIN_HIGH, sine));
+  out.normalize().multiplyScalar(smoothstep(trustSin[0], trustSin[1], sine));
+  return sine;
 }
 
 /** Mean hip-to-ankle length of a pose (joints × 3, metres), both legs. */

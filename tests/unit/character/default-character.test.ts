@@ -1,5 +1,6 @@
 import { describe, expect, test } from 'vitest';
-import { Box3, SkinnedMesh, Vector3 } from 'three';
+import { Box3, Quaternion, SkinnedMesh, Vector3 } from 'three';
+import { CharacterAnimator } from '../../../web/character/animator.ts';
 import { createDefaultCharacter, proportionsFromSkeleton } from '../../../web/character/default-character.ts';
 import { Retargeter, motionLegLength } from '../../../web/character/retarget.ts';
 import { canonicalSkeleton, proceduralDance, randomPoses } from '../../helpers/dance-motion.ts';
@@ -74,5 +75,43 @@ describe('default character', () => {
       expect(lowest).toBeGreaterThan(-0.03);
       expect(lowest).toBeLessThan(0.08);
     }
+  });
+});
+
+describe('smooth display', () => {
+  test('bones turn smoothly at 60 fps: rotation beyond the change of direction (twist) stays small', () => {
+    const motion = proceduralDance({ frames: 80, tempoBpm: 128 });
+    const character = createDefaultCharacter(motion.skeleton);
+    const animator = new CharacterAnimator(character, motion);
+    const b = character.rig.bones;
+    // Each limb bone and the bone it points at.
+    const pairs = [
+      [b.leftUpperArm, b.leftLowerArm], [b.leftLowerArm, b.leftHand], [b.rightUpperArm, b.rightLowerArm], [b.rightLowerArm, b.rightHand],
+      [b.leftUpperLeg, b.leftLowerLeg], [b.leftLowerLeg, b.leftFoot], [b.rightUpperLeg, b.rightLowerLeg], [b.rightLowerLeg, b.rightFoot],
+      [b.neck, b.head],
+    ] as const;
+    const previous = pairs.map(() => ({ q: new Quaternion(), dir: new Vector3() }));
+    let worstTwist = 0;
+    let worstTurn = 0;
+    for (let i = 0; i < 7 * 60; i++) {
+      animator.update(0.2 + i / 60);
+      pairs.forEach(([bone, child], k) => {
+        const q = bone.getWorldQuaternion(new Quaternion());
+        const dir = child.getWorldPosition(new Vector3()).sub(bone.getWorldPosition(new Vector3())).normalize();
+        if (i > 0) {
+          const turn = (q.angleTo(previous[k].q) * 180) / Math.PI;
+          const swing = (dir.angleTo(previous[k].dir) * 180) / Math.PI;
+          worstTurn = Math.max(worstTurn, turn);
+          worstTwist = Math.max(worstTwist, turn - swing);
+        }
+        previous[k].q.copy(q);
+        previous[k].dir.copy(dir);
+      });
+    }
+    console.log(`largest per-frame bone turn ${worstTurn.toFixed(2)}°, of which beyond its change of direction ${worstTwist.toFixed(2)}°`);
+    // The limb planes themselves turn here (about 6.5° a frame at the fastest swing); a twist
+    // flip (180° about the bone over a few frames as a limb straightens) would be far more.
+    expect(worstTwist).toBeLessThan(12);
+    expect(worstTurn).toBeLessThan(25);
   });
 });

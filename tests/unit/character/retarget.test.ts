@@ -66,6 +66,8 @@ describe('Retargeter on a Mixamo-named rig', () => {
     const fixture = buildMixamoFixture({ seed: 4 });
     const rig = findMixamoRig(fixture.root);
     const retargeter = new Retargeter(rig, motion.skeleton, motionLegLength(motion.skeleton, poseAt(0)));
+    retargeter.calibrateHead(motion.positions, motion.frameCount);
+    expect(retargeter.headLineSign).toBe(1); // head_b is the left one in this generator
     const headRest = rig.bones.head.getWorldQuaternion(new Quaternion()).invert();
     const leftInHead = rig.bones.leftUpperLeg.getWorldPosition(new Vector3()).sub(rig.bones.rightUpperLeg.getWorldPosition(new Vector3())).normalize().applyQuaternion(headRest);
     let worst = 0;
