@@ -15,7 +15,7 @@ afterAll(async () => {
 test('the served page shows the app and reports no errors', async () => {
   const session = await openPage(url);
   try {
-    await session.page.waitForSelector('#app .status');
+    await session.page.waitForSelector('#empty-state #demo-song');
     await expect(session.page.title()).resolves.toContain('DanceAnyWay');
     const heading = await session.page.textContent('h1');
     expect(heading).toBe('DanceAnyWay');

@@ -1,7 +1,20 @@
-// App entry point: mounts the app shell.
-const root = document.getElementById('app');
-if (!root) throw new Error('index.html lacks #app');
-const statusLine = document.createElement('p');
-statusLine.className = 'status';
-statusLine.textContent = 'Ready: drop a song anywhere on the page, or play the demo song.';
-root.append(statusLine);
+// App entry point: composes the real services and starts the page.
+import { writeBvh } from '../motion/bvh.ts';
+import { writeDanceJson } from '../motion/export-json.ts';
+import { App } from './app.ts';
+import { WorkerSongAnalyzer } from './audio-service.ts';
+import { WorkerGenerationService } from './generation-service.ts';
+import { DanceViewStage } from './stage-service.ts';
+
+const base = import.meta.env.BASE_URL;
+
+const app = new App({
+  analyzer: new WorkerSongAnalyzer(),
+  generator: new WorkerGenerationService(new URL(`${base}models/`, location.href).href),
+  stage: new DanceViewStage(),
+  writers: { bvh: writeBvh, json: writeDanceJson },
+  demoSongUrl: new URL(`${base}songs/groove-120.mp3`, location.href).href,
+  demoSongName: 'Demo song: groove-120',
+});
+
+window.addEventListener('pagehide', () => app.dispose(), { once: true });

@@ -1,0 +1,477 @@
+// The app page's controller: a song goes decode → analyse → generate, each stage with
+// progress and cancellable; playback follows the audio clock; the seed lives in the URL.
+// It composes the services (services.ts) and the page's static elements (index.html).
+import type { DanceMotion } from '../motion/types.ts';
+import { SongPlayer } from '../playback/song-player.ts';
+import { AlertRegion, describeError, isAbortError } from './alert.ts';
+import { installPageDrop } from './drop.ts';
+import { byId, queryAll } from './elements.ts';
+import { ExportPanel, type MotionWriters } from './export-panel.ts';
+import { formatClock } from './format.ts';
+import { ProgressCard } from './progress-card.ts';
+import type { BackendInfo, CameraMode, CharacterChoice, DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
+import { installShortcuts } from './shortcuts.ts';
+import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
+import { randomSeed, readShareState, writeShareState } from './url-state.ts';
+import { computePeaks, mixToMono } from './waveform.ts';
+
+export interface AppServices {
+  readonly analyzer: SongAnalyzer;
+  readonly generator: DanceGenerationService;
+  readonly stage: DanceStage;
+  readonly writers: MotionWriters;
+  /** URL of the bundled demo song, on our own origin. */
+  readonly demoSongUrl: string;
+  readonly demoSongName: string;
+}
+
+export type SongSource = { readonly kind: 'file'; readonly file: File } | { readonly kind: 'demo' };
+
+/** The song being worked on; replaced (and its work aborted) when another arrives. */
+interface SongState {
+  readonly name: string;
+  readonly isDemo: boolean;
+  readonly controller: AbortController;
+  buffer: AudioBuffer | null;
+  analysis: SongAnalysis | null;
+  motion: DanceMotion | null;
+  /** Aborts the current generation only (a new dance keeps the song). */
+  dance: AbortController | null;
+}
+
+export class App {
+  private readonly alert = new AlertRegion(byId('alert', HTMLDivElement));
+  private readonly progress = new ProgressCard(byId('progress-card', HTMLDivElement), byId('progress-song', HTMLParagraphElement), byId('generating-pill', HTMLDivElement));
+  private readonly timeline: Timeline;
+  private readonly exports: ExportPanel;
+  private readonly playButton = byId('play-button', HTMLButtonElement);
+  private readonly clockLabel = byId('clock', HTMLSpanElement);
+  private readonly newDanceButton = byId('new-dance', HTMLButtonElement);
+  private readonly copyLinkButton = byId('copy-link', HTMLButtonElement);
+  private readonly seedOutput = byId('seed-value', HTMLOutputElement);
+  private readonly emptyState = byId('empty-state', HTMLDivElement);
+  private readonly songInput = byId('song-input', HTMLInputElement);
+  private readonly rigInput = byId('rig-input', HTMLInputElement);
+  private readonly helpDialog = byId('help-dialog', HTMLDialogElement);
+  private song: SongState | null = null;
+  private audioContext: AudioContext | null = null;
+  private player: SongPlayer | null = null;
+  /** Song time while no player exists yet (before the first Play). */
+  private pausedTimeSeconds = 0;
+  private seed: number;
+  private needsRender = true;
+  private recording = false;
+  private frameRequest = 0;
+  private lastClockText = '';
+  private readonly cleanups: Array<() => void> = [];
+
+  constructor(private readonly services: AppServices) {
+    const share = readShareState(location.search);
+    this.seed = share.seed ?? randomSeed();
+    this.timeline = new Timeline((t) => this.seek(t));
+    byId('timeline-slot', HTMLDivElement).append(this.timeline.element);
+    byId('viewport', HTMLDivElement).append(services.stage.canvas);
+    this.exports = new ExportPanel({
+      stage: services.stage,
+      writers: services.writers,
+      current: () => this.exportContext(),
+      pause: () => this.pause(),
+      setRecording: (on) => { this.recording = on; this.needsRender = true; },
+      onError: (message) => this.alert.show(message),
+    });
+    this.wireControls();
+    this.showSeed();
+    // The seed goes into the address now, not mid-song: a changed URL makes the browser
+    // fetch the page icon again, and processing a song must make no request at all.
+    if (!share.demoSong) this.updateUrl();
+    this.prepareEngine();
+    this.frameRequest = requestAnimationFrame(this.frame);
+    if (share.demoSong) void this.loadSong({ kind: 'demo' });
+  }
+
+  /** Starts a song from a file or the demo; any song in progress is cancelled first. */
+  async loadSong(source: SongSource): Promise<void> {
+    this.cancel(false);
+    this.alert.clear();
+    const name = source.kind === 'demo' ? this.services.demoSongName : source.file.name;
+    const song: SongState = { name, isDemo: source.kind === 'demo', controller: new AbortController(), buffer: null, analysis: null, motion: null, dance: null };
+    this.song = song;
+    const signal = song.controller.signal;
+    this.resetView(name);
+    this.updateUrl();
+    try {
+      this.progress.update('decoding', 0.05);
+      const bytes = source.kind === 'demo' ? await this.fetchDemo(signal) : await source.file.arrayBuffer();
+      signal.throwIfAborted();
+      this.progress.update('decoding', 0.4);
+      const buffer = await this.services.analyzer.decode(bytes, name, signal);
+      signal.throwIfAborted();
+      song.buffer = buffer;
+      this.progress.update('decoding', 1);
+      const peaks = computePeaks(mixToMono(Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c))), TIMELINE_PEAK_BINS);
+      this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: new Float32Array(0) });
+      this.showFacts(buffer.duration, null);
+      const analysis = await this.services.analyzer.analyze(buffer, signal, (f) => this.progress.update('analysing', f));
+      signal.throwIfAborted();
+      song.analysis = analysis;
+      this.progress.update('analysing', 1);
+      this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: analysis.beatTimesSeconds });
+      this.showFacts(analysis.durationSeconds, analysis);
+      if (analysis.warnings.length > 0) this.exports.announce(analysis.warnings.join(' '));
+      await this.generate(song);
+    } catch (error) {
+      this.handleFailure(song, error);
+    }
+  }
+
+  /** Regenerates the current song's dance with a new seed (the URL follows). */
+  async newDance(seed: number = randomSeed()): Promise<void> {
+    const song = this.song;
+    if (!song?.analysis) return;
+    song.dance?.abort();
+    this.seed = seed;
+    this.showSeed();
+    this.updateUrl();
+    this.progress.start(song.name, 'generating');
+    try {
+      await this.generate(song);
+    } catch (error) {
+      this.handleFailure(song, error);
+    }
+  }
+
+  /** Stops whatever is in progress; with `announce`, says so and returns to the start screen. */
+  cancel(announce = true): void {
+    const song = this.song;
+    if (!song) return;
+    const working = this.progress.visible || (song.motion !== null && !song.motion.complete);
+    if (announce && !working) return;
+    song.controller.abort();
+    song.dance?.abort();
+    this.song = null;
+    this.disposePlayer();
+    this.services.stage.setMotion(null);
+    this.timeline.setData(null);
+    this.progress.hide();
+    this.exports.setAvailable(false);
+    this.setPlayable(false);
+    this.showFacts(null, null);
+    byId('song-title', HTMLParagraphElement).textContent = 'No song yet';
+    byId('change-song', HTMLButtonElement).textContent = 'Choose a song…';
+    this.emptyState.hidden = false;
+    this.needsRender = true;
+    if (announce) this.exports.announce('Cancelled. Drop a song or play the demo to start again.');
+  }
+
+  async togglePlay(): Promise<void> {
+    if (!this.song?.motion || !this.song.buffer) return;
+    if (this.player?.playing) {
+      this.pause();
+      return;
+    }
+    const player = this.ensurePlayer();
+    if (!player) return;
+    try {
+      await player.play();
+    } catch (error) {
+      this.alert.show(`The browser would not play the song (${describeError(error)}). Click Play again.`);
+    }
+    this.showPlaying();
+  }
+
+  pause(): void {
+    this.player?.pause();
+    this.showPlaying();
+    this.needsRender = true;
+  }
+
+  seek(timeSeconds: number): void {
+    const duration = this.song?.buffer?.duration ?? 0;
+    if (duration <= 0) return;
+    const t = Math.min(duration, Math.max(0, timeSeconds));
+    if (this.player) this.player.seek(t);
+    else this.pausedTimeSeconds = t;
+    this.needsRender = true;
+  }
+
+  get timeSeconds(): number {
+    return this.player ? this.player.clock.timeSeconds : this.pausedTimeSeconds;
+  }
+
+  dispose(): void {
+    this.cancel(false);
+    cancelAnimationFrame(this.frameRequest);
+    for (const cleanup of this.cleanups) cleanup();
+    this.timeline.dispose();
+    void this.audioContext?.close();
+    this.services.stage.dispose();
+    this.services.generator.dispose();
+    this.services.analyzer.dispose();
+  }
+
+  private async generate(song: SongState): Promise<void> {
+    const analysis = song.analysis;
+    if (!analysis) return;
+    const dance = new AbortController();
+    song.dance = dance;
+    // Either a new song (song.controller) or a new dance (dance) stops this generation.
+    const signal = AbortSignal.any([song.controller.signal, dance.signal]);
+    this.exports.setAvailable(false);
+    this.progress.update('generating', 0);
+    const seed = this.seed;
+    const { motion, finished } = await this.services.generator.start(analysis, seed, signal, (p) => {
+      if (signal.aborted) return;
+      const fraction = p.windowCount > 0 ? p.windowsDone / p.windowCount : 0;
+      this.progress.update('generating', fraction);
+      if (song.motion) this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
+      this.needsRender = true;
+    });
+    signal.throwIfAborted();
+    song.motion = motion;
+    this.services.stage.setMotion(motion);
+    this.emptyState.hidden = true;
+    this.setPlayable(true);
+    this.progress.showPill('Generating the rest of the dance…');
+    this.needsRender = true;
+    await finished;
+    signal.throwIfAborted();
+    // The view sized its floor and scale from the first window; now that the whole dance
+    // is here it measures again, as the exports (built on the complete dance) do.
+    this.services.stage.setMotion(motion);
+    this.needsRender = true;
+    this.progress.hide();
+    this.exports.setAvailable(true);
+    this.exports.announce(`Dance ready: seed ${seed}. Press Play, or export it below.`);
+  }
+
+  private handleFailure(song: SongState, error: unknown): void {
+    if (isAbortError(error) || song.controller.signal.aborted || song.dance?.signal.aborted) return;
+    console.warn('DanceAnyWay:', error);
+    this.alert.show(describeError(error));
+    if (song.motion?.frameCount) {
+      // The part already generated stays playable.
+      this.progress.hide();
+      return;
+    }
+    this.cancel(false);
+  }
+
+  private async fetchDemo(signal: AbortSignal): Promise<ArrayBuffer> {
+    const response = await fetch(this.services.demoSongUrl, { signal });
+    if (!response.ok) throw new Error(`The demo song could not be loaded (HTTP ${response.status}). Reload the page, or drop a song of your own.`);
+    return response.arrayBuffer();
+  }
+
+  private prepareEngine(): void {
+    const badge = byId('backend-badge', HTMLSpanElement);
+    const detail = byId('backend-detail', HTMLParagraphElement);
+    document.body.dataset.engine = 'starting';
+    const analyzerReady = this.services.analyzer.prepare();
+    Promise.all([analyzerReady, this.services.generator.prepare()]).then(
+      () => { document.body.dataset.engine = 'ready'; },
+      () => { document.body.dataset.engine = 'error'; },
+    );
+    analyzerReady.catch((error: unknown) => this.alert.show(`The song analyser could not start: ${describeError(error)}`));
+    this.services.generator.prepare().then(
+      (info: BackendInfo) => {
+        const label = info.backend === 'webgpu' ? 'WebGPU' : 'WASM';
+        badge.textContent = label;
+        badge.dataset.backend = info.backend;
+        const why = info.fallbackReason ? ` (WebGPU not used: ${info.fallbackReason})` : '';
+        badge.title = `The dance networks run on ${label}${why}`;
+        badge.setAttribute('aria-label', `Network runtime: ${label}`);
+        detail.textContent = info.backend === 'webgpu' ? 'Engine: WebGPU (graphics card).' : `Engine: WASM on the CPU${why}.`;
+      },
+      (error: unknown) => {
+        badge.textContent = 'Engine unavailable';
+        badge.dataset.backend = 'error';
+        badge.setAttribute('aria-label', 'Network runtime: unavailable');
+        detail.textContent = 'Engine: could not start.';
+        this.alert.show(`The dance engine could not start: ${describeError(error)}`);
+      },
+    );
+  }
+
+  private ensurePlayer(): SongPlayer | null {
+    const buffer = this.song?.buffer;
+    if (!buffer) return null;
+    if (!this.player) {
+      this.audioContext ??= new AudioContext();
+      this.player = new SongPlayer(this.audioContext, buffer);
+      this.player.seek(this.pausedTimeSeconds);
+    }
+    return this.player;
+  }
+
+  private disposePlayer(): void {
+    this.player?.dispose();
+    this.player = null;
+    this.pausedTimeSeconds = 0;
+    this.showPlaying();
+  }
+
+  private resetView(name: string): void {
+    this.disposePlayer();
+    this.services.stage.setMotion(null);
+    this.timeline.setData(null);
+    this.exports.setAvailable(false);
+    this.exports.announce('');
+    this.setPlayable(false);
+    this.emptyState.hidden = true;
+    this.progress.start(name);
+    byId('song-title', HTMLParagraphElement).textContent = name;
+    byId('change-song', HTMLButtonElement).textContent = 'Choose another song…';
+    this.showFacts(null, null);
+  }
+
+  private setPlayable(playable: boolean): void {
+    this.playButton.disabled = !playable;
+    this.newDanceButton.disabled = !playable;
+    this.copyLinkButton.disabled = !playable;
+  }
+
+  private showPlaying(): void {
+    const playing = this.player?.playing ?? false;
+    this.playButton.setAttribute('aria-pressed', String(playing));
+    this.playButton.setAttribute('aria-label', playing ? 'Pause' : 'Play');
+  }
+
+  private showFacts(durationSeconds: number | null, analysis: SongAnalysis | null): void {
+    byId('fact-duration', HTMLElement).textContent = durationSeconds === null ? '–' : formatClock(durationSeconds);
+    byId('fact-tempo', HTMLElement).textContent = analysis && analysis.tempoBpm > 0 ? `${Math.round(analysis.tempoBpm)} BPM` : '–';
+    byId('fact-beats', HTMLElement).textContent = analysis ? String(analysis.beatTimesSeconds.length) : '–';
+  }
+
+  private showSeed(): void {
+    this.seedOutput.textContent = String(this.seed);
+  }
+
+  private updateUrl(): void {
+    const search = writeShareState(location.search, { seed: this.seed, demoSong: this.song?.isDemo ?? false });
+    history.replaceState(history.state, '', `${location.pathname}${search}${location.hash}`);
+  }
+
+  private exportContext(): { motion: DanceMotion; buffer: AudioBuffer; songName: string; seed: number; timeSeconds: number } | null {
+    const song = this.song;
+    if (!song?.motion?.complete || !song.buffer) return null;
+    return { motion: song.motion, buffer: song.buffer, songName: song.name, seed: this.seed, timeSeconds: this.timeSeconds };
+  }
+
+  private readonly frame = (): void => {
+    this.frameRequest = requestAnimationFrame(this.frame);
+    if (this.recording) return;
+    const playing = this.player?.playing ?? false;
+    const t = this.timeSeconds;
+    const motion = this.song?.motion;
+    if (playing || this.needsRender) {
+      this.needsRender = false;
+      this.services.stage.renderAt(t);
+    }
+    const generated = motion ? motion.frameCount / motion.fps : 0;
+    this.timeline.update(t, generated);
+    const duration = this.song?.buffer?.duration ?? 0;
+    const text = `${formatClock(t)} / ${formatClock(duration)}`;
+    if (text !== this.lastClockText) {
+      this.lastClockText = text;
+      this.clockLabel.textContent = text;
+    }
+    if (!playing && this.playButton.getAttribute('aria-pressed') === 'true') this.showPlaying();
+  };
+
+  private wireControls(): void {
+    const on = <K extends keyof HTMLElementEventMap>(el: HTMLElement, type: K, fn: (e: HTMLElementEventMap[K]) => void): void => {
+      el.addEventListener(type, fn);
+    };
+    on(byId('pick-song', HTMLButtonElement), 'click', () => this.songInput.click());
+    on(byId('change-song', HTMLButtonElement), 'click', () => this.songInput.click());
+    on(byId('demo-song', HTMLButtonElement), 'click', () => void this.loadSong({ kind: 'demo' }));
+    on(byId('cancel-button', HTMLButtonElement), 'click', () => this.cancel());
+    on(this.songInput, 'change', () => {
+      const file = this.songInput.files?.[0];
+      this.songInput.value = '';
+      if (file) void this.loadSong({ kind: 'file', file });
+    });
+    on(byId('pick-rig', HTMLButtonElement), 'click', () => this.rigInput.click());
+    on(this.rigInput, 'change', () => {
+      const file = this.rigInput.files?.[0];
+      this.rigInput.value = '';
+      if (file) void this.loadRig(file);
+    });
+    on(this.playButton, 'click', () => void this.togglePlay());
+    on(this.newDanceButton, 'click', () => void this.newDance());
+    on(this.copyLinkButton, 'click', () => void this.copyLink());
+    for (const radio of queryAll(document, 'input[name="character"]', HTMLInputElement)) {
+      on(radio, 'change', () => {
+        if (radio.checked) this.setCharacter(radio.value as CharacterChoice);
+      });
+    }
+    for (const radio of queryAll(document, 'input[name="camera"]', HTMLInputElement)) {
+      on(radio, 'change', () => {
+        if (radio.checked) this.setCamera(radio.value as CameraMode);
+      });
+    }
+    on(byId('help-button', HTMLButtonElement), 'click', () => this.helpDialog.showModal());
+    on(byId('help-close', HTMLButtonElement), 'click', () => this.helpDialog.close());
+    this.cleanups.push(
+      installPageDrop(window, byId('drop-overlay', HTMLDivElement), {
+        onSong: (file) => void this.loadSong({ kind: 'file', file }),
+        onRig: (file) => void this.loadRig(file),
+      }),
+      installShortcuts(window, {
+        togglePlay: () => void this.togglePlay(),
+        seekBy: (d) => this.seek(this.timeSeconds + d),
+        seekTo: (where) => this.seek(where === 'start' ? 0 : (this.song?.buffer?.duration ?? 0)),
+        newDance: () => { if (!this.newDanceButton.disabled) void this.newDance(); },
+        toggleCamera: () => this.setCamera(this.checked('camera') === 'follow' ? 'orbit' : 'follow'),
+        openHelp: () => this.helpDialog.showModal(),
+        cancel: () => this.cancel(),
+      }),
+    );
+    this.services.stage.setChangeListener(() => { this.needsRender = true; });
+    this.services.stage.setCameraMode(this.checked('camera') === 'orbit' ? 'orbit' : 'follow');
+    this.services.stage.setCharacter('default');
+  }
+
+  private checked(group: string): string | null {
+    return queryAll(document, `input[name="${group}"]`, HTMLInputElement).find((r) => r.checked)?.value ?? null;
+  }
+
+  private setCamera(mode: CameraMode): void {
+    for (const radio of queryAll(document, 'input[name="camera"]', HTMLInputElement)) radio.checked = radio.value === mode;
+    this.services.stage.setCameraMode(mode);
+    this.needsRender = true;
+  }
+
+  private setCharacter(choice: CharacterChoice): void {
+    for (const radio of queryAll(document, 'input[name="character"]', HTMLInputElement)) radio.checked = radio.value === choice;
+    this.services.stage.setCharacter(choice);
+    this.needsRender = true;
+  }
+
+  private async loadRig(file: File): Promise<void> {
+    this.alert.clear();
+    const rigRadio = queryAll(document, 'input[name="character"][value="rig"]', HTMLInputElement)[0];
+    const rigLabel = byId('rig-label', HTMLSpanElement);
+    try {
+      this.exports.announce(`Loading the rig "${file.name}"…`);
+      const name = await this.services.stage.loadRig(file);
+      rigLabel.textContent = name;
+      rigRadio.disabled = false;
+      this.setCharacter('rig');
+      this.exports.announce(`Your rig "${name}" is dancing.`);
+    } catch (error) {
+      this.exports.announce('');
+      this.alert.show(describeError(error));
+    }
+  }
+
+  private async copyLink(): Promise<void> {
+    const url = location.href;
+    try {
+      await navigator.clipboard.writeText(url);
+      this.exports.announce(this.song?.isDemo ? 'Link copied.' : 'Link copied. Whoever opens it needs the same song file to see this dance.');
+    } catch {
+      this.exports.announce(`Copy this link: ${url}`);
+    }
+  }
+}

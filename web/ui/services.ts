@@ -1,0 +1,97 @@
+// What the app page needs from the modules it composes. The adapters in this folder
+// (audio-service.ts, generation-service.ts, stage-service.ts) implement these over
+// web/audio, web/generation and web/character + web/render; the page itself only sees
+// these interfaces, so each part can be exercised on its own.
+import type { DanceMotion } from '../motion/types.ts';
+import type { KeypointCamera } from '../export/keypoints.ts';
+import type { Object3D } from 'three';
+import type { SongFeatures } from '../generation/engine.ts';
+
+export interface SongAnalysis {
+  readonly durationSeconds: number;
+  readonly tempoBpm: number;
+  readonly beatTimesSeconds: Float32Array;
+  /** What generation needs (the features pooled onto the 10 fps grid). */
+  readonly features: SongFeatures;
+  /** Documented conditions worth telling the user (silence, a very short song). */
+  readonly warnings: readonly string[];
+}
+
+export interface SongAnalyzer {
+  /** Starts the analysis worker and loads its code, so a song later needs no request. */
+  prepare(): Promise<void>;
+  /** Decodes the file's bytes in this browser (never uploaded). */
+  decode(bytes: ArrayBuffer, fileName: string, signal: AbortSignal): Promise<AudioBuffer>;
+  /** Analyses the decoded song in a Web Worker; `onProgress` gets 0..1. */
+  analyze(buffer: AudioBuffer, signal: AbortSignal, onProgress: (fraction: number) => void): Promise<SongAnalysis>;
+  dispose(): void;
+}
+
+export interface BackendInfo {
+  readonly backend: 'webgpu' | 'wasm';
+  /** Why WebGPU was not used, in plain words (absent when it runs on WebGPU). */
+  readonly fallbackReason?: string;
+}
+
+export interface GenerationProgress {
+  readonly windowsDone: number;
+  readonly windowCount: number;
+}
+
+export interface DanceGenerationService {
+  /** Loads the models and starts the runtime; the page calls it at load, so a song needs no request. */
+  prepare(): Promise<BackendInfo>;
+  /**
+   * Generates the dance for `analysis` with `seed`, streaming: `motion` is returned as
+   * soon as its first window exists and keeps growing; `onProgress` follows each window;
+   * `finished` settles when the whole song is done (or fails, or is aborted).
+   */
+  start(analysis: SongAnalysis, seed: number, signal: AbortSignal, onProgress: (progress: GenerationProgress) => void):
+    Promise<{ motion: DanceMotion; finished: Promise<void> }>;
+  dispose(): void;
+}
+
+export type CharacterChoice = 'default' | 'stick' | 'rig';
+export type CameraMode = 'orbit' | 'follow';
+
+/** What a GLB export needs: a copy of the character and a way to pose it. */
+export interface ExportRig {
+  readonly root: Object3D;
+  poseAt(timeSeconds: number): void;
+  /** Frees the export's copy of the character. */
+  dispose(): void;
+}
+
+export interface KeypointView {
+  readonly camera: KeypointCamera;
+  /** Maps a pose (joints × 3) from motion space into the camera's world, in place. */
+  motionToWorld(pose: Float32Array): void;
+  /**
+   * In follow mode, where the dancer's centre (mid-hips, world) is now: the keypoint
+   * camera then moves with the dancer as the view's does. Null in orbit mode.
+   */
+  readonly followCentre: readonly [number, number, number] | null;
+  /** Motion joints whose midpoint is the dancer's centre (the hips). */
+  readonly centreJoints: readonly [number, number];
+}
+
+export interface DanceStage {
+  readonly canvas: HTMLCanvasElement;
+  setMotion(motion: DanceMotion | null): void;
+  /** Poses the character for this song time, moves the camera (follow mode), draws. */
+  renderAt(timeSeconds: number): void;
+  setCameraMode(mode: CameraMode): void;
+  setCharacter(choice: CharacterChoice): void;
+  /** Loads a user's .glb/.gltf/.vrm; resolves with a name to show, rejects with a plain message. */
+  loadRig(file: File): Promise<string>;
+  /** A copy of the character on screen, to pose for export (the view keeps its own). */
+  exportRig(): Promise<ExportRig>;
+  /** Called whenever the view changed by itself (the user orbited, the camera is settling). */
+  setChangeListener(listener: () => void): void;
+  /**
+   * For 2D keypoints: the current camera (size in CSS pixels) and the map from motion
+   * space into the world the camera sees (the character's scale and floor), in place.
+   */
+  keypointView(): Promise<KeypointView>;
+  dispose(): void;
+}
