@@ -4,7 +4,9 @@ import { MotionSampler } from '../motion/interpolate.ts';
 import type { DanceMotion, Seconds } from '../motion/types.ts';
 import type { Character } from './character.ts';
 import { FootContacts, FootLock, type FootContactOptions } from './foot-lock.ts';
-import { Retargeter, motionJointIndices, motionLegLength, restoreRestPose } from './retarget.ts';
+import { motionJointIndices, motionLegLength } from './motion-joints.ts';
+import { restoreRestPose } from './rest-pose.ts';
+import { Retargeter } from './retarget.ts';
 
 export interface CharacterAnimatorOptions {
   /** Keep feet planted during contacts (default true). */

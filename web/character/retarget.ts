@@ -8,25 +8,12 @@
 import { Matrix4, Quaternion, Vector3, type Object3D } from 'three';
 import type { SkeletonDefinition } from '../motion/types.ts';
 import type { HumanoidRig, HumanoidRole } from './humanoid.ts';
+import { motionJointIndices, readJoint, type JointName } from './motion-joints.ts';
+import { restoreRestPose } from './rest-pose.ts';
+import { frameRotation, smoothstep } from './frames.ts';
 
-/** Motion joints the retargeter reads, by name. */
-const JOINTS = [
-  'spine', 'head_a', 'head_b',
-  'left_shoulder', 'left_elbow', 'left_wrist', 'left_hand', 'right_shoulder', 'right_elbow', 'right_wrist', 'right_hand',
-  'left_hip', 'left_knee', 'left_ankle', 'left_heel', 'left_toe', 'right_hip', 'right_knee', 'right_ankle', 'right_heel', 'right_toe',
-] as const;
-type JointName = (typeof JOINTS)[number];
-
-/** Index of each joint the retargeter needs; an error names the ones missing. */
-export function motionJointIndices(skeleton: SkeletonDefinition): Readonly<Record<JointName, number>> {
-  const indices = {} as Record<JointName, number>;
-  const missing = JOINTS.filter((name) => {
-    indices[name] = skeleton.jointNames.indexOf(name);
-    return indices[name] < 0;
-  });
-  if (missing.length > 0) throw new Error(`the motion's skeleton lacks the joints ${missing.join(', ')}; expected the canonical 23-joint skeleton (docs/ARCHITECTURE.md)`);
-  return indices;
-}
+export { motionJointIndices, motionLegLength } from './motion-joints.ts';
+export { restoreRestPose } from './rest-pose.ts';
 
 type Side = 'left' | 'right';
 type Drive =
@@ -63,7 +50,6 @@ const HEAD_LINE_SHORT = 0.02;
 const HEAD_LINE_LONG = 0.05;
 
 // Per-frame scratch (the retargeter allocates nothing per frame).
-const m4 = new Matrix4();
 const qa = new Quaternion();
 const qb = new Quaternion();
 const qParent = new Quaternion();
@@ -72,27 +58,6 @@ const vb = new Vector3();
 const vc = new Vector3();
 const vd = new Vector3();
 const vc2 = new Vector3();
-const frameX = new Vector3();
-const frameY = new Vector3();
-const frameZ = new Vector3();
-
-/** Rotation of the frame (x = aim, z = hint made orthogonal, y = z × x). */
-function frameRotation(aim: Vector3, hint: Vector3, out: Quaternion): Quaternion {
-  frameX.copy(aim).normalize();
-  frameZ.copy(hint).addScaledVector(frameX, -hint.dot(frameX));
-  // Hint along the aim: any perpendicular will do (only reached on degenerate input).
-  if (frameZ.lengthSq() < 1e-12) frameZ.set(frameX.y, -frameX.x, 0);
-  if (frameZ.lengthSq() < 1e-12) frameZ.set(0, frameX.z, -frameX.y);
-  frameZ.normalize();
-  frameY.crossVectors(frameZ, frameX);
-  m4.makeBasis(frameX, frameY, frameZ);
-  return out.setFromRotationMatrix(m4);
-}
-
-function smoothstep(lo: number, hi: number, x: number): number {
-  const t = Math.min(Math.max((x - lo) / (hi - lo), 0), 1);
-  return t * t * (3 - 2 * t);
-}
 
 /** One side's motion joints (indices) and this frame's twist hints. */
 interface SideJoints {
@@ -109,10 +74,6 @@ interface SideJoints {
   legSine: number;
   /** Foot lateral axis, cross(toe − heel, ankle − heel). */
   readonly footHint: Vector3;
-}
-
-function readJoint(pose: Float32Array, joint: number, out: Vector3): Vector3 {
-  return out.set(pose[joint * 3], pose[joint * 3 + 1], pose[joint * 3 + 2]);
 }
 
 const LIMB_ROLES: Readonly<Record<'arm' | 'leg', readonly [string, string, string]>> = {
@@ -405,25 +366,6 @@ export class Retargeter {
   }
 }
 
-/** Local transforms of every node under a rig's hips, as first seen (its rest pose). */
-const restPoses = new WeakMap<Object3D, { object: Object3D; position: Vector3; quaternion: Quaternion }[]>();
-
-/** Puts a rig back in its rest pose (recorded the first time a retargeter meets it). */
-export function restoreRestPose(hips: Object3D): void {
-  const saved = restPoses.get(hips);
-  if (!saved) {
-    const list: { object: Object3D; position: Vector3; quaternion: Quaternion }[] = [];
-    hips.traverse((o) => list.push({ object: o, position: o.position.clone(), quaternion: o.quaternion.clone() }));
-    restPoses.set(hips, list);
-    return;
-  }
-  for (const { object, position, quaternion } of saved) {
-    object.position.copy(position);
-    object.quaternion.copy(quaternion);
-  }
-  hips.updateMatrixWorld(true);
-}
-
 /**
  * Normal of a limb's upper/lower segment plane (chain: root, middle, end joints) into
  * `out`, scaled by how much to trust it: 0 for a straight limb, whose plane is noise.
@@ -441,9 +383,3 @@ function limbPlaneNormal(pose: Float32Array, chain: readonly number[], out: Vect
   return sine;
 }
 
-/** Mean hip-to-ankle length of a pose (joints × 3, metres), both legs. */
-export function motionLegLength(skeleton: SkeletonDefinition, pose: Float32Array): number {
-  const j = motionJointIndices(skeleton);
-  const d = (a: number, b: number) => Math.hypot(pose[a * 3] - pose[b * 3], pose[a * 3 + 1] - pose[b * 3 + 1], pose[a * 3 + 2] - pose[b * 3 + 2]);
-  return (d(j.left_hip, j.left_knee) + d(j.left_knee, j.left_ankle) + d(j.right_hip, j.right_knee) + d(j.right_knee, j.right_ankle)) / 2;
-}
