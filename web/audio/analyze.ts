@@ -27,7 +27,8 @@ import { OnsetStrength } from './onset.ts';
 import { motionFrameCount, poolToMotionGrid } from './pool.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
 import { PowerSpectra } from './spectrum.ts';
-import { estimateTempo, tempoSegments } from './tempo.ts';
+import { estimateTempo } from './tempo.ts';
+import { tempoSegments } from './tempo-segments.ts';
 import { trackBeats } from './beats.ts';
 
 export type AnalysisStage = 'resample' | 'spectrum' | 'tempo' | 'beats';

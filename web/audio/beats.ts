@@ -8,7 +8,7 @@
 // The period comes from the tempo segments (tempo.ts): one for a steady song (then this
 // is librosa's tracker exactly), a step function for a song whose tempo changes.
 import { ANALYSIS_SAMPLE_RATE_HZ, HOP } from './constants.ts';
-import type { TempoSegment } from './tempo.ts';
+import type { TempoSegment } from './tempo-segments.ts';
 
 export const TIGHTNESS = 100;
 

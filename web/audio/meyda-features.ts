@@ -57,8 +57,12 @@ function sparseRows(bank: number[][]): SparseRow[] {
 
 export class MeydaFeatures {
   private readonly melRows: SparseRow[];
-  /** (CHROMA_BINS, MEYDA_BINS) dense: meyda's chroma weights are Gaussian, non-zero everywhere. */
-  private readonly chromaWeights: Float64Array;
+  /**
+   * meyda's chroma weights per pitch class, sparse: they are Gaussians in log frequency,
+   * so all but ~1.2 per spectrum bin are below 1e-12 of the largest (dropped: the chroma
+   * changes by < 1e-11 relative, and the loop does a tenth of the work).
+   */
+  private readonly chromaRows: { bins: Int32Array; weights: Float64Array }[];
   /** (MFCC_COEFFICIENTS, MFCC_MEL_BANDS): the dct package's cos table, scale 2 folded in. */
   private readonly dct: Float64Array;
   private readonly logMel = new Float64Array(MFCC_MEL_BANDS);
@@ -67,10 +71,13 @@ export class MeydaFeatures {
   constructor() {
     const { melFilterBank, chromaFilterBank } = configureMeyda();
     this.melRows = sparseRows(melFilterBank);
-    this.chromaWeights = new Float64Array(CHROMA_BINS * MEYDA_BINS);
-    for (let i = 0; i < CHROMA_BINS; i++) {
-      for (let k = 0; k < MEYDA_BINS; k++) this.chromaWeights[i * MEYDA_BINS + k] = chromaFilterBank[i][k];
-    }
+    let largest = 0;
+    for (const row of chromaFilterBank) for (let k = 0; k < MEYDA_BINS; k++) largest = Math.max(largest, Math.abs(row[k]));
+    this.chromaRows = chromaFilterBank.map((row) => {
+      const bins: number[] = [];
+      for (let k = 0; k < MEYDA_BINS; k++) if (Math.abs(row[k]) > 1e-12 * largest) bins.push(k);
+      return { bins: Int32Array.from(bins), weights: Float64Array.from(bins, (k) => row[k]) };
+    });
     this.dct = new Float64Array(MFCC_COEFFICIENTS * MFCC_MEL_BANDS);
     for (let j = 0; j < MFCC_COEFFICIENTS; j++) {
       for (let i = 0; i < MFCC_MEL_BANDS; i++) {
@@ -100,21 +107,11 @@ export class MeydaFeatures {
       for (let i = 0; i < MFCC_MEL_BANDS; i++) acc += logMel[i] * dct[row + i];
       mfcc[mfccOffset + j] = acc;
     }
-    const weights = this.chromaWeights;
     let max = -Infinity;
     for (let i = 0; i < CHROMA_BINS; i++) {
-      const row = i * MEYDA_BINS;
-      let a0 = 0;
-      let a1 = 0;
-      let a2 = 0;
-      let a3 = 0;
-      for (let k = 0; k < MEYDA_BINS; k += 4) {
-        a0 += amp[k] * weights[row + k];
-        a1 += amp[k + 1] * weights[row + k + 1];
-        a2 += amp[k + 2] * weights[row + k + 2];
-        a3 += amp[k + 3] * weights[row + k + 3];
-      }
-      const acc = a0 + a1 + (a2 + a3);
+      const { bins, weights } = this.chromaRows[i];
+      let acc = 0;
+      for (let j = 0; j < bins.length; j++) acc += amp[bins[j]] * weights[j];
       chroma[chromaOffset + i] = acc;
       if (acc > max) max = acc;
     }

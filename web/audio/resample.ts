@@ -76,6 +76,9 @@ function designKernel(phaseCount: number, cutoff: number, transition: number, at
   return { taps, halfWidth, phaseCount, table };
 }
 
+/** No taps: output n is input sample n·down + offset (only valid when up = 1). */
+const PICK_KERNEL: Kernel = Object.freeze({ taps: 0, halfWidth: 1, phaseCount: 1, table: new Float32Array(0) });
+
 const kernelCache = new Map<string, Kernel>();
 
 function cachedKernel(phaseCount: number, cutoff: number, transition: number, attenuationDb: number): Kernel {
@@ -163,7 +166,9 @@ class PolyphaseStage {
       const remainder = numerator - whole * up;
       const base = whole + offset - halfWidth + 1 - start;
       let acc = 0;
-      if (exact) {
+      if (taps === 0) {
+        acc = buffer[base];
+      } else if (exact) {
         // Four independent sums: one running sum is bound by the floating-point add latency.
         const row = remainder * taps;
         let a0 = 0;
@@ -255,7 +260,8 @@ export class StreamingResampler {
       // Stage 2 passes the low-passed band (< pass·nyquist) and rejects its images (> 1 − stop·nyquist).
       const passEdge = pass * nyquist;
       const stopEdge = 1 - stop * nyquist;
-      const kernel = cachedKernel(phases, 0.5 * (passEdge + stopEdge), stopEdge - passEdge, a);
+      // Integer ratios (44.1, 88.2, 176.4 kHz) land on input samples: stage 2 just picks them.
+      const kernel = this.up === 1 ? PICK_KERNEL : cachedKernel(phases, 0.5 * (passEdge + stopEdge), stopEdge - passEdge, a);
       this.stage = new PolyphaseStage(this.up, this.down, (taps.length - 1) / 2, kernel);
     }
   }

@@ -4,8 +4,8 @@
 //   period = argmax_lag log1p(10⁶ · tempogram[lag]) + prior(lag).
 // The global tempo aggregates the tempogram by mean over the song, as librosa does.
 // For songs whose tempo changes, the same rule is applied to the tempogram of each
-// stretch of the song (every DECIMATION frames), and the resulting curve is cut into
-// piecewise-constant segments by tempoSegments() below.
+// stretch of the song (every DECIMATION frames), which tempo-segments.ts cuts into
+// piecewise-constant segments.
 import FFT from 'fft.js';
 import { ANALYSIS_SAMPLE_RATE_HZ, HOP } from './constants.ts';
 
@@ -41,6 +41,9 @@ function logPrior(): Float64Array {
 
 const LOG_PRIOR = logPrior();
 
+/** Shortest lag the prior allows (fastest tempo below MAX_BPM). */
+export const MIN_LAG = LOG_PRIOR.findIndex((v) => v > -Infinity);
+
 /**
  * The peak's lag to a fraction of a frame (a parabola through the profile at lag − 1,
  * lag, lag + 1): whole lags are ~5% apart at 130 BPM, too coarse to report a tempo.
@@ -72,8 +75,10 @@ function bestLag(profile: Float64Array): number {
 export interface TempoEstimate {
   /** librosa's global tempo, its lag refined to a fraction of a frame, BPM; 0 when the envelope is all zeros. */
   globalBpm: number;
-  /** (ceil(frames / DECIMATION),) refined best lag of the tempogram at frames 0, D, 2D, ... */
+  /** (P,) refined best lag of the tempogram at frames 0, D, 2D, ... (P = ceil(frames / D)). */
   localLags: Float32Array;
+  /** (P, TEMPOGRAM_FRAMES) the normalized tempogram at those frames. */
+  localProfiles: Float32Array;
 }
 
 export function estimateTempo(onset: Float32Array): TempoEstimate {
@@ -100,6 +105,7 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
   const profile = new Float64Array(win);
   const meanProfile = new Float64Array(win);
   const localLags = new Float32Array(Math.ceil(n / LOCAL_TEMPO_DECIMATION));
+  const localProfiles = new Float32Array(localLags.length * win);
 
   let profiles = 0;
   for (let t = 0; t < n; t += TEMPOGRAM_STRIDE) {
@@ -126,97 +132,16 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
       meanProfile[lag] += profile[lag];
     }
     profiles++;
-    if (t % LOCAL_TEMPO_DECIMATION === 0) localLags[t / LOCAL_TEMPO_DECIMATION] = refineLag(profile, bestLag(profile));
+    if (t % LOCAL_TEMPO_DECIMATION === 0) {
+      const point = t / LOCAL_TEMPO_DECIMATION;
+      localLags[point] = refineLag(profile, bestLag(profile));
+      for (let lag = 0; lag < win; lag++) localProfiles[point * win + lag] = profile[lag];
+    }
   }
   let any = false;
   for (let i = 0; i < n && !any; i++) any = onset[i] !== 0;
-  if (!any) return { globalBpm: 0, localLags };
+  if (!any) return { globalBpm: 0, localLags, localProfiles };
   for (let lag = 0; lag < win; lag++) meanProfile[lag] /= profiles;
-  return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags };
+  return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags, localProfiles };
 }
 
-export interface TempoSegment {
-  startFrame: number;
-  bpm: number;
-}
-
-/** Segments must last this long to count as a tempo change (shorter ones are estimation noise). */
-const MIN_SEGMENT_SECONDS = 6;
-/** Local tempi within this ratio of each other belong to one segment. */
-const SAME_TEMPO_RATIO = 1.06;
-
-function median(values: number[]): number {
-  const sorted = [...values].sort((a, b) => a - b);
-  const mid = sorted.length >> 1;
-  return sorted.length % 2 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
-}
-
-/**
- * The tempo as a step function over the song. A steady song gives one segment at the
- * global tempo (exactly librosa's). A song whose local tempo moves to a new value and
- * stays there for MIN_SEGMENT_SECONDS gets a new segment starting at the change point,
- * placed midway through the tempogram's transition (where the two tempi weigh equally
- * in the 8 s window). Local tempi an octave away from their neighbours are folded onto
- * the neighbour's metrical level first, so octave flips are not taken for changes.
- */
-export function tempoSegments(estimate: TempoEstimate, frameCount: number): TempoSegment[] {
-  if (estimate.globalBpm === 0) return [{ startFrame: 0, bpm: 0 }];
-  const framesPerSecond = ANALYSIS_SAMPLE_RATE_HZ / HOP;
-  const minPoints = Math.max(1, Math.round((MIN_SEGMENT_SECONDS * framesPerSecond) / LOCAL_TEMPO_DECIMATION));
-  const global = estimate.globalBpm;
-  // Fold each local tempo onto the global's metrical level when it is an octave off.
-  const local = Array.from(estimate.localLags, (lag) => {
-    let bpm = lagToBpm(lag);
-    for (const factor of [2, 0.5, 3, 1 / 3, 1.5, 2 / 3]) {
-      const folded = bpm / factor;
-      const ratio = folded > global ? folded / global : global / folded;
-      const direct = bpm > global ? bpm / global : global / bpm;
-      if (ratio < SAME_TEMPO_RATIO && direct >= SAME_TEMPO_RATIO) {
-        bpm = folded;
-        break;
-      }
-    }
-    return bpm;
-  });
-  // Median filter (edge-preserving) over ± half a segment.
-  const radius = minPoints >> 1;
-  const smooth = local.map((_, i) => median(local.slice(Math.max(0, i - radius), Math.min(local.length, i + radius + 1))));
-  // Greedy runs of similar tempo.
-  const runs: { start: number; end: number }[] = [];
-  let start = 0;
-  for (let i = 1; i <= smooth.length; i++) {
-    const runTempo = median(smooth.slice(start, i));
-    if (i === smooth.length || Math.max(smooth[i] / runTempo, runTempo / smooth[i]) >= SAME_TEMPO_RATIO) {
-      runs.push({ start, end: i });
-      start = i;
-    }
-  }
-  // Merge short runs into the neighbour whose tempo is closer.
-  let merged = true;
-  while (merged && runs.length > 1) {
-    merged = false;
-    let shortest = -1;
-    for (let r = 0; r < runs.length; r++) {
-      const length = runs[r].end - runs[r].start;
-      if (length < minPoints && (shortest < 0 || length < runs[shortest].end - runs[shortest].start)) shortest = r;
-    }
-    if (shortest >= 0) {
-      const target = shortest === 0 ? 1 : shortest === runs.length - 1 ? shortest - 1 : closerNeighbour(runs, smooth, shortest);
-      const lo = Math.min(shortest, target);
-      runs.splice(lo, 2, { start: runs[lo].start, end: runs[lo + 1].end });
-      merged = true;
-    }
-  }
-  if (runs.length === 1) return [{ startFrame: 0, bpm: global }];
-  return runs.map((run, r) => ({
-    startFrame: r === 0 ? 0 : Math.min(frameCount - 1, run.start * LOCAL_TEMPO_DECIMATION),
-    bpm: median(local.slice(run.start, run.end)),
-  }));
-}
-
-function closerNeighbour(runs: { start: number; end: number }[], curve: number[], index: number): number {
-  const tempo = median(curve.slice(runs[index].start, runs[index].end));
-  const before = median(curve.slice(runs[index - 1].start, runs[index - 1].end));
-  const after = median(curve.slice(runs[index + 1].start, runs[index + 1].end));
-  return Math.abs(Math.log(tempo / before)) <= Math.abs(Math.log(tempo / after)) ? index - 1 : index + 1;
-}

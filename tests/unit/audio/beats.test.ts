@@ -37,6 +37,9 @@ describe.each(PROJECT_SONGS.map((s) => s.name))('beats of %s.mp3', (name) => {
       }
     }
     if (segments.length === 1) expect(Math.abs(result.tempoBpm - segments[0].bpm) / segments[0].bpm).toBeLessThan(0.02);
+    // As many tempo segments as the truth, each change found within a second.
+    expect(result.tempoSegments.length).toBe(segments.length);
+    for (let s = 1; s < segments.length; s++) expect(Math.abs(result.tempoSegments[s].startSeconds - segments[s].startSeconds)).toBeLessThan(1);
   });
 });
 
