@@ -85,6 +85,7 @@ class Comparison:
     tempo_librosa: float
     mfcc_corr: float
     chroma_corr: float
+    chroma_profile_corr: float
     onset_corr: float
     tempo_changes: bool
 
@@ -120,22 +121,24 @@ def comparisons(tmp_path_factory: pytest.TempPathFactory) -> list[Comparison]:
         # Per-coefficient correlation over time, averaged over coefficients 1..19 (c0 is loudness in both).
         mfcc_corr = float(np.mean([pearson(ours[:n, k], mfcc[k, :n]) for k in range(1, 20)]))
         chroma_corr = pearson(ours[:n, 60:72].ravel(), cens[:, :n].T.ravel())
+        # The song's pitch-class profile (time-averaged chroma): robust to the two chroma definitions.
+        chroma_profile_corr = pearson(ours[:n, 60:72].mean(axis=0), cens[:, :n].mean(axis=1))
         onset_corr = pearson(ours[:n, 72], onset[:n])
         f_same = f_measure(our_beats, theirs_beats)
         f_best, level = best_level_f(our_beats, theirs_beats)
         results.append(
             Comparison(path.stem if path.parent.name == "songs" else path.parent.name, f_same, f_best, level,
-                       float(meta["tempoBpm"]), float(np.atleast_1d(tempo)[0]), mfcc_corr, chroma_corr, onset_corr,
+                       float(meta["tempoBpm"]), float(np.atleast_1d(tempo)[0]), mfcc_corr, chroma_corr, chroma_profile_corr, onset_corr,
                        _tempo_changes(path))
         )
-    print("\nname            F(same)  F(best level)  tempo ours/librosa   r(MFCC)  r(CENS)  r(onset)")
+    print("\nname            F(same)  F(best level)  tempo ours/librosa   r(MFCC)  r(CENS)  r(profile)  r(onset)")
     for c in results:
         print(f"{c.name:15s} {c.beats_f_same:6.3f}  {c.beats_f_best:6.3f} {c.best_level:6s}  {c.tempo_ours:7.2f}/{c.tempo_librosa:7.2f}"
-              f"   {c.mfcc_corr:6.3f}   {c.chroma_corr:6.3f}   {c.onset_corr:6.3f}")
+              f"   {c.mfcc_corr:6.3f}   {c.chroma_corr:6.3f}   {c.chroma_profile_corr:6.3f}     {c.onset_corr:6.3f}")
     if len(results) > 1:
-        print(f"{'mean':15s} {np.mean([c.beats_f_same for c in results]):6.3f}  {np.mean([c.beats_f_best for c in results]):6.3f}"
-              f"{'':27s}{np.mean([c.mfcc_corr for c in results]):6.3f}   {np.mean([c.chroma_corr for c in results]):6.3f}"
-              f"   {np.mean([c.onset_corr for c in results]):6.3f}")
+        means = [np.mean([getattr(c, k) for c in results]) for k in
+                 ("beats_f_same", "beats_f_best", "mfcc_corr", "chroma_corr", "chroma_profile_corr", "onset_corr")]
+        print(f"{'mean':15s} {means[0]:6.3f}  {means[1]:6.3f}{'':27s}{means[2]:6.3f}   {means[3]:6.3f}   {means[4]:6.3f}     {means[5]:6.3f}")
     return results
 
 
