@@ -54,6 +54,26 @@ export async function sampleDanceClip(options: GlbExportOptions): Promise<Animat
   }
   const nodes: Object3D[] = [];
   root.traverse((node) => nodes.push(node));
+  // The file's static node transforms must be the rig's rest pose (a tool that loads it,
+  // or a retargeter, reads them as such): remember it and put it back after sampling.
+  const rest = nodes.map((node) => ({ p: node.position.clone(), q: node.quaternion.clone(), s: node.scale.clone() }));
+  const restoreRest = (): void => {
+    nodes.forEach((node, n) => {
+      node.position.copy(rest[n].p);
+      node.quaternion.copy(rest[n].q);
+      node.scale.copy(rest[n].s);
+    });
+    root.updateMatrixWorld(true);
+  };
+  try {
+    return await sampleNodes(options, nodes);
+  } finally {
+    restoreRest();
+  }
+}
+
+async function sampleNodes(options: GlbExportOptions, nodes: readonly Object3D[]): Promise<AnimationClip> {
+  const { durationSeconds, sampleFps } = options;
   const sampleCount = Math.floor(durationSeconds * sampleFps) + 1;
   const times = new Float32Array(sampleCount);
   // (nodes × samples × 3) positions and (nodes × samples × 4) quaternions, local space.

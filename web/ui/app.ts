@@ -277,16 +277,22 @@ export class App {
         const label = info.backend === 'webgpu' ? 'WebGPU' : 'WASM';
         badge.textContent = label;
         badge.dataset.backend = info.backend;
-        const why = info.fallbackReason ? ` (WebGPU not used: ${info.fallbackReason})` : '';
-        badge.title = `The dance networks run on ${label}${why}`;
+        const why = info.fallbackReason ? ` WebGPU was not used: ${info.fallbackReason}` : '';
+        badge.title = `The dance networks run on ${label}.${why}`;
         badge.setAttribute('aria-label', `Network runtime: ${label}`);
-        detail.textContent = info.backend === 'webgpu' ? 'Engine: WebGPU (graphics card).' : `Engine: WASM on the CPU${why}.`;
+        detail.textContent = info.backend === 'webgpu'
+          ? 'Runs on WebGPU (your graphics card).'
+          : 'Runs on WASM (your processor): WebGPU is not available here.';
+        if (info.fallbackReason) {
+          byId('backend-why-text', HTMLParagraphElement).textContent = info.fallbackReason;
+          byId('backend-why', HTMLDetailsElement).hidden = false;
+        }
       },
       (error: unknown) => {
         badge.textContent = 'Engine unavailable';
         badge.dataset.backend = 'error';
         badge.setAttribute('aria-label', 'Network runtime: unavailable');
-        detail.textContent = 'Engine: could not start.';
+        detail.textContent = 'The dance engine could not start.';
         this.alert.show(`The dance engine could not start: ${describeError(error)}`);
       },
     );

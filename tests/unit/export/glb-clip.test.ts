@@ -41,6 +41,16 @@ describe('GLB dance clip', () => {
     const names = new Set(clip.tracks.map((t) => t.name.split('.')[0]));
     expect(names.has(character.object.name)).toBe(false);
 
+    // Sampling leaves the rig in its rest pose (the GLB's static transforms).
+    const restAfter = boneState(character.object);
+    const fresh = createDefaultCharacter(rigged().motion.skeleton);
+    const restNames = new Map<string, Quaternion>();
+    fresh.object.traverse((node) => restNames.set(node.name, node.quaternion.clone()));
+    character.object.traverse((node) => {
+      const want = restNames.get(node.name);
+      if (want) expect(restAfter.get(node.uuid)!.q.angleTo(want)).toBeLessThan(1e-6);
+    });
+
     const mixer = new AnimationMixer(character.object);
     mixer.clipAction(clip).play();
     for (const t of [0, 1 / 30, 1.0, 2.05, 3.5]) {
