@@ -15,7 +15,8 @@ import { writeFeatureFiles } from '../web/audio/analyze-file.ts';
 import { GenerationEngine } from '../web/generation/engine.ts';
 import { loadModelSet } from '../web/generation/model-store.ts';
 import { folderModelSource } from '../web/generation/node-source.ts';
-import { openPage, repoRoot, startAppServer, type BrowserSession } from '../tests/helpers/browser.ts';
+import { repoRoot, startAppServer } from '../tests/helpers/browser.ts';
+import { openHarness, type HarnessSession } from '../tests/browser/generation-harness.ts';
 
 const SONG_SECONDS = 180;
 const modelDir = path.join(repoRoot, 'public/models');
@@ -73,39 +74,43 @@ class PythonReference {
 
 interface BrowserState {
   server: ViteDevServer;
-  session: BrowserSession;
+  session: HarnessSession;
 }
 
 async function openBrowser(): Promise<BrowserState> {
   const { analysis } = await song();
   const { server, url } = await startAppServer();
-  const session = await openPage(`${url}generation/harness.html`);
-  await session.page.waitForFunction(() => 'danceClient' in window);
-  // Plain-text page code: tsx's helpers do not exist inside the page.
-  await session.page.evaluate(`(async () => {
+  const session = await openHarness(url);
+  // Plain-text page code: tsx's helpers do not exist inside the page. A reload (Vite's
+  // optimizer) loses the page's state, so every evaluation re-creates what it misses.
+  await session.evaluate(`(async () => {
     window.benchGenerator = await window.danceClient.DanceGenerator.create({ cacheName: null });
-  })()`);
-  await session.page.evaluate(
-    ([motion, beats, duration]) => {
-      (window as unknown as { benchSong: unknown }).benchSong = { motion: Float32Array.from(motion), beatTimesSeconds: beats, durationSeconds: duration };
-    },
-    [Array.from(analysis.motion), Array.from(analysis.beatTimesSeconds), analysis.durationSeconds] as const,
-  );
+  })()`, null);
+  songForPage = { motion: Array.from(analysis.motion), beats: Array.from(analysis.beatTimesSeconds), duration: analysis.durationSeconds };
   return { server, session };
 }
 
+let songForPage: { motion: number[]; beats: number[]; duration: number } | null = null;
+
 async function browserGenerate(state: BrowserState, firstOnly: boolean): Promise<number> {
-  return state.session.page.evaluate(`(async () => {
+  if (!songForPage) throw new Error('browser bench: no song');
+  const songJson = JSON.stringify(songForPage);
+  return state.session.evaluate(`(async () => {
+    window.benchGenerator ??= await window.danceClient.DanceGenerator.create({ cacheName: null });
+    if (!window.benchSong) {
+      const song = ${songJson};
+      window.benchSong = { motion: Float32Array.from(song.motion), beatTimesSeconds: song.beats, durationSeconds: song.duration };
+    }
     const job = window.benchGenerator.generate(window.benchSong, { seed: 1 });
     const first = await job.firstWindow;
     if (${firstOnly}) { job.cancel(); return first.frameCount; }
     return (await job.done).frameCount;
-  })()`);
+  })()`, null);
 }
 
 async function closeBrowser(state: BrowserState): Promise<void> {
   const problems = state.session.problems.list;
-  await state.session.page.evaluate('window.benchGenerator.dispose()');
+  await state.session.page.evaluate('window.benchGenerator?.dispose()');
   await state.session.close();
   await state.server.close();
   if (problems.length > 0) throw new Error(`the page reported problems: ${problems.join('; ')}`);

@@ -8,8 +8,11 @@ export type ClientModule = typeof import('../../web/generation/client.ts');
 export interface HarnessSession extends BrowserSession {
   /** Problems of the page, less requests cut off by a dev-server reload. */
   problems: BrowserSession['problems'];
-  /** Runs `fn` in the page once the facade is loaded, again if a reload cut it off. */
-  evaluate<T, A>(fn: (arg: A) => Promise<T>, arg: A): Promise<T>;
+  /**
+   * Runs `fn` in the page once the facade is loaded, again if a reload cut it off. A
+   * string is page code as such (for callers run by tsx, whose helpers the page lacks).
+   */
+  evaluate<T, A>(fn: ((arg: A) => Promise<T>) | string, arg: A): Promise<T>;
 }
 
 async function ready(page: Page): Promise<void> {
@@ -34,12 +37,12 @@ export async function openHarness(appUrl: string, options: LaunchOptions = {}): 
   return {
     ...session,
     problems,
-    async evaluate<T, A>(fn: (arg: A) => Promise<T>, arg: A): Promise<T> {
+    async evaluate<T, A>(fn: ((arg: A) => Promise<T>) | string, arg: A): Promise<T> {
       for (let attempt = 1; ; attempt++) {
         await ready(session.page);
         try {
           // Playwright's overloads do not take an unconstrained generic argument type.
-          const evaluate = session.page.evaluate.bind(session.page) as unknown as (f: (a: A) => Promise<T>, a: A) => Promise<T>;
+          const evaluate = session.page.evaluate.bind(session.page) as unknown as (f: ((a: A) => Promise<T>) | string, a: A) => Promise<T>;
           return await evaluate(fn, arg);
         } catch (error) {
           const message = error instanceof Error ? error.message : String(error);
