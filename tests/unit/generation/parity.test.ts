@@ -43,3 +43,18 @@ test('the whole-song engine matches the Python reference within 1e-3', async () 
   console.log(`engine vs Python reference, max |Δ| = ${worst.toExponential(2)} m over ${motion.frameCount} frames`);
   expect(worst).toBeLessThan(1e-3);
 });
+
+test('silence on the shipped networks: no beats, empty BPS mask, and the dance still moves', async () => {
+  const frames = 120;
+  const song = { durationSeconds: 12, beatTimesSeconds: [], motion: new Float32Array(frames * 73) };
+  const motion = await engine.generate(song, { seed: 2 });
+  expect(motion.positions.every(Number.isFinite)).toBe(true);
+  const J3 = 23 * 3;
+  let moving = 0;
+  for (let f = 1; f < frames; f++) {
+    let step = 0;
+    for (let i = 0; i < J3; i++) step = Math.max(step, Math.abs(motion.positions[f * J3 + i] - motion.positions[(f - 1) * J3 + i]));
+    if (step > 1e-3) moving++;
+  }
+  expect(moving).toBeGreaterThan((frames - 1) / 2);
+});
