@@ -67,22 +67,32 @@ export function librosaMelFilters(bands: number = ONSET_MEL_BANDS): MelRow[] {
 /** Accumulates the mel power spectrogram frame by frame, then derives the onset envelopes. */
 export class OnsetStrength {
   readonly frameCount: number;
-  private readonly rows = librosaMelFilters();
+  /** The mel filters flattened: band b's weights are weights[offsets[b] .. offsets[b+1]) over bins from starts[b]. */
+  private readonly starts: Int32Array;
+  private readonly offsets: Int32Array;
+  private readonly weights: Float64Array;
   /** (frames, 128) mel power, later turned into dB in place. */
   private readonly melDb: Float32Array;
 
   constructor(frameCount: number) {
     this.frameCount = frameCount;
     this.melDb = new Float32Array(frameCount * ONSET_MEL_BANDS);
+    const rows = librosaMelFilters();
+    this.starts = Int32Array.from(rows, (r) => r.start);
+    this.offsets = new Int32Array(rows.length + 1);
+    rows.forEach((r, b) => (this.offsets[b + 1] = this.offsets[b] + r.weights.length));
+    this.weights = new Float64Array(this.offsets[rows.length]);
+    rows.forEach((r, b) => this.weights.set(r.weights, this.offsets[b]));
   }
 
   /** Adds frame `index`'s power spectrum (SPECTRUM_BINS,). */
   addFrame(index: number, power: Float64Array): void {
     const base = index * ONSET_MEL_BANDS;
+    const { starts, offsets, weights } = this;
     for (let b = 0; b < ONSET_MEL_BANDS; b++) {
-      const { start, weights } = this.rows[b];
+      const shift = starts[b] - offsets[b];
       let acc = 0;
-      for (let k = 0; k < weights.length; k++) acc += weights[k] * power[start + k];
+      for (let j = offsets[b]; j < offsets[b + 1]; j++) acc += weights[j] * power[shift + j];
       this.melDb[base + b] = acc;
     }
   }
