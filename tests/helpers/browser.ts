@@ -45,7 +45,8 @@ export async function launchChromium(options: LaunchOptions = {}): Promise<Brows
 export async function startAppServer(): Promise<{ server: ViteDevServer; url: string }> {
   const server = await createServer({
     configFile: path.join(repoRoot, 'vite.config.ts'),
-    server: { port: 0, host: '127.0.0.1' },
+    // No HMR: a file saved by anyone while a test runs must not reload the page under test.
+    server: { port: 0, host: '127.0.0.1', hmr: false },
     logLevel: 'error',
     clearScreen: false,
   });

@@ -5,12 +5,14 @@ import type { DanceMotion } from '../motion/types.ts';
 import { SongPlayer } from '../playback/song-player.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
 import { installPageDrop } from './drop.ts';
-import { byId, queryAll } from './elements.ts';
+import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
 import { formatClock } from './format.ts';
 import { ProgressCard } from './progress-card.ts';
-import type { BackendInfo, CameraMode, CharacterChoice, DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
+import type { DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
 import { installShortcuts } from './shortcuts.ts';
+import { startEngine } from './engine-status.ts';
+import { ViewPanel } from './view-panel.ts';
 import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { computePeaks, mixToMono } from './waveform.ts';
@@ -41,9 +43,15 @@ interface SongState {
 
 export class App {
   private readonly alert = new AlertRegion(byId('alert', HTMLDivElement));
-  private readonly progress = new ProgressCard(byId('progress-card', HTMLDivElement), byId('progress-song', HTMLParagraphElement), byId('generating-pill', HTMLDivElement));
+  private readonly progress = new ProgressCard(
+    byId('progress-card', HTMLDivElement),
+    byId('progress-song', HTMLParagraphElement),
+    byId('generating-pill', HTMLDivElement),
+    byId('progress-live', HTMLParagraphElement),
+  );
   private readonly timeline: Timeline;
   private readonly exports: ExportPanel;
+  private readonly view: ViewPanel;
   private readonly playButton = byId('play-button', HTMLButtonElement);
   private readonly clockLabel = byId('clock', HTMLSpanElement);
   private readonly newDanceButton = byId('new-dance', HTMLButtonElement);
@@ -51,7 +59,6 @@ export class App {
   private readonly seedOutput = byId('seed-value', HTMLOutputElement);
   private readonly emptyState = byId('empty-state', HTMLDivElement);
   private readonly songInput = byId('song-input', HTMLInputElement);
-  private readonly rigInput = byId('rig-input', HTMLInputElement);
   private readonly helpDialog = byId('help-dialog', HTMLDialogElement);
   private song: SongState | null = null;
   private audioContext: AudioContext | null = null;
@@ -79,12 +86,18 @@ export class App {
       setRecording: (on) => { this.recording = on; this.needsRender = true; },
       onError: (message) => this.alert.show(message),
     });
+    this.view = new ViewPanel(services.stage, {
+      invalidate: () => { this.needsRender = true; },
+      announce: (text) => this.exports.announce(text),
+      clearAlert: () => this.alert.clear(),
+      showError: (message) => this.alert.show(message),
+    });
     this.wireControls();
     this.showSeed();
     // The seed goes into the address now, not mid-song: a changed URL makes the browser
     // fetch the page icon again, and processing a song must make no request at all.
     if (!share.demoSong) this.updateUrl();
-    this.prepareEngine();
+    startEngine(this.services.analyzer, this.services.generator, this.alert);
     this.frameRequest = requestAnimationFrame(this.frame);
     if (share.demoSong) void this.loadSong({ kind: 'demo' });
   }
@@ -262,42 +275,6 @@ export class App {
     return response.arrayBuffer();
   }
 
-  private prepareEngine(): void {
-    const badge = byId('backend-badge', HTMLSpanElement);
-    const detail = byId('backend-detail', HTMLParagraphElement);
-    document.body.dataset.engine = 'starting';
-    const analyzerReady = this.services.analyzer.prepare();
-    Promise.all([analyzerReady, this.services.generator.prepare()]).then(
-      () => { document.body.dataset.engine = 'ready'; },
-      () => { document.body.dataset.engine = 'error'; },
-    );
-    analyzerReady.catch((error: unknown) => this.alert.show(`The song analyser could not start: ${describeError(error)}`));
-    this.services.generator.prepare().then(
-      (info: BackendInfo) => {
-        const label = info.backend === 'webgpu' ? 'WebGPU' : 'WASM';
-        badge.textContent = label;
-        badge.dataset.backend = info.backend;
-        const why = info.fallbackReason ? ` WebGPU was not used: ${info.fallbackReason}` : '';
-        badge.title = `The dance networks run on ${label}.${why}`;
-        badge.setAttribute('aria-label', `Network runtime: ${label}`);
-        detail.textContent = info.backend === 'webgpu'
-          ? 'Runs on WebGPU (your graphics card).'
-          : 'Runs on WASM (your processor): WebGPU is not available here.';
-        if (info.fallbackReason) {
-          byId('backend-why-text', HTMLParagraphElement).textContent = info.fallbackReason;
-          byId('backend-why', HTMLDetailsElement).hidden = false;
-        }
-      },
-      (error: unknown) => {
-        badge.textContent = 'Engine unavailable';
-        badge.dataset.backend = 'error';
-        badge.setAttribute('aria-label', 'Network runtime: unavailable');
-        detail.textContent = 'The dance engine could not start.';
-        this.alert.show(`The dance engine could not start: ${describeError(error)}`);
-      },
-    );
-  }
-
   private ensurePlayer(): SongPlayer | null {
     const buffer = this.song?.buffer;
     if (!buffer) return null;
@@ -397,78 +374,27 @@ export class App {
       this.songInput.value = '';
       if (file) void this.loadSong({ kind: 'file', file });
     });
-    on(byId('pick-rig', HTMLButtonElement), 'click', () => this.rigInput.click());
-    on(this.rigInput, 'change', () => {
-      const file = this.rigInput.files?.[0];
-      this.rigInput.value = '';
-      if (file) void this.loadRig(file);
-    });
     on(this.playButton, 'click', () => void this.togglePlay());
     on(this.newDanceButton, 'click', () => void this.newDance());
     on(this.copyLinkButton, 'click', () => void this.copyLink());
-    for (const radio of queryAll(document, 'input[name="character"]', HTMLInputElement)) {
-      on(radio, 'change', () => {
-        if (radio.checked) this.setCharacter(radio.value as CharacterChoice);
-      });
-    }
-    for (const radio of queryAll(document, 'input[name="camera"]', HTMLInputElement)) {
-      on(radio, 'change', () => {
-        if (radio.checked) this.setCamera(radio.value as CameraMode);
-      });
-    }
     on(byId('help-button', HTMLButtonElement), 'click', () => this.helpDialog.showModal());
     on(byId('help-close', HTMLButtonElement), 'click', () => this.helpDialog.close());
     this.cleanups.push(
       installPageDrop(window, byId('drop-overlay', HTMLDivElement), {
         onSong: (file) => void this.loadSong({ kind: 'file', file }),
-        onRig: (file) => void this.loadRig(file),
+        onRig: (file) => void this.view.loadRig(file),
       }),
       installShortcuts(window, {
         togglePlay: () => void this.togglePlay(),
         seekBy: (d) => this.seek(this.timeSeconds + d),
         seekTo: (where) => this.seek(where === 'start' ? 0 : (this.song?.buffer?.duration ?? 0)),
         newDance: () => { if (!this.newDanceButton.disabled) void this.newDance(); },
-        toggleCamera: () => this.setCamera(this.checked('camera') === 'follow' ? 'orbit' : 'follow'),
+        toggleCamera: () => this.view.toggleCamera(),
         openHelp: () => this.helpDialog.showModal(),
         cancel: () => this.cancel(),
       }),
     );
     this.services.stage.setChangeListener(() => { this.needsRender = true; });
-    this.services.stage.setCameraMode(this.checked('camera') === 'orbit' ? 'orbit' : 'follow');
-    this.services.stage.setCharacter('default');
-  }
-
-  private checked(group: string): string | null {
-    return queryAll(document, `input[name="${group}"]`, HTMLInputElement).find((r) => r.checked)?.value ?? null;
-  }
-
-  private setCamera(mode: CameraMode): void {
-    for (const radio of queryAll(document, 'input[name="camera"]', HTMLInputElement)) radio.checked = radio.value === mode;
-    this.services.stage.setCameraMode(mode);
-    this.needsRender = true;
-  }
-
-  private setCharacter(choice: CharacterChoice): void {
-    for (const radio of queryAll(document, 'input[name="character"]', HTMLInputElement)) radio.checked = radio.value === choice;
-    this.services.stage.setCharacter(choice);
-    this.needsRender = true;
-  }
-
-  private async loadRig(file: File): Promise<void> {
-    this.alert.clear();
-    const rigRadio = queryAll(document, 'input[name="character"][value="rig"]', HTMLInputElement)[0];
-    const rigLabel = byId('rig-label', HTMLSpanElement);
-    try {
-      this.exports.announce(`Loading the rig "${file.name}"…`);
-      const name = await this.services.stage.loadRig(file);
-      rigLabel.textContent = name;
-      rigRadio.disabled = false;
-      this.setCharacter('rig');
-      this.exports.announce(`Your rig "${name}" is dancing.`);
-    } catch (error) {
-      this.exports.announce('');
-      this.alert.show(describeError(error));
-    }
   }
 
   private async copyLink(): Promise<void> {

@@ -7,10 +7,14 @@ const STAGES: readonly StageName[] = ['decoding', 'analysing', 'generating'];
 export class ProgressCard {
   private readonly rows = new Map<StageName, { item: HTMLLIElement; bar: HTMLProgressElement }>();
 
+  /** The stage last announced to screen readers (each is announced once, when it starts). */
+  private announced: StageName | null = null;
+
   constructor(
     private readonly card: HTMLElement,
     private readonly songLine: HTMLElement,
     private readonly pill: HTMLElement,
+    private readonly live: HTMLElement,
   ) {
     for (const stage of STAGES) {
       const item = card.querySelector<HTMLLIElement>(`li[data-stage="${stage}"]`);
@@ -27,11 +31,16 @@ export class ProgressCard {
     STAGES.forEach((stage, index) => this.setRow(stage, index < firstIndex ? 'done' : 'pending', index < firstIndex ? 1 : 0));
     this.card.hidden = false;
     this.pill.hidden = true;
+    this.announced = null;
   }
 
   /** Marks `stage` active at `fraction` (0..1), the ones before it done. */
   update(stage: StageName, fraction: number): void {
     const index = STAGES.indexOf(stage);
+    if (this.announced !== stage && fraction < 1) {
+      this.announced = stage;
+      this.live.textContent = `${this.rows.get(stage)?.item.querySelector('.step-label')?.textContent ?? stage}…`;
+    }
     STAGES.forEach((other, i) => {
       if (i < index) this.setRow(other, 'done', 1);
       else if (i === index) this.setRow(other, fraction >= 1 ? 'done' : 'active', fraction);

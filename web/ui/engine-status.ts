@@ -1,0 +1,43 @@
+// Starts the analysis worker and the dance engine at page load (so a song later needs
+// no request), and shows which backend runs the networks and why WebGPU was not used.
+import { describeError, type AlertRegion } from './alert.ts';
+import { byId } from './elements.ts';
+import type { BackendInfo, DanceGenerationService, SongAnalyzer } from './services.ts';
+
+/** Sets `body[data-engine]` to starting → ready | error (tests and styles read it). */
+export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationService, alert: AlertRegion): void {
+  const badge = byId('backend-badge', HTMLSpanElement);
+  const detail = byId('backend-detail', HTMLParagraphElement);
+  document.body.dataset.engine = 'starting';
+  const analyzerReady = analyzer.prepare();
+  const generatorReady = generator.prepare();
+  Promise.all([analyzerReady, generatorReady]).then(
+    () => { document.body.dataset.engine = 'ready'; },
+    () => { document.body.dataset.engine = 'error'; },
+  );
+  analyzerReady.catch((error: unknown) => alert.show(`The song analyser could not start: ${describeError(error)}`));
+  generatorReady.then(
+    (info: BackendInfo) => {
+      const label = info.backend === 'webgpu' ? 'WebGPU' : 'WASM';
+      badge.textContent = label;
+      badge.dataset.backend = info.backend;
+      const why = info.fallbackReason ? ` WebGPU was not used: ${info.fallbackReason}` : '';
+      badge.title = `The dance networks run on ${label}.${why}`;
+      badge.setAttribute('aria-label', `Network runtime: ${label}`);
+      detail.textContent = info.backend === 'webgpu'
+        ? 'Runs on WebGPU (your graphics card).'
+        : 'Runs on WASM (your processor): WebGPU is not available here.';
+      if (info.fallbackReason) {
+        byId('backend-why-text', HTMLParagraphElement).textContent = info.fallbackReason;
+        byId('backend-why', HTMLDetailsElement).hidden = false;
+      }
+    },
+    (error: unknown) => {
+      badge.textContent = 'Engine unavailable';
+      badge.dataset.backend = 'error';
+      badge.setAttribute('aria-label', 'Network runtime: unavailable');
+      detail.textContent = 'The dance engine could not start.';
+      alert.show(`The dance engine could not start: ${describeError(error)}`);
+    },
+  );
+}
