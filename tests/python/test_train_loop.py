@@ -106,7 +106,7 @@ def test_trajectory_comparison_on_trained_variants(dataset_root: Path, tmp_path:
         loop.train_stage(stage, tiny(), data, "cmp", tmp_path, max_steps=3, progress_bar=False)
     results = compare(tmp_path, "cmp", dataset_root, max_windows=4)
     assert results["windows"] == 4
-    assert results["groundTruth"]["rootErrorMeanM"] == 0.0
+    assert results["groundTruth"]["rootErrorMeanM"] == 0.0 < results["stillRoot"]["rootErrorMeanM"]
     for stage in ("traj", "traj_ar"):
         assert results[stage]["rootErrorMeanM"] > 0.0 and np.isfinite(results[stage]["footSlidingMps"])
 

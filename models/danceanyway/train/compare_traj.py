@@ -6,7 +6,7 @@ autoregressive one on validation windows (ground-truth poses in, root path out):
 - foot sliding: mean horizontal speed of the feet (ankle, toe) in the frames where the
   ground truth has that foot planted (within 3 cm of its lowest height in the window
   and slower than 0.3 m/s), with the predicted root path; the ground truth's own value
-  is the floor;
+  is the floor, and a root that never moves ("stillRoot") is the baseline to beat;
 - PFC (EDGE's physical foot contact score, danceanyway.eval.metrics).
 
 python -m danceanyway.train.compare_traj --run-name cpu   (writes <run>/traj_compare.json)
@@ -85,7 +85,8 @@ def compare(runs: Path, run_name: str, data_root: Path, max_windows: int = 256) 
     cfg = ContactConfig()
     joints = [data.skeleton.joint(name) for name in cfg.feet]
     truth = trajectory_metrics(w.root_disp.numpy(), w, lengths, joints, cfg)
-    results = {"windows": n, "groundTruth": truth}
+    still = trajectory_metrics(np.zeros_like(w.root_disp.numpy()), w, lengths, joints, cfg)
+    results = {"windows": n, "groundTruth": truth, "stillRoot": still}
     for stage in ("traj", "traj_ar"):
         path = stage_dir(runs, run_name, stage) / "ckpt.pt"
         if not path.exists():
