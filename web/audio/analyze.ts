@@ -98,16 +98,18 @@ async function toAnalysisRate(
   options: AnalyzeOptions,
   report: (fraction: number) => void,
 ): Promise<Float32Array> {
-  const mono = downmixToMono(channels);
-  if (sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ) return mono;
+  if (sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ) return downmixToMono(channels);
+  // Downmix chunk by chunk: no song-length intermediate, and the chunk stays in cache.
+  const length = channels[0].length;
   const resampler = new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ);
-  const out = new Float32Array(Math.ceil((mono.length * ANALYSIS_SAMPLE_RATE_HZ) / sampleRateHz));
+  const out = new Float32Array(Math.ceil((length * ANALYSIS_SAMPLE_RATE_HZ) / sampleRateHz));
   let written = 0;
-  for (let start = 0; start < mono.length; start += RESAMPLE_CHUNK) {
-    const chunk = resampler.push(mono.subarray(start, Math.min(mono.length, start + RESAMPLE_CHUNK)));
+  for (let start = 0; start < length; start += RESAMPLE_CHUNK) {
+    const end = Math.min(length, start + RESAMPLE_CHUNK);
+    const chunk = resampler.push(downmixToMono(channels.map((c) => c.subarray(start, end))));
     out.set(chunk, written);
     written += chunk.length;
-    report(start / mono.length);
+    report(start / length);
     if (options.signal?.aborted) throw abortedError();
     await yieldToEventLoop();
   }

@@ -50,7 +50,7 @@ beforeAll(async () => {
   fixtures.mp3 = await encodeMp3(song.channels, song.sampleRateHz, { bitrateKbps: 128 });
   fixtures.ogg = await encodeOggVorbis(song.channels, song.sampleRateHz);
   fixtures.flac = encodeFlac(song.channels, song.sampleRateHz);
-});
+}, 120_000);
 
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 

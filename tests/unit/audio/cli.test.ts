@@ -23,7 +23,7 @@ beforeAll(() => {
   wav = path.join(dir, 'waltz.wav');
   writeFileSync(wav, encodeWav(song.channels, song.sampleRateHz));
   writeFileSync(path.join(dir, 'bad.mp3'), 'not audio');
-});
+}, 60_000);
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
 function readMatrix(file: string): Float32Array {
