@@ -186,7 +186,7 @@ export function badCharacterInputs(): BadCharacterInput[] {
     { name: 'noise.vrm', bytes: noiseBytes(4096, 6), message: /is not a binary glTF \(no "glTF" header\)/, about: 'random bytes under a .vrm name' },
     { name: 'cut.glb', bytes: valid.slice(0, 30), message: /Could not read "cut\.glb" as glTF/, about: 'a GLB cut inside its JSON chunk' },
     { name: 'broken.gltf', bytes: encodeText('{"asset": {"version": "2.0"}, "nodes": [ {'), message: /is not valid glTF JSON/, about: 'a .gltf whose JSON is cut' },
-    { name: 'array.gltf', bytes: encodeText('[1, 2, 3]'), message: /Could not read "array\.gltf" as glTF|not a glTF document/, about: 'JSON that is not a glTF object' },
+    { name: 'array.gltf', bytes: encodeText(`[${' 1,'.repeat(20)} 2]`), message: /Could not read "array\.gltf" as glTF: .*Unsupported asset/, about: 'JSON that is not a glTF object' },
     {
       name: 'external.gltf',
       bytes: encodeText(JSON.stringify({ ...emptyScene, buffers: [{ uri: 'https://third-party.example/body.bin', byteLength: 4 }] })),
