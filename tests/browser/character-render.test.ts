@@ -85,8 +85,9 @@ test('the follow camera tracks a dancer that travels; the orbit camera stays put
 });
 
 test('the pose time follows the real AudioContext clock', async () => {
-  const times = await session.page.evaluate(() => window.characterHarness!.audioClockTimes());
-  expect(times.length).toBe(20);
-  for (let i = 1; i < times.length; i++) expect(times[i]).toBeGreaterThanOrEqual(times[i - 1]);
-  expect(times[times.length - 1]).toBeGreaterThan(0);
+  const { startedAt, pairs } = await session.page.evaluate(() => window.characterHarness!.audioClockTimes());
+  const [lastContextTime, lastSongTime] = pairs[pairs.length - 1];
+  expect(lastContextTime - startedAt).toBeGreaterThan(0.05); // the hardware clock ran
+  for (const [contextTime, songTime] of pairs) expect(songTime).toBeCloseTo(contextTime - startedAt, 9);
+  expect(lastSongTime).toBeGreaterThan(0.05);
 });

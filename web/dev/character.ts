@@ -110,24 +110,27 @@ const harness = {
   setStickFigure(visible: boolean): void {
     view.setStickFigure(visible);
   },
-  /** Plays through the real AudioContext clock: returns song times seen in frames. */
-  async audioClockTimes(): Promise<number[]> {
+  /**
+   * Runs a PlaybackClock on a real AudioContext until its time has advanced 50 ms (or 600
+   * frames passed): returns (context time, song time) pairs seen in animation frames.
+   */
+  async audioClockTimes(): Promise<{ startedAt: number; pairs: [number, number][] }> {
     const context = new AudioContext();
+    await context.resume();
     const clock = new PlaybackClock(context, { compensateLatency: false });
-    view.setClock(clock);
-    clock.play();
-    const seen: number[] = [];
+    const startedAt = context.currentTime;
+    clock.play(startedAt);
+    const pairs: [number, number][] = [];
     await new Promise<void>((resolve) => {
       const step = () => {
-        seen.push(clock.timeSeconds);
-        if (seen.length >= 20) resolve();
+        pairs.push([context.currentTime, clock.timeSeconds]);
+        if (context.currentTime - startedAt > 0.05 || pairs.length >= 600) resolve();
         else requestAnimationFrame(step);
       };
       requestAnimationFrame(step);
     });
     await context.close();
-    view.setClock(null);
-    return seen;
+    return { startedAt, pairs };
   },
   /** Exports the Mixamo fixture to GLB and loads it back as a user would drop it. */
   async glbRoundTrip(unitsScale = 1): Promise<{ name: string; kind: string; worstDegrees: number; hipsY: number }> {
@@ -184,10 +187,14 @@ const harness = {
       beatTimesSeconds: new Float32Array(0), durationSeconds: frameCount / other.fps,
     });
   },
-  /** Switches the camera mode and plays `seconds` of wall time from song time `t`; returns the orbit centre. */
-  cameraAfter(mode: 'orbit' | 'follow', t: number, seconds: number): [number, number, number] {
+  /**
+   * Switches the camera mode and plays `seconds` of wall time from song time `t` in steps
+   * of `stepSeconds` (the follow smoothing is exponential in time, so coarse steps are fair
+   * and keep software rendering quick); returns the orbit centre.
+   */
+  cameraAfter(mode: 'orbit' | 'follow', t: number, seconds: number, stepSeconds = 0.1): [number, number, number] {
     view.setCameraMode(mode);
-    for (let s = 0; s < seconds; s += 1 / 60) view.renderAt(t + s, 1 / 60);
+    for (let s = 0; s < seconds; s += stepSeconds) view.renderAt(t + s, stepSeconds);
     const target = view.camera.controls.target;
     return [target.x, target.y, target.z];
   },
