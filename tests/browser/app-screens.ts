@@ -34,6 +34,13 @@ async function main(): Promise<void> {
         await page.screenshot({ path: path.join(outDir, `${name}-dance.png`), fullPage: true });
       }
     }
+    if (withSong) {
+      await page.setViewportSize({ width: 375, height: 760 });
+      await page.click('#help-button');
+      await page.waitForSelector('#help-dialog[open]');
+      await page.screenshot({ path: path.join(outDir, 'phone-help.png') });
+      await page.keyboard.press('Escape');
+    }
     console.log(`screenshots in ${outDir}; page problems: ${JSON.stringify(session.problems.list)}`);
   } finally {
     await session.close();
