@@ -128,6 +128,9 @@ export interface BvhClip {
   readonly frames: readonly (readonly number[])[];
 }
 
+/** Deeper than any skeleton; bounds the recursion on a damaged file. */
+const MAX_BVH_DEPTH = 256;
+
 /** Parses BVH text; throws with the line number on malformed input. */
 export function parseBvh(text: string): BvhClip {
   const tokens = text.split(/\s+/).filter(Boolean);
@@ -141,22 +144,30 @@ export function parseBvh(text: string): BvhClip {
     if (got !== word) throw new Error(`BVH: expected "${word}", got "${got}" (token ${i})`);
   };
   const vec = (): Vec3 => [Number(next()), Number(next()), Number(next())];
+  // Counts are checked before anything is allocated from them: a damaged file must get a
+  // "BVH:" error, not a RangeError or an allocation of its claimed size.
+  const count = (field: string, max: number): number => {
+    const token = next();
+    const value = Number(token);
+    if (!Number.isInteger(value) || value < 0 || value > max) throw new Error(`BVH: ${field} must be a whole number from 0 to ${max}, got "${token}" (token ${i})`);
+    return value;
+  };
   const joints: BvhJoint[] = [];
-  const readJoint = (parent: number): void => {
+  const readJoint = (parent: number, depth: number): void => {
+    if (depth > MAX_BVH_DEPTH) throw new Error(`BVH: joints nested deeper than ${MAX_BVH_DEPTH} levels`);
     const name = next();
     expect('{');
     expect('OFFSET');
     const offset = vec();
     expect('CHANNELS');
-    const count = Number(next());
-    const channels = Array.from({ length: count }, next);
+    const channels = Array.from({ length: count('CHANNELS', 6) }, next);
     const index = joints.length;
     const joint = { name, parent, offset, channels, endSite: null as Vec3 | null };
     joints.push(joint);
     for (;;) {
       const word = next();
       if (word === '}') return;
-      if (word === 'JOINT') readJoint(index);
+      if (word === 'JOINT') readJoint(index, depth + 1);
       else if (word === 'End') {
         expect('Site');
         expect('{');
@@ -168,14 +179,17 @@ export function parseBvh(text: string): BvhClip {
   };
   expect('HIERARCHY');
   expect('ROOT');
-  readJoint(-1);
+  readJoint(-1, 0);
   expect('MOTION');
   expect('Frames:');
-  const frameCount = Number(next());
+  const frameCount = count('Frames:', Number.MAX_SAFE_INTEGER);
   expect('Frame');
   expect('Time:');
   const frameTimeSeconds = Number(next());
   const width = joints.reduce((s, j) => s + j.channels.length, 0);
+  if (frameCount * width > tokens.length - i) {
+    throw new Error(`BVH: Frames: ${frameCount} needs ${frameCount * width} values, the file has ${tokens.length - i} (truncated?)`);
+  }
   const frames = Array.from({ length: frameCount }, () => Array.from({ length: width }, () => Number(next())));
   return { joints, frameTimeSeconds, frames };
 }
