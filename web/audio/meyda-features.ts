@@ -11,6 +11,15 @@
 import Meyda from 'meyda';
 import { CHROMA_BINS, FRAME_SIZE, MFCC_COEFFICIENTS, MFCC_MEL_BANDS, ANALYSIS_SAMPLE_RATE_HZ } from './constants.ts';
 
+/**
+ * A frame whose strongest bin is below this power has no chroma (all zeros). A full-scale
+ * sine peaks near 512² ≈ 2.6e5 in meyda's unnormalized spectrum; 1e-10 is ~155 dB below,
+ * under any real signal's noise floor but above FFT rounding residue (~1e-16 of a loud
+ * neighbour frame sharing the complex FFT), which the max-normalization would blow up
+ * into a full-scale chroma that differs between two decoders.
+ */
+const SILENT_FRAME_POWER = 1e-10;
+
 /** meyda's spectrum length: bins 0..bufferSize/2 − 1 (it drops the Nyquist bin). */
 const MEYDA_BINS = FRAME_SIZE / 2;
 
@@ -92,7 +101,11 @@ export class MeydaFeatures {
    */
   compute(power: Float64Array, mfcc: Float32Array, mfccOffset: number, chroma: Float32Array, chromaOffset: number): void {
     const amp = this.amp;
-    for (let k = 0; k < MEYDA_BINS; k++) amp[k] = Math.sqrt(power[k]);
+    let peakPower = 0;
+    for (let k = 0; k < MEYDA_BINS; k++) {
+      amp[k] = Math.sqrt(power[k]);
+      if (power[k] > peakPower) peakPower = power[k];
+    }
     const logMel = this.logMel;
     for (let i = 0; i < MFCC_MEL_BANDS; i++) {
       const { start, weights } = this.melRows[i];
@@ -115,7 +128,10 @@ export class MeydaFeatures {
       chroma[chromaOffset + i] = acc;
       if (acc > max) max = acc;
     }
-    if (max > 0) {
+    if (peakPower < SILENT_FRAME_POWER) {
+      // Digital silence: meyda would max-normalize rounding residue into a full-scale chroma.
+      for (let i = 0; i < CHROMA_BINS; i++) chroma[chromaOffset + i] = 0;
+    } else if (max > 0) {
       for (let i = 0; i < CHROMA_BINS; i++) chroma[chromaOffset + i] /= max;
     }
   }

@@ -58,6 +58,27 @@ describe('MeydaFeatures (meyda MFCC and chroma over one shared spectrum)', () =>
     }
   });
 
+  it('gives digital silence no chroma, even beside a loud frame sharing its FFT, but keeps a −100 dBFS tone', () => {
+    const n = 22050;
+    const x = new Float32Array(n);
+    for (let i = 11264; i < n; i++) x[i] = 0.9 * Math.sin((2 * Math.PI * 440 * i) / 22050);
+    const spectra = new PowerSpectra(x);
+    const a = new Float64Array(SPECTRUM_BINS);
+    const b = new Float64Array(SPECTRUM_BINS);
+    const mfcc = new Float32Array(MFCC_COEFFICIENTS);
+    const chroma = new Float32Array(CHROMA_BINS);
+    const features = new MeydaFeatures();
+    // Frame 20 (samples 9216..11263) is silent, frame 21 (9728..11775) holds the tone's onset.
+    spectra.readPair(20, a, b);
+    expect(Math.max(...b)).toBeGreaterThan(1e3);
+    features.compute(a, mfcc, 0, chroma, 0);
+    expect(Array.from(chroma)).toEqual(new Array(12).fill(0));
+    const quiet = Float32Array.from({ length: n }, (_, i) => 1e-5 * Math.sin((2 * Math.PI * 440 * i) / 22050));
+    new PowerSpectra(quiet).read(20, a);
+    features.compute(a, mfcc, 0, chroma, 0);
+    expect(Array.from(chroma).indexOf(1)).toBe(9);
+  });
+
   it('puts an A4 tone in chroma bin A (meyda starts its chroma at C)', () => {
     const n = 22050;
     const x = new Float32Array(n);
