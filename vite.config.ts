@@ -1,4 +1,8 @@
 import { defineConfig } from 'vitest/config';
+import { fileURLToPath } from 'node:url';
+import { precachePlugin } from './web/offline/precache-plugin.ts';
+
+const fromRoot = (relative: string): string => fileURLToPath(new URL(relative, import.meta.url));
 
 // One config for the app (vite), the library build and the tests (vitest projects).
 export default defineConfig({
@@ -6,7 +10,15 @@ export default defineConfig({
   publicDir: '../public',
   server: { port: 5173, strictPort: false, host: '127.0.0.1' },
   preview: { port: 4173, host: '127.0.0.1' },
-  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
+  build: {
+    outDir: '../dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    // The app, the iframe embed page and the embed docs (the library: vite.lib.config.ts).
+    rollupOptions: { input: { index: fromRoot('web/index.html'), embed: fromRoot('web/embed.html'), docs: fromRoot('web/docs.html') } },
+  },
+  // dist/sw.js: precaches the build, the models and the demo song for offline use.
+  plugins: [precachePlugin({ serviceWorkerEntry: fromRoot('web/offline/sw.ts'), publicDir: fromRoot('public') })],
   worker: { format: 'es' },
   // meyda and fft.js (CommonJS, used by the audio worker) are pre-bundled at start-up, so a
   // first page load does not discover them and reload mid-test.

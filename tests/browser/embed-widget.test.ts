@@ -1,19 +1,19 @@
 // <dance-anyway> from the library build, on a static page served without Vite and under
-// a strict CSP: two widgets share one model runtime and both dance; the page's styles
+// the app's strict CSP (tests/helpers/csp-server.ts): two widgets share one model runtime and both dance; the page's styles
 // are untouched, and a hostile page style does not reach inside the widget.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { mkdtemp, rm, writeFile, mkdir } from 'node:fs/promises';
+import { mkdtemp, rm, writeFile, mkdir, symlink } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { build } from 'vite';
 import type { BrowserContext, Page } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
-import { startStaticServer, STRICT_CSP, type StaticServer } from './embed-static-server.ts';
+import { serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
 import { canvasDifference, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetTime } from './embed-page-probes.ts';
 
 let workDir = '';
-let server: StaticServer;
+let server: CspServer;
 let browser: Awaited<ReturnType<typeof launchChromium>>;
 
 const PAGE_CSS = `
@@ -79,10 +79,10 @@ beforeAll(async () => {
     path.join(siteDir, 'calm.html'),
     pageHtml({ script: true, css: ['/site/page.css'], widgets: '<dance-anyway id="h" src="/site/song-missing.mp3" controls></dance-anyway>' }),
   );
-  server = await startStaticServer({
-    routes: { '/lib/': libDir, '/site/': siteDir, '/models/': path.join(repoRoot, 'public/models') },
-    csp: STRICT_CSP,
-  });
+  // The widget's default models folder is ../models/ from the script: /models/ here.
+  await symlink(path.join(repoRoot, 'public/models'), path.join(workDir, 'models'));
+  // Plain Node HTTP, the app's strict CSP on every response.
+  server = await serveWithCsp(workDir);
   browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
 });
 

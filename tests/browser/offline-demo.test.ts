@@ -1,0 +1,135 @@
+// The installable offline demo, from the production build served by plain Node (no Vite)
+// under the app's CSP: the service worker precaches the app, onnxruntime's .wasm, the
+// models and the demo song; after one visit, with the browser context offline, the app
+// and the iframe embed page still dance; a new version replaces the old one cleanly.
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { readFile, stat, writeFile } from 'node:fs/promises';
+import path from 'node:path';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
+import { launchChromium, watchPage } from '../helpers/browser.ts';
+import { buildApp, serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
+import { waitForDance, waitForEngine } from './app-helpers.ts';
+import { canvasDifference, waitForWidgetTime } from './embed-page-probes.ts';
+import { PRECACHE_PREFIX } from '../../web/offline/cache-plan.ts';
+
+let app: Awaited<ReturnType<typeof buildApp>>;
+let server: CspServer;
+let browser: Browser;
+
+interface Manifest {
+  version: string;
+  files: string[];
+}
+
+async function readManifest(): Promise<Manifest> {
+  const code = await readFile(path.join(app.outDir, 'sw.js'), 'utf8');
+  const match = /\{"version":"[0-9a-f]+","files":\[[^\]]*\]\}/.exec(code);
+  if (!match) throw new Error('sw.js carries no precache manifest');
+  return JSON.parse(match[0]) as Manifest;
+}
+
+/** Opens the app once and waits until its service worker has precached everything and controls the page. */
+async function firstVisit(context: BrowserContext, pathName: string): Promise<Page> {
+  const page = await context.newPage();
+  await page.goto(new URL(pathName, server.url).href);
+  await page.evaluate(() => navigator.serviceWorker.ready.then(() => undefined));
+  await page.waitForFunction(() => navigator.serviceWorker.controller !== null, undefined, { timeout: 60_000 });
+  return page;
+}
+
+const ourCaches = (page: Page): Promise<string[]> => page.evaluate(() => caches.keys());
+
+beforeAll(async () => {
+  app = await buildApp();
+  server = await serveWithCsp(app.outDir);
+  browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
+}, 180_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await server?.close();
+  await app?.remove();
+});
+
+describe('offline demo', () => {
+  it('the build precaches the pages, scripts, the onnxruntime .wasm, the models, the icons and the demo song; nothing else from public/', async () => {
+    const { version, files } = await readManifest();
+    expect(version).toMatch(/^[0-9a-f]{16}$/);
+    for (const file of ['index.html', 'embed.html', 'docs.html', 'manifest.webmanifest', 'icons/icon-192.png', 'icons/icon-512.png',
+      'models/spec.json', 'models/seeds.json', 'models/bps.onnx', 'models/rps.onnx', 'models/traj.onnx',
+      'songs/songs.json', 'songs/groove-120.mp3', 'songs/groove-120.beats.json']) {
+      expect(files, file).toContain(file);
+    }
+    expect(files.filter((f) => f.endsWith('.wasm'))).toHaveLength(1);
+    expect(files.some((f) => /^assets\/generation\.worker-.+\.js$/.test(f))).toBe(true);
+    expect(files).not.toContain('models/fixture.json');
+    expect(files).not.toContain('songs/waltz-90.mp3');
+    expect(files).not.toContain('sw.js');
+    for (const file of files) expect((await stat(path.join(app.outDir, file))).isFile(), file).toBe(true);
+    const webManifest = JSON.parse(await readFile(path.join(app.outDir, 'manifest.webmanifest'), 'utf8')) as { icons: { src: string; sizes: string }[]; display: string; start_url: string };
+    expect(webManifest.display).toBe('standalone');
+    expect(webManifest.icons.map((i) => i.sizes)).toEqual(expect.arrayContaining(['192x192', '512x512']));
+    for (const icon of webManifest.icons) expect(files).toContain(icon.src);
+  });
+
+  it('after one visit, with the network off, the app plays the demo dance and the embed page dances', async () => {
+    const context = await browser.newContext();
+    try {
+      const first = await firstVisit(context, '/');
+      const { version, files } = await readManifest();
+      expect(await ourCaches(first)).toContain(`${PRECACHE_PREFIX}${version}`);
+      const cachedCount = await first.evaluate((name) => caches.open(name).then((c) => c.keys()).then((k) => k.length), `${PRECACHE_PREFIX}${version}`);
+      expect(cachedCount).toBe(files.length);
+
+      await context.setOffline(true);
+      // Not precached, so only the network could answer: it must fail now.
+      expect(await first.evaluate(() => fetch('/songs/waltz-90.mp3?probe').then(() => 'online', () => 'offline'))).toBe('offline');
+      await first.close();
+      const page = await context.newPage();
+      const problems = watchPage(page);
+      await page.goto(new URL('/?song=demo&seed=11', server.url).href);
+      await waitForEngine(page);
+      await waitForDance(page);
+      await page.click('#play-button');
+      await page.waitForFunction(() => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) > 0.5, undefined, { timeout: 30_000, polling: 50 });
+      const shot = await page.locator('#viewport canvas').screenshot();
+      const t0 = Number(await page.getAttribute('.timeline', 'aria-valuenow'));
+      await page.waitForFunction((t) => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) > t + 1, t0, { timeout: 30_000, polling: 50 });
+      expect(canvasDifference(shot, await page.locator('#viewport canvas').screenshot())).toBeGreaterThan(0.002);
+
+      // The iframe embed page, never visited before, is precached as well.
+      await page.goto(new URL('/embed.html?src=songs/groove-120.mp3&seed=4&autoplay&controls', server.url).href);
+      await page.evaluate(() => (document.querySelector('dance-anyway') as HTMLElement).id = 'w');
+      const t1 = await waitForWidgetTime(page, 'w', 0.5, 110_000);
+      const before = await page.locator('#w canvas').screenshot();
+      await waitForWidgetTime(page, 'w', t1 + 1);
+      expect(canvasDifference(before, await page.locator('#w canvas').screenshot())).toBeGreaterThan(0.002);
+      expect(problems.list).toEqual([]);
+    } finally {
+      await context.close();
+    }
+  }, 240_000);
+
+  it('a new version installs beside the old, takes over on "Reload to update", and the old caches are deleted', async () => {
+    const context = await browser.newContext();
+    try {
+      const page = await firstVisit(context, '/docs.html');
+      const old = await readManifest();
+      // A new build: another version of sw.js (the browser compares its bytes).
+      const swPath = path.join(app.outDir, 'sw.js');
+      const newVersion = `${old.version.slice(0, 15)}${old.version.endsWith('0') ? '1' : '0'}`;
+      await writeFile(swPath, (await readFile(swPath, 'utf8')).replace(`"version":"${old.version}"`, `"version":"${newVersion}"`));
+      await page.evaluate(() => navigator.serviceWorker.getRegistration().then((r) => r?.update()));
+      const offer = page.getByRole('button', { name: 'Reload to update' });
+      await offer.waitFor({ timeout: 60_000 });
+      // Until accepted, the old version keeps serving: both caches exist.
+      expect(await ourCaches(page)).toEqual(expect.arrayContaining([`${PRECACHE_PREFIX}${old.version}`, `${PRECACHE_PREFIX}${newVersion}`]));
+      await Promise.all([page.waitForEvent('load', { timeout: 60_000 }), offer.click()]);
+      await page.waitForFunction(() => navigator.serviceWorker.controller !== null);
+      const names = await ourCaches(page);
+      expect(names.filter((n) => n.startsWith(PRECACHE_PREFIX))).toEqual([`${PRECACHE_PREFIX}${newVersion}`]);
+    } finally {
+      await context.close();
+    }
+  });
+});

@@ -1,0 +1,80 @@
+// The offline demo's service worker (built to dist/sw.js by precache-plugin.ts, which
+// replaces __PRECACHE_MANIFEST__ with the build's file list and content hash).
+//
+// Install: every app file, onnxruntime's .wasm, the models and the demo song go into a
+// cache named after the build's version; the new worker then waits. Update: the page
+// (register.ts) offers "Reload to update"; on that the waiting worker skips waiting, and
+// activate deletes the caches of every other version. So a tab never runs half old,
+// half new files, and an update needs one click, not closing every tab.
+/// <reference lib="webworker" />
+import { precacheName, precachedPath, runtimeCacheName, staleCaches, type PrecacheManifest } from './cache-plan.ts';
+
+declare const self: ServiceWorkerGlobalScope;
+declare const __PRECACHE_MANIFEST__: PrecacheManifest;
+
+const manifest: PrecacheManifest = __PRECACHE_MANIFEST__;
+const files = new Set(manifest.files);
+const PRECACHE = precacheName(manifest.version);
+const RUNTIME = runtimeCacheName(manifest.version);
+
+self.addEventListener('install', (event) => {
+  event.waitUntil(
+    (async () => {
+      const cache = await caches.open(PRECACHE);
+      // cache: 'reload' skips the HTTP cache, so a new version never stores an old file.
+      await cache.addAll(manifest.files.map((file) => new Request(new URL(file, self.registration.scope), { cache: 'reload' })));
+    })(),
+  );
+});
+
+self.addEventListener('activate', (event) => {
+  event.waitUntil(
+    (async () => {
+      const names = await caches.keys();
+      await Promise.all(staleCaches(names, manifest.version).map((name) => caches.delete(name)));
+      // The first visit's page becomes controlled without a reload (it works offline next).
+      await self.clients.claim();
+    })(),
+  );
+});
+
+self.addEventListener('message', (event) => {
+  const data: unknown = event.data;
+  if (typeof data === 'object' && data !== null && (data as { type?: unknown }).type === 'skip-waiting') void self.skipWaiting();
+  else if (typeof data === 'object' && data !== null && (data as { type?: unknown }).type === 'version') {
+    event.ports[0]?.postMessage({ version: manifest.version, files: manifest.files.length });
+  }
+});
+
+self.addEventListener('fetch', (event) => {
+  const request = event.request;
+  if (request.method !== 'GET') return;
+  const path = precachedPath(request.url, self.registration.scope, files, request.mode === 'navigate');
+  if (path !== null) {
+    event.respondWith(fromPrecache(path, request));
+    return;
+  }
+  if (new URL(request.url).origin !== self.location.origin) return;
+  event.respondWith(networkThenCache(request));
+});
+
+/** Precached files are immutable for this version: the cache answers, the network only if it lost them. */
+async function fromPrecache(path: string, request: Request): Promise<Response> {
+  const cache = await caches.open(PRECACHE);
+  const hit = await cache.match(new URL(path, self.registration.scope).href);
+  return hit ?? fetch(request);
+}
+
+/** Anything else of ours (another song, a rig): the network first, a copy for offline use. */
+async function networkThenCache(request: Request): Promise<Response> {
+  const cache = await caches.open(RUNTIME);
+  try {
+    const response = await fetch(request);
+    if (response.ok && response.type === 'basic' && !request.headers.has('range')) await cache.put(request, response.clone());
+    return response;
+  } catch (error) {
+    const hit = await cache.match(request);
+    if (hit) return hit;
+    throw error;
+  }
+}
