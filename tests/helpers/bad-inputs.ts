@@ -6,6 +6,15 @@
 import { closeSync, openSync, writeSync } from 'node:fs';
 import { encodeMp3, encodeOggVorbis, encodeWav, longSong, projectSong, renderSong } from '../../scripts/songs/index.ts';
 
+/** Rejects if `promise` has not settled within `ms`: a hang fails the test, it does not stall it. */
+export function within<T>(promise: Promise<T>, ms: number, what: string): Promise<T> {
+  let timer: ReturnType<typeof setTimeout> | undefined;
+  const deadline = new Promise<never>((_, reject) => {
+    timer = setTimeout(() => reject(new Error(`${what} did not finish within ${ms} ms`)), ms);
+  });
+  return Promise.race([promise, deadline]).finally(() => clearTimeout(timer));
+}
+
 /** What the app must do with an input: a refusal (error code + message) or an analysis. */
 export type BadInputOutcome =
   | { readonly kind: 'refused'; readonly code: string; readonly message: RegExp }

@@ -174,8 +174,11 @@ export class OnnxRuntime {
         }
       }
       const sessions: ModelSession[] = [];
+      // Named in the reason: "Can't create a session" alone does not say which file is broken.
+      let current = '';
       try {
         for (const m of models) {
+          current = m.label;
           const session = await ort.InferenceSession.create(m.bytes, {
             executionProviders: [backend],
             graphOptimizationLevel: 'all',
@@ -195,7 +198,7 @@ export class OnnxRuntime {
       } catch (error) {
         await Promise.all(sessions.map((s) => s.dispose()));
         if (error instanceof ContractError) throw error.cause;
-        fallbacks.push({ backend, reason: errorText(error) });
+        fallbacks.push({ backend, reason: `${current}: ${errorText(error)}` });
       }
     }
     throw new Error(

@@ -11,19 +11,10 @@ import { analyzeSamples, type AudioAnalysis } from '../../../web/audio/analyze.t
 import { decodeFileToMono } from '../../../web/audio/decode-node.ts';
 import { AudioAnalysisError } from '../../../web/audio/errors.ts';
 import { repoRoot } from '../../helpers/browser.ts';
-import { TOO_LONG, badAudioInputs, hourLongMp3, writeHourLongWav, type BadAudioInput } from '../../helpers/bad-inputs.ts';
+import { TOO_LONG, badAudioInputs, hourLongMp3, within, writeHourLongWav, type BadAudioInput } from '../../helpers/bad-inputs.ts';
 
 let dir = '';
 let corpus: BadAudioInput[] = [];
-
-/** Rejects if `promise` has not settled within `ms`: a hang fails the test, it does not stall it. */
-export function within<T>(promise: Promise<T>, ms: number, what: string): Promise<T> {
-  let timer: ReturnType<typeof setTimeout> | undefined;
-  const deadline = new Promise<never>((_, reject) => {
-    timer = setTimeout(() => reject(new Error(`${what} did not finish within ${ms} ms`)), ms);
-  });
-  return Promise.race([promise, deadline]).finally(() => clearTimeout(timer));
-}
 
 function everyValueFinite(result: AudioAnalysis): boolean {
   return result.motion.every(Number.isFinite) && result.analysis.every(Number.isFinite);
