@@ -3,11 +3,18 @@ import { writeFile, mkdir } from 'node:fs/promises';
 import path from 'node:path';
 import { analyzeMono, type AnalyzeOptions, type AudioAnalysis } from './analyze.ts';
 import { decodeFileToMono } from './decode-node.ts';
+import { abortedError } from './errors.ts';
 import { encodeFeatureFiles } from './feature-file.ts';
 
+/** Progress: decoding (with resampling) covers the first DECODE_SHARE, the analysis the rest. */
+const DECODE_SHARE = 0.4;
+
 export async function analyzeFile(filePath: string, options: AnalyzeOptions = {}): Promise<AudioAnalysis> {
-  const decoded = await decodeFileToMono(filePath);
-  return analyzeMono(decoded.samples, decoded.durationSeconds, options, 0, decoded.warnings);
+  const decoded = await decodeFileToMono(filePath, (fraction) =>
+    options.onProgress?.({ stage: 'decode', fraction: DECODE_SHARE * Math.min(1, fraction) }),
+  );
+  if (options.signal?.aborted) throw abortedError();
+  return analyzeMono(decoded.samples, decoded.durationSeconds, options, DECODE_SHARE, decoded.warnings);
 }
 
 /** Writes features.json, analysis.f32 and motion.f32 into `outDir` (created if missing). */

@@ -31,7 +31,7 @@ import { estimateTempo } from './tempo.ts';
 import { tempoSegments } from './tempo-segments.ts';
 import { trackBeats } from './beats.ts';
 
-export type AnalysisStage = 'resample' | 'spectrum' | 'tempo' | 'beats';
+export type AnalysisStage = 'decode' | 'resample' | 'spectrum' | 'tempo' | 'beats';
 
 export interface AnalysisProgress {
   stage: AnalysisStage;
@@ -166,7 +166,7 @@ export async function analyzeMono(
     warnings.push(`The song is ${durationSeconds.toFixed(1)} s long, shorter than one 7 s dance window: tempo and beats are less reliable.`);
   }
   // Stage weights for progress (fractions of what follows progressStart), measured on a 3-minute song.
-  const span = { resample: [0, 0], spectrum: [0, 0.7], tempo: [0.7, 0.95], beats: [0.95, 1] } as const;
+  const span = { decode: [0, 0], resample: [0, 0], spectrum: [0, 0.7], tempo: [0.7, 0.95], beats: [0.95, 1] } as const;
   const report = (stage: AnalysisStage, fraction: number): void => {
     const [a, b] = span[stage];
     const local = a + (b - a) * Math.min(1, Math.max(0, fraction));

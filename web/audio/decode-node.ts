@@ -55,7 +55,7 @@ class SampleSink {
 }
 
 /** Decodes an audio file to mono 22050 Hz. Throws AudioAnalysisError with a user-facing message. */
-export async function decodeFileToMono(filePath: string): Promise<DecodedMono> {
+export async function decodeFileToMono(filePath: string, onProgress?: (fraction: number) => void): Promise<DecodedMono> {
   const name = path.basename(filePath);
   const info = await stat(filePath);
   if (!info.isFile()) throw new AudioAnalysisError('not-audio', `"${filePath}" is not a file. Give the path of an audio file.`);
@@ -96,6 +96,7 @@ export async function decodeFileToMono(filePath: string): Promise<DecodedMono> {
         resampler = new StreamingResampler(sourceRate, ANALYSIS_SAMPLE_RATE_HZ);
       }
       sourceSamples += channels[0].length;
+      onProgress?.(stream.bytesRead / info.size);
       sink.append(sourceRate === ANALYSIS_SAMPLE_RATE_HZ ? downmixToMono(channels).slice() : resampler.push(downmixToMono(channels)));
       if (sink.length > maxOutput) throw tooLongError(null);
     }

@@ -21,7 +21,11 @@ function tempoAt(result: AudioAnalysis, timeSeconds: number): number {
 describe.each(PROJECT_SONGS.map((s) => s.name))('beats of %s.mp3', (name) => {
   it('F ≥ 0.95 at ±70 ms and tempo within 2% of every tempo segment', async () => {
     const truth = parseBeatsFile(JSON.parse(readFileSync(path.join(songsDir, `${name}.beats.json`), 'utf8')), name);
-    const result = await analyzeFile(path.join(songsDir, truth.audioFile));
+    const progress: { stage: string; fraction: number }[] = [];
+    const result = await analyzeFile(path.join(songsDir, truth.audioFile), { onProgress: (p) => progress.push(p) });
+    expect(new Set(progress.map((p) => p.stage))).toEqual(new Set(['decode', 'spectrum', 'tempo', 'beats']));
+    expect(progress.every((p, i) => i === 0 || p.fraction >= progress[i - 1].fraction)).toBe(true);
+    expect(progress.at(-1)?.fraction).toBe(1);
     const f = beatFMeasure(result.beatTimesSeconds, truth.beatTimesSeconds);
     const offsetMs = 1000 * medianOffsetSeconds(result.beatTimesSeconds, truth.beatTimesSeconds);
     console.info(`${name}: F=${f.toFixed(3)} beats ${result.beatTimesSeconds.length}/${truth.beatTimesSeconds.length}, median offset ${offsetMs.toFixed(0)} ms, tempo ${result.tempoSegments.map((s) => `${s.bpm.toFixed(2)}@${s.startSeconds.toFixed(1)}s`).join(' ')}`);
