@@ -89,6 +89,7 @@ export class ExportPanel {
       const isBusyButton = button === this.busyButton;
       const unsupported = button.dataset.export === 'video' && !videoSupported;
       button.disabled = !this.available || unsupported || (this.busy !== null && !isBusyButton);
+      if (unsupported) button.title = 'This browser cannot record WebM video; try a recent Chrome, Edge or Firefox.';
     }
     this.videoLength.disabled = !this.available || this.busy !== null;
     this.hint.hidden = this.available;

@@ -1,6 +1,7 @@
 // Page-wide keyboard shortcuts (documented in the help dialog). They stay out of the
-// way of controls that use the same keys: text fields, selects, the timeline slider,
-// radio groups, and buttons (where Space presses the focused button).
+// way of controls that use the same keys: text fields, selects, radio groups, buttons
+// (where Space presses the focused button). The timeline slider handles its own seek
+// keys and stops them; Space on it still plays and pauses.
 
 export interface ShortcutActions {
   togglePlay(): void;
@@ -22,8 +23,7 @@ function ownsKey(target: EventTarget | null, key: string): boolean {
     // Radios use the arrows; text fields use everything.
     return target.type !== 'radio' || key.startsWith('Arrow');
   }
-  if (target.getAttribute('role') === 'slider') return true;
-  if (target instanceof HTMLButtonElement) return key === ' ' || key === 'Enter';
+  if (target instanceof HTMLButtonElement || target.tagName === 'SUMMARY') return key === ' ' || key === 'Enter';
   return false;
 }
 
