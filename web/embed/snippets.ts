@@ -52,6 +52,7 @@ export function iframeSnippet(embedPageUrl: string, options: SnippetOptions): st
   const src = embedUrl(embedPageUrl, options);
   return (
     `<iframe src="${escapeAttribute(src)}" width="${Math.round(options.widthPx)}" height="${Math.round(options.heightPx)}"` +
-    ` title="A dancer moving to a song" allow="autoplay" loading="lazy" style="border: 0"></iframe>`
+    // No style attribute: a host page's CSP (style-src) may forbid inline styles.
+    ` title="A dancer moving to a song" allow="autoplay" loading="lazy"></iframe>`
   );
 }
