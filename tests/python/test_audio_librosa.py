@@ -12,7 +12,7 @@ once for all files (npm run features -- --batch).
 
 Figures (librosa 0.11, 12:30 UTC 2026-12-14): on the 38 Dance-with-Melody recordings the
 beat F-measure against librosa is 0.978 at the same metrical level and 0.986 allowing
-double/half (35 songs >= 0.977, one tracked at double tempo: 0.916 there); onset
+double/half (36 songs >= 0.977; DANCE_W_11 0.925; DANCE_W_18 tracked at double tempo: 0.916); onset
 strength r = 0.999-1.000; MFCC r 0.43-0.71 (mean 0.57); chroma CENS r mean 0.69.
 tempo-jump is excluded from the beat comparison: librosa's single tempo cannot follow it.
 """
