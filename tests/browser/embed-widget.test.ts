@@ -83,6 +83,10 @@ beforeAll(async () => {
   await symlink(path.join(repoRoot, 'public/models'), path.join(workDir, 'models'));
   // Plain Node HTTP, the app's strict CSP on every response.
   server = await serveWithCsp(workDir);
+  await writeFile(
+    path.join(siteDir, 'bad-models.html'),
+    pageHtml({ script: true, css: ['/site/page.css'], widgets: '<dance-anyway id="m" src="/site/song-b.mp3" models="/nowhere/"></dance-anyway>' }),
+  );
   browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
 });
 
@@ -188,5 +192,19 @@ describe('<dance-anyway> on a static page', () => {
       }
     }
     expect(snapshots[1]).toEqual(snapshots[0]);
+  });
+
+  it('models that cannot be loaded give an error that names the models attribute and the missing file', async () => {
+    const { context, page, problems } = await open('/site/bad-models.html');
+    try {
+      await page.waitForFunction(() => (window as unknown as { __events: { type: string }[] }).__events.some((e) => e.type === 'error'), undefined, { timeout: 60_000 });
+      const message = await page.evaluate(() => (window as unknown as { __events: { type: string; detail: { message: string } }[] }).__events.find((e) => e.type === 'error')!.detail.message);
+      expect(message).toMatch(/\/nowhere\/spec\.json: HTTP 404/);
+      expect(message).toMatch(/Check the models attribute/);
+      expect(await page.evaluate(() => (document.getElementById('m') as HTMLElement & { readyState: string }).readyState)).toBe('error');
+      expect(problems.list.filter((p) => !p.includes('/nowhere/') && !p.includes('status of 404'))).toEqual([]);
+    } finally {
+      await context.close();
+    }
   });
 });

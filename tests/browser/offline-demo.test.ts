@@ -110,10 +110,19 @@ describe('offline demo', () => {
     }
   }, 240_000);
 
-  it('a new version installs beside the old, takes over on "Reload to update", and the old caches are deleted', async () => {
+  it('the app is installable; a new version installs beside the old, takes over on "Reload to update", and the old caches are deleted', async () => {
     const context = await browser.newContext();
     try {
       const page = await firstVisit(context, '/docs.html');
+      // Installable: Chromium parses the manifest without errors and names no blocker
+      // (but the test's own one: a Playwright context counts as incognito).
+      const cdp = await context.newCDPSession(page);
+      const appManifest = (await cdp.send('Page.getAppManifest')) as { url: string; errors: unknown[] };
+      expect(appManifest.url).toBe(new URL('/manifest.webmanifest', server.url).href);
+      expect(appManifest.errors).toEqual([]);
+      const { installabilityErrors } = (await cdp.send('Page.getInstallabilityErrors')) as { installabilityErrors: { errorId: string }[] };
+      expect(installabilityErrors.map((e) => e.errorId).filter((id) => id !== 'in-incognito')).toEqual([]);
+      await cdp.detach();
       const old = await readManifest();
       // A new build: another version of sw.js (the browser compares its bytes).
       const swPath = path.join(app.outDir, 'sw.js');

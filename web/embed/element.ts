@@ -167,7 +167,8 @@ export class DanceAnywayElement extends HTMLElement {
     const previous = this.options;
     this.options = options;
     this.view.showControls(options.controls);
-    if (!this.lease || previous?.modelsUrl !== options.modelsUrl) {
+    // A runtime whose models failed to load is dropped: setting src again retries it.
+    if (!this.lease || previous?.modelsUrl !== options.modelsUrl || (this.lease.stale() && this.state === 'error')) {
       this.lease?.release();
       this.lease = leaseRuntime(options.modelsUrl);
       this.songSrc = null;

@@ -12,6 +12,8 @@ export interface RuntimeLease {
   readonly prepared: Promise<BackendInfo>;
   /** The page's one AudioContext for widget playback, created on first use. */
   audioContext(): AudioContext;
+  /** True once this runtime failed to start and was dropped: lease again to retry. */
+  stale(): boolean;
   /** Gives the lease back; idempotent. */
   release(): void;
 }
@@ -66,6 +68,7 @@ export function leaseRuntime(modelsUrl: string): RuntimeLease {
       context ??= new AudioContext({ latencyHint: 'playback' });
       return context;
     },
+    stale: () => generators.get(modelsUrl) !== current,
     release: () => {
       if (released) return;
       released = true;
