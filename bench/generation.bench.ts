@@ -87,25 +87,35 @@ async function openBrowser(): Promise<BrowserState> {
     window.benchGenerator = await window.danceClient.DanceGenerator.create({ cacheName: null });
   })()`, null);
   songForPage = { motion: Array.from(analysis.motion), beats: Array.from(analysis.beatTimesSeconds), duration: analysis.durationSeconds };
+  await sendSong({ server, session });
   return { server, session };
 }
 
 let songForPage: { motion: number[]; beats: number[]; duration: number } | null = null;
 
-async function browserGenerate(state: BrowserState, firstOnly: boolean): Promise<number> {
+/** Puts the song (2 MB as page code) into the page; done once, and again after a reload. */
+async function sendSong(state: BrowserState): Promise<void> {
   if (!songForPage) throw new Error('browser bench: no song');
-  const songJson = JSON.stringify(songForPage);
-  return state.session.evaluate(`(async () => {
+  await state.session.evaluate(`(async () => {
+    const song = ${JSON.stringify(songForPage)};
+    window.benchSong = { motion: Float32Array.from(song.motion), beatTimesSeconds: song.beats, durationSeconds: song.duration };
+  })()`, null);
+}
+
+/** Frames generated, or -1 when a reload took the page's song and generator. */
+async function browserGenerate(state: BrowserState, firstOnly: boolean): Promise<number> {
+  const code = `(async () => {
+    if (!window.benchSong) return -1;
     window.benchGenerator ??= await window.danceClient.DanceGenerator.create({ cacheName: null });
-    if (!window.benchSong) {
-      const song = ${songJson};
-      window.benchSong = { motion: Float32Array.from(song.motion), beatTimesSeconds: song.beats, durationSeconds: song.duration };
-    }
     const job = window.benchGenerator.generate(window.benchSong, { seed: 1 });
     const first = await job.firstWindow;
     if (${firstOnly}) { job.cancel(); return first.frameCount; }
     return (await job.done).frameCount;
-  })()`, null);
+  })()`;
+  const frames = await state.session.evaluate<number, null>(code, null);
+  if (frames >= 0) return frames;
+  await sendSong(state);
+  return state.session.evaluate<number, null>(code, null);
 }
 
 async function closeBrowser(state: BrowserState): Promise<void> {

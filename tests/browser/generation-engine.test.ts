@@ -39,12 +39,14 @@ interface PageRun {
   windowsSeen: number;
   frameCountAtFirst: number;
   longTasks: number[];
+  /** With `cancelCheck`: ms from cancelling a running 3-min job to a short job being done. */
+  cancelToNextDoneMs: number;
 }
 
 /** Creates a generator in the page, optionally checks the fixture, generates one song. */
-async function runInPage(session: HarnessSession, song: SongFeatures, options: { seed: number; fixture: boolean; cacheName: string | null }): Promise<PageRun> {
+async function runInPage(session: HarnessSession, song: SongFeatures, options: { seed: number; fixture: boolean; cacheName: string | null; cancelCheck?: boolean }): Promise<PageRun> {
   return session.evaluate(
-    async ({ motion, beats, duration, seed, fixture, cacheName }) => {
+    async ({ motion, beats, duration, seed, fixture, cacheName, cancelCheck }) => {
       const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
       const generator = await DanceGenerator.create({ modelsUrl: '/models/', cacheName });
       try {
@@ -68,6 +70,18 @@ async function runInPage(session: HarnessSession, song: SongFeatures, options: {
         // Let the observer deliver entries of the last task before reading them.
         await new Promise((resolve) => setTimeout(resolve, 50));
         observer.disconnect();
+        let cancelToNextDoneMs = -1;
+        if (cancelCheck) {
+          const song = { durationSeconds: duration, beatTimesSeconds: beats, motion: Float32Array.from(motion) };
+          const long = generator.generate(song, { seed });
+          await long.firstWindow;
+          const t1 = performance.now();
+          long.cancel();
+          const cancelled = await long.done.then(() => 'finished', (e: Error) => e.name);
+          const short = generator.generate({ ...song, durationSeconds: 3, motion: song.motion.slice(0, 30 * 73) }, { seed });
+          await short.done;
+          cancelToNextDoneMs = cancelled === 'AbortError' ? performance.now() - t1 : -2;
+        }
         return {
           backend: { backend: generator.backend.backend, fallbacks: [...generator.backend.fallbacks] },
           origins: { ...generator.modelOrigins },
@@ -78,6 +92,7 @@ async function runInPage(session: HarnessSession, song: SongFeatures, options: {
           windowsSeen,
           frameCountAtFirst,
           longTasks,
+          cancelToNextDoneMs,
         };
       } finally {
         await generator.dispose();
@@ -121,10 +136,13 @@ test('WASM in a worker: WebGPU fallback reported, fixture and engine parity with
   expect(session.problems.list).toEqual([]);
 }, 240_000);
 
-test('a 3-minute song streams window by window with no long task on the page', async () => {
+test('a 3-minute song streams window by window with no long task on the page, and a cancel stops it', async () => {
   const song = syntheticSong(1800, 120);
-  const run = await runInPage(session, song, { seed: 1, fixture: false, cacheName: null });
-  console.log(`browser WASM, 3-min song: first window ${run.firstWindowMs.toFixed(0)} ms, whole ${run.totalMs.toFixed(0)} ms; long tasks ${JSON.stringify(run.longTasks)}`);
+  const run = await runInPage(session, song, { seed: 1, fixture: false, cacheName: null, cancelCheck: true });
+  console.log(`browser WASM, 3-min song: first window ${run.firstWindowMs.toFixed(0)} ms, whole ${run.totalMs.toFixed(0)} ms; long tasks ${JSON.stringify(run.longTasks)}; cancel → next job done ${run.cancelToNextDoneMs.toFixed(0)} ms`);
+  // Cancelling stops the worker within a window: the next (1-window) job does not wait for the song.
+  expect(run.cancelToNextDoneMs).toBeGreaterThan(0);
+  expect(run.cancelToNextDoneMs).toBeLessThan(run.totalMs / 4);
   expect(run.windowsSeen).toBe(36);
   expect(run.frameCountAtFirst).toBe(70);
   expect(run.firstWindowMs).toBeLessThan(run.totalMs / 4);

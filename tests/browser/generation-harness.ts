@@ -21,9 +21,10 @@ async function ready(page: Page): Promise<void> {
 }
 
 /**
- * Vite's dependency optimizer may reload a page it has just served (a dependency first
- * seen in the worker, or a cache that another dev server rewrote). The harness reloads
- * to the same state, so an evaluation cut off that way is simply run again.
+ * Vite's dependency optimizer may reload a page it has just served, or fail a worker's
+ * import while it re-bundles (a dependency first seen in the worker, or a cache that
+ * another dev server rewrote). The harness reloads to the same state, so an evaluation
+ * cut off that way is simply run again (at most 3 tries: a real failure still shows).
  */
 export async function openHarness(appUrl: string, options: LaunchOptions = {}): Promise<HarnessSession> {
   const session = await openPage(`${appUrl}generation/harness.html`, options);
@@ -46,7 +47,11 @@ export async function openHarness(appUrl: string, options: LaunchOptions = {}): 
           return await evaluate(fn, arg);
         } catch (error) {
           const message = error instanceof Error ? error.message : String(error);
-          const cutOff = message.includes('Execution context was destroyed') || message.includes("of 'window.danceClient' as it is undefined");
+          // A worker module fetched while the optimizer re-bundles gets a 504 and fails to load.
+          const cutOff =
+            message.includes('Execution context was destroyed') ||
+            message.includes("of 'window.danceClient' as it is undefined") ||
+            message.includes('generation worker failed to start');
           if (!cutOff || attempt === 3) throw error;
           reloads++;
         }

@@ -21,6 +21,12 @@ const enqueue = (task: () => Promise<void>, fail: (error: unknown) => void): voi
   queue = queue.then(task).catch(fail);
 };
 
+/**
+ * Lets queued messages (a cancel, a close) run: network runs resolve through microtasks
+ * only, so without a macrotask turn between windows a job could not be stopped.
+ */
+const yieldToMessages = (): Promise<void> => new Promise((resolve) => setTimeout(resolve, 0));
+
 const post = (message: FromWorker, transfer: Transferable[] = []): void => self.postMessage(message, transfer);
 const messageOf = (error: unknown): string => (error instanceof Error ? error.message : String(error));
 
@@ -55,6 +61,7 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
     for await (const w of e.windows(features, motion, options)) {
       const positions = w.positions.slice();
       post({ type: 'window', jobId: message.jobId, index: w.index, windowCount: w.windowCount, startFrame: w.startFrame, frameCount: w.frameCount, positions, timings: w.timings }, [positions.buffer]);
+      await yieldToMessages();
     }
     post({ type: 'done', jobId: message.jobId });
   } finally {
