@@ -193,7 +193,7 @@ export function badCharacterInputs(): BadCharacterInput[] {
     { name: 'empty.glb', bytes: new Uint8Array(0), message: /is empty or truncated \(0 bytes\)/, about: 'zero bytes' },
     { name: 'noise.glb', bytes: noiseBytes(4096, 5), message: /is not a binary glTF \(no "glTF" header\)/, about: 'random bytes under a .glb name' },
     { name: 'noise.vrm', bytes: noiseBytes(4096, 6), message: /is not a binary glTF \(no "glTF" header\)/, about: 'random bytes under a .vrm name' },
-    { name: 'cut.glb', bytes: valid.slice(0, 30), message: /Could not read "cut\.glb" as glTF/, about: 'a GLB cut inside its JSON chunk' },
+    { name: 'cut.glb', bytes: valid.slice(0, 30), message: /Could not read "cut\.glb" as glTF: .*export it again from your 3D tool/, about: 'a GLB cut inside its JSON chunk' },
     { name: 'broken.gltf', bytes: encodeText('{"asset": {"version": "2.0"}, "nodes": [ {'), message: /is not valid glTF JSON/, about: 'a .gltf whose JSON is cut' },
     { name: 'array.gltf', bytes: encodeText(`[${' 1,'.repeat(20)} 2]`), message: /Could not read "array\.gltf" as glTF: .*Unsupported asset/, about: 'JSON that is not a glTF object' },
     {
@@ -205,8 +205,8 @@ export function badCharacterInputs(): BadCharacterInput[] {
     { name: 'no-rig.glb', bytes: valid, message: /bone|rig|humanoid/i, about: 'a valid GLB with no skeleton' },
     {
       name: 'bad-vrm.vrm',
-      bytes: glb({ ...emptyScene, extensionsUsed: ['VRMC_vrm'], extensions: { VRMC_vrm: { specVersion: '1.0', humanoid: { humanBones: { hips: { node: 99 } } }, meta: { name: 'x' } } } }),
-      message: /bone|rig|humanoid|VRM/i,
+      bytes: glb({ ...emptyScene, extensionsUsed: ['VRMC_vrm'], extensions: { VRMC_vrm: { specVersion: '1.0', humanoid: { humanBones: { hips: { node: 99 } } }, meta: { name: 'x', authors: ['tests'], licenseUrl: 'https://vrm.dev/licenses/1.0/' } } } }),
+      message: /Could not read "bad-vrm\.vrm" as glTF: .*export it again from your 3D tool/,
       about: 'a VRM whose humanoid points at a node that does not exist',
     },
     {
@@ -216,7 +216,7 @@ export function badCharacterInputs(): BadCharacterInput[] {
         new DataView(bytes.buffer).setUint32(12, 0x7ffffff0, true); // JSON chunk claims 2 GB
         return bytes;
       })(),
-      message: /Could not read "huge-chunk\.glb" as glTF/,
+      message: /Could not read "huge-chunk\.glb" as glTF: .*export it again/,
       about: 'a GLB whose chunk length runs past the file',
     },
   ];

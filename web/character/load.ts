@@ -54,7 +54,7 @@ export async function loadCharacterFromBytes(bytes: ArrayBuffer, fileName: strin
   try {
     gltf = await loader.parseAsync(data, '');
   } catch (error) {
-    throw new CharacterLoadError(`Could not read "${fileName}" as glTF: ${describe(error)}`, { cause: error });
+    throw new CharacterLoadError(`Could not read "${fileName}" as glTF: ${describe(error).replace(/\.$/, '')}. The file is damaged or not glTF 2.0: export it again from your 3D tool (as .glb or .vrm).`, { cause: error });
   }
   const vrm = (gltf.userData as { vrm?: VRM }).vrm;
   try {
