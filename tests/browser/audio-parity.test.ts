@@ -154,3 +154,24 @@ test('bad files give typed errors with a message in the page, and no page error'
   expect(corrupt.error?.userMessage).toMatch(/could not be decoded|at least 1 s/);
   expect(session.problems.list.filter((p) => p.startsWith('pageerror'))).toEqual([]);
 });
+
+test('cancelling an analysis in the worker rejects it with code "aborted" and the worker stays usable', async () => {
+  const outcome = await session.page.evaluate(async (address) => {
+    const { AudioAnalyzerClient, decodeInBrowser } = (window as unknown as { audioClient: ClientModule }).audioClient;
+    const client = new AudioAnalyzerClient();
+    try {
+      const decoded = await decodeInBrowser(await (await fetch(address)).arrayBuffer(), 'tempo-jump.wav');
+      const controller = new AbortController();
+      const copies = decoded.channels.map((c) => c.slice());
+      const cancelled = await client
+        .analyzeChannels(copies, decoded.sampleRateHz, { signal: controller.signal, onProgress: () => controller.abort() })
+        .then(() => 'resolved', (e: { code?: string }) => e.code ?? 'no code');
+      const after = await client.analyzeChannels(decoded.channels, decoded.sampleRateHz);
+      return { cancelled, beatsAfter: after.beatFrames.length };
+    } finally {
+      client.dispose();
+    }
+  }, `${url}__audio-test__/tempo-jump.wav`);
+  expect(outcome.cancelled).toBe('aborted');
+  expect(outcome.beatsAfter).toBeGreaterThan(40);
+});
