@@ -20,9 +20,22 @@ export default defineConfig({
   // dist/sw.js: precaches the build, the models and the demo song for offline use.
   plugins: [precachePlugin({ serviceWorkerEntry: fromRoot('web/offline/sw.ts'), publicDir: fromRoot('public') })],
   worker: { format: 'es' },
-  // meyda and fft.js (CommonJS, used by the audio worker) are pre-bundled at start-up, so a
-  // first page load does not discover them and reload mid-test.
-  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['meyda', 'fft.js'] },
+  // Every browser dependency is pre-bundled at start-up (and every page scanned), so a first
+  // page load on a fresh clone never discovers one late and reloads mid-test (Vite's 504
+  // "Outdated Optimize Dep"). onnxruntime-web stays out: its wasm is served as a file.
+  optimizeDeps: {
+    exclude: ['onnxruntime-web'],
+    entries: ['**/*.html'],
+    include: [
+      'meyda',
+      'fft.js',
+      'three',
+      '@pixiv/three-vrm',
+      'three/examples/jsm/controls/OrbitControls.js',
+      'three/examples/jsm/exporters/GLTFExporter.js',
+      'three/examples/jsm/loaders/GLTFLoader.js',
+    ],
+  },
   test: {
     root: '.',
     projects: [
