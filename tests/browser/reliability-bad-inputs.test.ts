@@ -147,7 +147,10 @@ describe('a damaged model set', () => {
     const damaged = damage(original);
     expect(damaged.equals(original)).toBe(false);
     // A fresh context: its Cache Storage is empty, so the damaged file is what loads.
-    const context = await browser.newContext();
+    // Service workers off: the offline worker precaches the models at install, so a file
+    // damaged then stays until the next app version (a known limit, not what this tests);
+    // here the engine's own checks and recovery are under test.
+    const context = await browser.newContext({ serviceWorkers: 'block' });
     const probe = await context.newPage();
     try {
       await probe.route(`**/models/${file}`, (route) => route.fulfill({ status: 200, body: damaged, contentType: 'application/octet-stream' }));
