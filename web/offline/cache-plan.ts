@@ -10,6 +10,8 @@ export interface PrecacheManifest {
   readonly version: string;
   /** Paths relative to the worker's scope ('index.html', 'assets/x-abc.js', 'models/bps.onnx'). */
   readonly files: readonly string[];
+  /** sha256 (hex) of each file's bytes as built: install stores only bytes that match. */
+  readonly sha256: Readonly<Record<string, string>>;
 }
 
 export function precacheName(version: string): string {

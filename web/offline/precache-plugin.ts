@@ -79,7 +79,7 @@ export function precachePlugin(options: PrecachePluginOptions): Plugin {
       }
       const files = [...hashes.keys()].sort();
       const version = sha256(files.map((f) => `${f}:${hashes.get(f)}`).join('\n')).slice(0, 16);
-      const manifest: PrecacheManifest = { version, files };
+      const manifest: PrecacheManifest = { version, files, sha256: Object.fromEntries(files.map((f) => [f, hashes.get(f) ?? ''])) };
       if (!worker.code.includes(PLACEHOLDER)) this.error(`${SERVICE_WORKER_FILE}: ${PLACEHOLDER} not found (was it renamed by the minifier?)`);
       worker.code = worker.code.replaceAll(PLACEHOLDER, JSON.stringify(manifest));
     },

@@ -2,7 +2,7 @@
 // replaces __PRECACHE_MANIFEST__ with the build's file list and content hash).
 //
 // Install: every app file, onnxruntime's .wasm, the models and the demo song go into a
-// cache named after the build's version; the new worker then waits. Update: the page
+// cache named after the build's version, each checked against its build-time sha256; the new worker then waits. Update: the page
 // (register.ts) offers "Reload to update"; on that the waiting worker skips waiting, and
 // activate deletes the caches of every other version. So a tab never runs half old,
 // half new files, and an update needs one click, not closing every tab.
@@ -21,8 +21,7 @@ self.addEventListener('install', (event) => {
   event.waitUntil(
     (async () => {
       const cache = await caches.open(PRECACHE);
-      // cache: 'reload' skips the HTTP cache, so a new version never stores an old file.
-      await cache.addAll(manifest.files.map((file) => new Request(new URL(file, self.registration.scope), { cache: 'reload' })));
+      await Promise.all(manifest.files.map((file) => precacheVerified(cache, file)));
     })(),
   );
 });
@@ -57,6 +56,22 @@ self.addEventListener('fetch', (event) => {
   if (new URL(request.url).origin !== self.location.origin) return;
   event.respondWith(networkThenCache(request));
 });
+
+/**
+ * Stores one file only if its bytes are the ones this version was built with: a copy
+ * damaged in transit fails the install (the old worker stays; the next visit retries)
+ * instead of being served from the cache until the next version.
+ * cache: 'reload' skips the HTTP cache, so a new version never stores an old file.
+ */
+async function precacheVerified(cache: Cache, file: string): Promise<void> {
+  const url = new URL(file, self.registration.scope).href;
+  const response = await fetch(new Request(url, { cache: 'reload' }));
+  if (!response.ok) throw new Error(`offline cache: ${file}: HTTP ${response.status}`);
+  const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', await response.clone().arrayBuffer()));
+  const hex = Array.from(digest, (byte) => byte.toString(16).padStart(2, '0')).join('');
+  if (hex !== manifest.sha256[file]) throw new Error(`offline cache: ${file} differs from this version's build (damaged in transit?)`);
+  await cache.put(url, response);
+}
 
 /** Precached files are immutable for this version: the cache answers, the network only if it lost them. */
 async function fromPrecache(path: string, request: Request): Promise<Response> {
