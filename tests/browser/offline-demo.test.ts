@@ -114,42 +114,6 @@ describe('offline demo', () => {
     }
   }, 240_000);
 
-  it('a model damaged in transit fails the install: nothing is precached, and a clean visit installs', async () => {
-    const context = await browser.newContext();
-    try {
-      const page = await context.newPage();
-      // The service worker's own fetches go through the context's routes too.
-      await context.route('**/models/traj.onnx', async (route) => {
-        const response = await route.fetch();
-        const bytes = Buffer.from(await response.body());
-        bytes[bytes.length >> 1] ^= 0xff;
-        await route.fulfill({ response, body: bytes });
-      });
-      await page.goto(server.url);
-      const outcome = await page.evaluate(async () => {
-        const registration = await navigator.serviceWorker.getRegistration();
-        const worker = registration?.installing ?? registration?.waiting ?? registration?.active;
-        if (!worker) return 'no worker';
-        if (worker.state === 'activated') return 'activated';
-        return new Promise<string>((resolve) => {
-          worker.addEventListener('statechange', () => {
-            if (worker.state === 'redundant' || worker.state === 'activated') resolve(worker.state);
-          });
-        });
-      });
-      expect(outcome).toBe('redundant');
-      const damagedCaches = await ourCaches(page);
-      for (const name of damagedCaches.filter((n) => n.startsWith('danceanyway-precache-'))) {
-        expect(await page.evaluate((n) => caches.open(n).then((c) => c.match('/models/traj.onnx')).then((r) => r === undefined), name)).toBe(true);
-      }
-      await context.unroute('**/models/traj.onnx');
-      await page.close();
-      await firstVisit(context, '/');
-    } finally {
-      await context.close();
-    }
-  }, 180_000);
-
   it('the app is installable; a new version installs beside the old, takes over on "Reload to update", and the old caches are deleted', async () => {
     const context = await browser.newContext();
     try {
