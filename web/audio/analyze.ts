@@ -30,6 +30,7 @@ import { PowerSpectra } from './spectrum.ts';
 import { estimateTempo } from './tempo.ts';
 import { tempoSegments } from './tempo-segments.ts';
 import { trackBeats } from './beats.ts';
+import { nextMacrotask } from '../util/macrotask.ts';
 
 export type AnalysisStage = 'decode' | 'resample' | 'spectrum' | 'tempo' | 'beats';
 
@@ -76,7 +77,6 @@ const SILENCE_PEAK = 1e-4;
 const RESAMPLE_CHUNK = 1 << 18;
 const FRAMES_PER_SLICE = 2048;
 
-const yieldToEventLoop = (): Promise<void> => new Promise((resolve) => setTimeout(resolve, 0));
 
 function checkInput(channels: readonly Float32Array[], sampleRateHz: number): number {
   if (!(Number.isInteger(sampleRateHz) && sampleRateHz >= AUDIO_LIMITS.minSampleRateHz && sampleRateHz <= AUDIO_LIMITS.maxSampleRateHz)) {
@@ -111,7 +111,7 @@ async function toAnalysisRate(
     written += chunk.length;
     report(start / length);
     if (options.signal?.aborted) throw abortedError();
-    await yieldToEventLoop();
+    await nextMacrotask();
   }
   out.set(resampler.flush(), written);
   return out;
@@ -198,7 +198,7 @@ export async function analyzeMono(
     }
     report('spectrum', end / frames);
     if (options.signal?.aborted) throw abortedError();
-    if (end < frames) await yieldToEventLoop();
+    if (end < frames) await nextMacrotask();
   }
   timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 20, MFCC_COEFFICIENTS, 1);
   timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 40, MFCC_COEFFICIENTS, 2);

@@ -64,6 +64,42 @@ export function librosaMelFilters(bands: number = ONSET_MEL_BANDS): MelRow[] {
   return rows;
 }
 
+/**
+ * The median of an even number of values (the mean of the two middle ones, as numpy's),
+ * by Hoare selection in place: linear time, where sorting 128 values a frame was a tenth
+ * of the analysis. Reorders `values`.
+ */
+export function evenMedian(values: Float64Array): number {
+  const n = values.length;
+  const k = n / 2 - 1; // the lower middle's rank
+  let lo = 0;
+  let hi = n - 1;
+  while (hi > lo) {
+    const pivot = values[(lo + hi) >> 1];
+    let i = lo;
+    let j = hi;
+    while (i <= j) {
+      while (values[i] < pivot) i++;
+      while (values[j] > pivot) j--;
+      if (i <= j) {
+        const swap = values[i];
+        values[i] = values[j];
+        values[j] = swap;
+        i++;
+        j--;
+      }
+    }
+    // Now values[lo..j] ≤ pivot ≤ values[i..hi], and values(j..i) equal the pivot.
+    if (k <= j) hi = j;
+    else if (k >= i) lo = i;
+    else break;
+  }
+  // values[k] is the k-th smallest and everything after it is at least as large.
+  let upper = Infinity;
+  for (let m = k + 1; m < n; m++) if (values[m] < upper) upper = values[m];
+  return 0.5 * (values[k] + upper);
+}
+
 /** Accumulates the mel power spectrogram frame by frame, then derives the onset envelopes. */
 export class OnsetStrength {
   readonly frameCount: number;
@@ -125,9 +161,7 @@ export class OnsetStrength {
         sum += positive;
       }
       mean[t] = sum / ONSET_MEL_BANDS;
-      flux.sort();
-      const half = ONSET_MEL_BANDS / 2;
-      median[t] = 0.5 * (flux[half - 1] + flux[half]);
+      median[t] = evenMedian(flux);
     }
     return { mean, median };
   }

@@ -6,6 +6,7 @@ import {
   AnimationClip, Object3D, QuaternionKeyframeTrack, VectorKeyframeTrack, type KeyframeTrack,
 } from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
+import { nextMacrotask } from '../util/macrotask.ts';
 
 export interface GlbExportOptions {
   /** The character to export, meshes, skin and bones (not the floor or lights). */
@@ -24,9 +25,7 @@ export interface GlbExportOptions {
 const SAMPLES_PER_SLICE = 60;
 const EPSILON = 1e-6;
 
-function nextTask(): Promise<void> {
-  return new Promise((resolve) => setTimeout(resolve, 0));
-}
+const nextTask = nextMacrotask;
 
 function throwIfAborted(signal: AbortSignal | undefined): void {
   if (signal?.aborted) throw new DOMException('The export was cancelled.', 'AbortError');

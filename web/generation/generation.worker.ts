@@ -7,6 +7,7 @@ import { fixtureDifferences, parseFixture } from './fixture.ts';
 import { httpModelSource, loadModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
+import { nextMacrotask } from '../util/macrotask.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -25,7 +26,7 @@ const enqueue = (task: () => Promise<void>, fail: (error: unknown) => void): voi
  * Lets queued messages (a cancel, a close) run: network runs resolve through microtasks
  * only, so without a macrotask turn between windows a job could not be stopped.
  */
-const yieldToMessages = (): Promise<void> => new Promise((resolve) => setTimeout(resolve, 0));
+const yieldToMessages = nextMacrotask;
 
 const post = (message: FromWorker, transfer: Transferable[] = []): void => self.postMessage(message, transfer);
 const messageOf = (error: unknown): string => (error instanceof Error ? error.message : String(error));
