@@ -114,6 +114,58 @@ describe('offline demo', () => {
     }
   }, 240_000);
 
+  it('a model damaged in transit fails the install: nothing is precached, and a clean visit installs', async () => {
+    const context = await browser.newContext();
+    try {
+      // Before any page script: follow the worker that the page's own register() call
+      // creates, from the moment the registration exists (no race with the install).
+      await context.addInitScript(() => {
+        const outcome = new Promise<string>((resolve) => {
+          const register = ServiceWorkerContainer.prototype.register;
+          ServiceWorkerContainer.prototype.register = function (this: ServiceWorkerContainer, ...args: Parameters<typeof register>) {
+            const registering = register.apply(this, args);
+            registering.then(
+              (registration) => {
+                const worker = registration.installing ?? registration.waiting ?? registration.active;
+                if (!worker) return resolve('no worker');
+                const settle = (): void => {
+                  if (worker.state === 'redundant' || worker.state === 'activated') resolve(worker.state);
+                };
+                worker.addEventListener('statechange', settle);
+                settle();
+              },
+              (error: unknown) => resolve(`register failed: ${String(error)}`),
+            );
+            return registering;
+          };
+        });
+        (window as unknown as { swOutcome: Promise<string> }).swOutcome = outcome;
+      });
+      // The service worker's own fetches go through the context's routes too.
+      await context.route('**/models/traj.onnx', async (route) => {
+        const response = await route.fetch();
+        const bytes = Buffer.from(await response.body());
+        bytes[bytes.length >> 1] ^= 0xff;
+        await route.fulfill({ response, body: bytes });
+      });
+      const page = await context.newPage();
+      await page.goto(server.url);
+      const outcome = await page.evaluate(() => (window as unknown as { swOutcome: Promise<string> }).swOutcome);
+      expect(outcome).toBe('redundant');
+      for (const name of (await ourCaches(page)).filter((n) => n.startsWith(PRECACHE_PREFIX))) {
+        expect(await page.evaluate((n) => caches.open(n).then((c) => c.match('/models/traj.onnx')).then((r) => r === undefined), name)).toBe(true);
+      }
+      await context.unroute('**/models/traj.onnx');
+      await page.close();
+      const clean = await firstVisit(context, '/');
+      const installed = (await ourCaches(clean)).filter((n) => n.startsWith(PRECACHE_PREFIX));
+      expect(installed).toHaveLength(1);
+      expect(await clean.evaluate((n) => caches.open(n).then((c) => c.match('/models/traj.onnx')).then((r) => r !== undefined), installed[0])).toBe(true);
+    } finally {
+      await context.close();
+    }
+  }, 180_000);
+
   it('the app is installable; a new version installs beside the old, takes over on "Reload to update", and the old caches are deleted', async () => {
     const context = await browser.newContext();
     try {
