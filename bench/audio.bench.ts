@@ -110,11 +110,11 @@ export const cases = [
     setup: async (): Promise<BrowserState> => {
       const { wav } = await fixture();
       const { server, url } = await startAppServer();
-      const session = await openPage(url);
+      // The client alone (web/audio/harness.html): the app's render loop would share the CPU.
+      const session = await openPage(new URL('audio/harness.html', url).href);
       const { readFileSync } = await import('node:fs');
       const bytes = readFileSync(wav);
       await session.page.route('**/__audio-bench__/song.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: bytes }));
-      await session.page.addScriptTag({ type: 'module', content: "import * as client from '/audio/client.ts'; window.audioClient = client;" });
       await session.page.waitForFunction(() => 'audioClient' in window);
       // Decode once; each run sends fresh copies of the channels to one long-lived worker.
       await session.page.evaluate(async () => {
