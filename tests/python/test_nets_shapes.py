@@ -55,6 +55,24 @@ def test_rps_generator_and_discriminator_shapes() -> None:
     assert disc(poses).shape == (3,)
 
 
+def test_discriminator_readouts() -> None:
+    """'mean' judges every position alike: its readout has frame_hidden weights, not
+    T·frame_hidden; a config pickled before the field existed keeps its 'flatten' readout."""
+    torch.manual_seed(0)
+    mean = Discriminator(SKELETON, CFG.disc)
+    flat_cfg = dataclasses.replace(CFG.disc, readout="flatten")
+    flat = Discriminator(SKELETON, flat_cfg)
+    assert mean.seq_fc.in_features == CFG.disc.frame_hidden
+    assert flat.seq_fc.in_features == CFG.disc.window_frames * CFG.disc.frame_hidden
+    poses = torch.randn(2, 70, 22, 3)
+    assert mean(poses).shape == (2,) and flat(poses).shape == (2,)
+    old = dataclasses.replace(CFG.disc)
+    del old.__dict__["readout"]  # as unpickled from an older checkpoint
+    assert Discriminator(SKELETON, old).seq_fc.in_features == flat.seq_fc.in_features
+    with pytest.raises(ValueError, match="readout"):
+        dataclasses.replace(CFG.disc, readout="max")
+
+
 def test_rps_depends_on_noise_and_audio() -> None:
     torch.manual_seed(0)
     gen = RepletionGenerator(SKELETON, CFG.rps).eval()

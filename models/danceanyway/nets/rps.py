@@ -109,6 +109,18 @@ class DiscriminatorConfig:
     pose: PoseEncoderConfig = field(default_factory=PoseEncoderConfig)
     gru_hidden: int = 32
     frame_hidden: int = 8
+    # How the per-frame outputs become one logit. "flatten": one FC over all T·frame_hidden
+    # values, so D weighs each window position separately; trained against it, our
+    # generator learned position-locked bursts at frames 65–69 (where D found the fakes:
+    # the interpolation holds the last beat pose there) that no reconstruction loss wanted,
+    # and a 0.7-unit jump between frames 67 and 68 on every window (MODEL_CARD.md). "mean":
+    # the per-frame FC features averaged over time, then FC → the same judgement at every
+    # position. Pickled configs from before this field read "flatten", their own readout.
+    readout: str = "flatten"
+
+    def __post_init__(self) -> None:
+        if self.readout not in ("flatten", "mean"):
+            raise ValueError(f"discriminator readout should be 'flatten' or 'mean', got {self.readout!r}")
 
 
 class Discriminator(nn.Module):
@@ -124,9 +136,12 @@ class Discriminator(nn.Module):
         self.pose_enc = PoseEncoder(skeleton, cfg.pose)
         self.gru = nn.GRU(cfg.pose.out_dim, cfg.gru_hidden, batch_first=True, bidirectional=True)
         self.frame_fc = nn.Sequential(nn.Linear(2 * cfg.gru_hidden, cfg.frame_hidden), nn.LeakyReLU(0.2))
-        self.seq_fc = nn.Linear(cfg.window_frames * cfg.frame_hidden, 1)
+        pooled = getattr(cfg, "readout", "flatten") == "mean"
+        self.pooled = pooled
+        self.seq_fc = nn.Linear(cfg.frame_hidden if pooled else cfg.window_frames * cfg.frame_hidden, 1)
 
     def forward(self, poses: torch.Tensor) -> torch.Tensor:
         b = poses.shape[0]
         h, _ = self.gru(self.pose_enc(poses))  # (B, T, 2H): every step's output, not the last state
-        return self.seq_fc(self.frame_fc(h).reshape(b, -1)).squeeze(-1)  # (B,)
+        f = self.frame_fc(h)  # (B, T, frame_hidden)
+        return self.seq_fc(f.mean(dim=1) if self.pooled else f.reshape(b, -1)).squeeze(-1)  # (B,)
