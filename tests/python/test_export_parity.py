@@ -112,3 +112,23 @@ def test_fixture_replays_in_onnxruntime(exported: tuple[Path, NetSet, dict]) -> 
         assert np.abs(ort_run(out / f"{name}.onnx", inputs)[0] - want).max() <= fixture["tolerance"]
     seeds = json.loads((out / "seeds.json").read_text())
     assert len(seeds["seeds"]) == 3 and np.asarray(seeds["seeds"][0]["poses"]).shape == (20, 22, 3)
+
+
+def test_a_failed_export_leaves_the_previous_set_whole(exported: tuple[Path, NetSet, dict], tmp_path: Path) -> None:
+    out, nets, _ = exported
+    target = tmp_path / "models"
+    target.mkdir()
+    seeds, source = seed_bank(None, count=3)
+    export_set(nets, target, seeds, source, fixture_window(None))
+    before = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in target.iterdir()}
+    # An RPS trained on another dataset build: other feature statistics.
+    other = RepletionGenerator(nets.skeleton, nets.rps.cfg).eval()
+    other.load_state_dict(nets.rps.state_dict())
+    other.audio_enc.norm.set_stats(torch.linspace(-1, 1, 73) + 0.01, torch.linspace(0.5, 2, 73))
+    torch.nn.init.normal_(other.out.weight, std=0.2)  # and other weights: new ONNX bytes
+    mismatched = NetSet(nets.skeleton, nets.bps, other, nets.traj, nets.training, None)
+    with pytest.raises(ValueError, match="different feature statistics"):
+        export_set(mismatched, target, seeds, source, fixture_window(None))
+    after = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in target.iterdir()}
+    assert after == before
+    assert [p.name for p in tmp_path.iterdir()] == ["models"]  # no scratch folder left behind

@@ -51,13 +51,21 @@ def _feature_norm(net: torch.nn.Module) -> FeatureNorm:
     return next(m for m in net.modules() if isinstance(m, FeatureNorm))
 
 
+def check_same_feature_stats(bps: torch.nn.Module, rps: torch.nn.Module) -> None:
+    """The spec carries one feature normalization: BPS and RPS must share it."""
+    a, b = _feature_norm(bps), _feature_norm(rps)
+    if not (torch.equal(a.mean, b.mean) and torch.equal(a.std, b.std)):
+        gap = float((a.mean - b.mean).abs().max())
+        raise ValueError("spec: BPS and RPS were trained with different feature statistics (mean differs by up "
+                         f"to {gap:.3g}: a dataset rebuilt between their runs?); retrain one on the other's build")
+
+
 def build_spec(
     skeleton: Skeleton, bps: BeatPoseSynthesis, rps: RepletionGenerator,
     files: dict[str, Path], sigs: dict[str, ModelSignature], training: TrainingInfo,
 ) -> dict:
+    check_same_feature_stats(bps, rps)
     norm = _feature_norm(bps)
-    if not torch.equal(norm.mean, _feature_norm(rps).mean):
-        raise ValueError("spec: BPS and RPS were trained with different feature statistics")
     models = {}
     for name, path in files.items():
         models[name] = {

@@ -5,6 +5,9 @@ write a set whose ONNX outputs differ from PyTorch's by more than the tolerance.
 """
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -155,8 +158,24 @@ def ort_run(path: Path, inputs: dict[str, torch.Tensor]) -> list[np.ndarray]:
 
 
 def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow) -> dict:
-    """Export, check parity on the fixture, write every file; returns the spec."""
+    """Export, check parity on the fixture, write every file; returns the spec.
+
+    Everything is written to a scratch folder beside `out` first and moved in only when
+    every check has passed, so a failed export leaves the previous set whole (a set with
+    new ONNX files and an old spec.json would fail the app's hash check)."""
     out.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-export-", dir=out.parent))
+    try:
+        spec = _export_into(nets, scratch, seeds, seed_source, window)
+        for path in sorted(scratch.iterdir()):
+            os.replace(path, out / path.name)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return spec
+
+
+def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow) -> dict:
+    A.check_same_feature_stats(nets.bps, nets.rps)
     sigs = model_signatures(nets.bps, nets.rps)
     inputs = A.fixture_inputs(window, nets.bps, nets.rps, nets.traj)
     files, outputs = {}, {}
