@@ -65,6 +65,28 @@ def test_finishes_its_epochs_and_then_stays_done(dataset_root: Path, tmp_path: P
     assert again["progress"].step == ckpt["progress"].step
 
 
+def test_rps_final_epochs_without_the_adversarial_term(dataset_root: Path, tmp_path: Path) -> None:
+    """adv_off_epochs: the last epochs log no adversarial loss and leave D untouched; a
+    finished run resumed with more epochs and adv_off_epochs trains them that way."""
+    data = load_dataset(dataset_root)
+    cfg = tiny()
+    cfg.rps_optim.epochs = 1
+    first = loop.load_checkpoint(loop.train_stage("rps", cfg, data, "adv", tmp_path, progress_bar=False))
+    cfg = tiny()
+    cfg.rps_optim.epochs = 2
+    cfg.loss.adv_off_epochs = 1
+    second = loop.load_checkpoint(loop.train_stage("rps", cfg, data, "adv", tmp_path, progress_bar=False))
+    assert second["progress"].done and second["progress"].epoch == 2
+    rows = _rows(tmp_path / "adv" / "rps" / "train_losses.csv")
+    by_epoch = {e: [r for r in rows if int(r["epoch"]) == e] for e in (0, 1)}
+    assert by_epoch[0] and by_epoch[1]
+    assert all(np.isfinite(float(r["adv"])) for r in by_epoch[0])
+    assert all(np.isnan(float(r["adv"])) for r in by_epoch[1])
+    for key, value in first["models"]["disc"].items():
+        assert torch.equal(value, second["models"]["disc"][key]), key
+    assert any(not torch.equal(v, second["models"]["rps"][k]) for k, v in first["models"]["rps"].items())
+
+
 def test_sigterm_saves_and_stops(dataset_root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     class SignalledBps(BpsStage):
         def train_step(self, w: Windows, step: int) -> dict[str, float]:

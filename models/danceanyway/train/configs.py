@@ -36,6 +36,12 @@ class LossConfig:
     rtc_segment: int = 25  # m
     rtc_stride: int = 5  # d
     disc_every: int = 2  # one discriminator step per this many generator steps
+    # The last this-many RPS epochs train without the adversarial term (and no D steps).
+    # After ~12 epochs against D our generator starts moving in bursts locked to window
+    # positions (D's bidirectional GRU can locate them), while its val reconstruction
+    # rises; a reconstruction-only epoch at the end removes the bursts and keeps what the
+    # adversarial epochs taught (MODEL_CARD.md "Discriminator").
+    adv_off_epochs: int = 0
 
 
 @dataclass
@@ -128,7 +134,8 @@ def cpu() -> TrainConfig:
         # Larger batches and learning rates than the paper's: fewer, cheaper steps per epoch.
         # BPS: val loss is lowest after 1–2 epochs and rises as it memorizes (MODEL_CARD.md).
         bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=20),
-        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=20),
+        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=21),
+        loss=LossConfig(adv_off_epochs=1),  # 20 adversarial epochs, then one without
         traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=30),
     )
 

@@ -209,8 +209,10 @@ def _train_stage(
     resumed = load_checkpoint(ckpt_path) if ckpt_path.exists() else None
     if resumed is not None:
         epochs = cfg.optim(stage_name).epochs
-        cfg = resumed["config"]  # the run's own config wins; only the epoch count may grow
+        adv_off = getattr(cfg.loss, "adv_off_epochs", 0)
+        cfg = resumed["config"]  # the run's own config wins; only the epoch counts may grow
         cfg.optim(stage_name).epochs = max(epochs, cfg.optim(stage_name).epochs)
+        cfg.loss.adv_off_epochs = max(adv_off, getattr(cfg.loss, "adv_off_epochs", 0))
     stage = STAGE_TYPES[stage_name](cfg, data)
     progress = Progress()
     if resumed is not None:
@@ -259,6 +261,7 @@ def _train_stage(
     with stop.installed():
         while progress.epoch < optim.epochs:
             batches = _batches(len(data.train), ctx, optim.batch_size, cfg.run.seed, progress.epoch)
+            stage.epoch = progress.epoch
             while progress.batch < len(batches):
                 started = time.monotonic()
                 losses = stage.train_step(data.train.take(batches[progress.batch], ctx.device), progress.step)

@@ -49,6 +49,7 @@ class Stage(ABC):
         self.optim_cfg = cfg.optim(self.name)
         self.legs = data.skeleton.leg_bones()
         self.run: dict[str, nn.Module] = {}
+        self.epoch = 0  # set by the loop before each epoch
 
     @abstractmethod
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
@@ -109,18 +110,22 @@ class RpsStage(Stage):
 
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
         lc, ab = self.cfg.loss, self.cfg.ablation
+        adversarial = self.epoch < self.optim_cfg.epochs - getattr(lc, "adv_off_epochs", 0)
         pred, z = self._generate(w)
         rec = self._rec(pred, w)
-        adv = L.generator_adv_loss(self.run["disc"](pred))
-        total = lc.rec_weight * rec + lc.adv_weight * adv
-        out = {"rec": rec.item(), "adv": adv.item()}
+        total = lc.rec_weight * rec
+        out = {"rec": rec.item(), "adv": float("nan")}
+        if adversarial:
+            adv = L.generator_adv_loss(self.run["disc"](pred))
+            total = total + lc.adv_weight * adv
+            out["adv"] = adv.item()
         if ab.use_rtc:
             rtc, _, _ = L.rtc_loss(z, w.poses, lc.rtc_segment, lc.rtc_stride, None, ab.randomized_rtc)
             total = total + lc.rtc_weight * rtc
             out["rtc"] = rtc.item()
         _update(total, self.gen, self.optimizers["rps"], self.optim_cfg.grad_clip)
         out["g_total"] = total.item()
-        if step % lc.disc_every == 0:
+        if adversarial and step % lc.disc_every == 0:
             # Real and fake in one forward pass: one DDP forward per backward.
             logits = self.run["disc"](torch.cat([w.poses, pred.detach()]))
             d_loss = L.discriminator_loss(logits[:len(w)], logits[len(w):])
