@@ -43,6 +43,10 @@ async function firstVisit(context: BrowserContext, pathName: string): Promise<Pa
 
 const ourCaches = (page: Page): Promise<string[]> => page.evaluate(() => caches.keys());
 
+/** Whether cache `name` holds `file`. */
+const cacheHolds = (page: Page, name: string, file: string): Promise<boolean> =>
+  page.evaluate(([n, f]) => caches.open(n).then((c) => c.match(f)).then((r) => r !== undefined), [name, file] as const);
+
 beforeAll(async () => {
   app = await buildApp();
   server = await serveWithCsp(app.outDir);
@@ -153,14 +157,14 @@ describe('offline demo', () => {
       const outcome = await page.evaluate(() => (window as unknown as { swOutcome: Promise<string> }).swOutcome);
       expect(outcome).toBe('redundant');
       for (const name of (await ourCaches(page)).filter((n) => n.startsWith(PRECACHE_PREFIX))) {
-        expect(await page.evaluate((n) => caches.open(n).then((c) => c.match('/models/traj.onnx')).then((r) => r === undefined), name)).toBe(true);
+        expect(await cacheHolds(page, name, '/models/traj.onnx')).toBe(false);
       }
       await context.unroute('**/models/traj.onnx');
       await page.close();
       const clean = await firstVisit(context, '/');
       const installed = (await ourCaches(clean)).filter((n) => n.startsWith(PRECACHE_PREFIX));
       expect(installed).toHaveLength(1);
-      expect(await clean.evaluate((n) => caches.open(n).then((c) => c.match('/models/traj.onnx')).then((r) => r !== undefined), installed[0])).toBe(true);
+      expect(await cacheHolds(clean, installed[0], '/models/traj.onnx')).toBe(true);
     } finally {
       await context.close();
     }
