@@ -25,8 +25,6 @@ export interface GlbExportOptions {
 const SAMPLES_PER_SLICE = 60;
 const EPSILON = 1e-6;
 
-const nextTask = nextMacrotask;
-
 function throwIfAborted(signal: AbortSignal | undefined): void {
   if (signal?.aborted) throw new DOMException('The export was cancelled.', 'AbortError');
 }
@@ -83,7 +81,7 @@ async function sampleNodes(options: GlbExportOptions, nodes: readonly Object3D[]
     if (s % SAMPLES_PER_SLICE === 0) {
       throwIfAborted(options.signal);
       options.onProgress?.(s / sampleCount);
-      await nextTask();
+      await nextMacrotask();
     }
     const timeSeconds = Math.min(durationSeconds, s / sampleFps);
     times[s] = timeSeconds;
