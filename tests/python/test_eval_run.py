@@ -90,3 +90,18 @@ def test_card_section_replaces_only_its_markers(tmp_path):
 def test_missing_dataset_is_a_clear_error(tmp_path):
     with pytest.raises(SystemExit, match="eval: no dataset build at"):
         main(["--dataset", str(tmp_path / "nothing"), "--out", str(tmp_path / "r.json"), "--no-card"])
+
+
+def test_val_split_scores_the_val_songs_and_leaves_the_card_alone(tmp_path):
+    dataset = write_tiny_dataset(tmp_path / "dataset")
+    models = write_tiny_export(tmp_path / "models")
+    card = tmp_path / "MODEL_CARD.md"
+    card.write_text("# Model card\n")
+    main(["--dataset", str(dataset), "--models", str(models), "--exports", str(tmp_path / "none"),
+          "--runs", str(tmp_path / "none"), "--songs", str(tmp_path / "songs"),
+          "--features-cache", str(tmp_path / "features"), "--out", str(tmp_path / "val.json"),
+          "--card", str(card), "--threads", "1", "--no-extras", "--split", "val"])
+    results = json.loads((tmp_path / "val.json").read_text())
+    assert results["dataset"]["split"] == "val" and results["dataset"]["test"] == ["va0"]
+    assert "1 val songs" in results["provenance"]["data"]
+    assert card.read_text() == "# Model card\n"

@@ -40,3 +40,20 @@ def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_
     assert spec["boneLengths"] == json.loads((root / "skeleton.json").read_text())["boneLengths"]
     seeds = json.loads((tmp_path / "seeds.json").read_text())
     assert seeds["source"].startswith("train split") and 0.5 < seeds["seeds"][0]["rootHeight"] < 2.0
+
+
+def test_bps_from_another_run(trained: tuple[Path, Path], tmp_path: Path) -> None:
+    """--bps-run: BPS from a variant run, RPS and the trajectory from --run-name."""
+    root, runs = trained
+    cfg = tiny()
+    cfg.bps_optim.epochs = 2
+    cfg.run.seed = 5
+    loop.train_stage("bps", cfg, load_dataset(root), "variant", runs, progress_bar=False)
+    base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
+    export_main(base + ["--out", str(tmp_path / "a")])
+    export_main(base + ["--bps-run", "variant", "--out", str(tmp_path / "b")])
+    a, b = (json.loads((tmp_path / x / "spec.json").read_text()) for x in "ab")
+    assert a["models"]["bps"]["sha256"] != b["models"]["bps"]["sha256"]
+    for name in ("rps", "traj"):
+        assert a["models"][name]["sha256"] == b["models"][name]["sha256"]
+    assert b["training"]["config"] == "tiny (BPS from run variant)" and b["training"]["epochs"]["bps"] == 2

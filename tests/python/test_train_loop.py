@@ -113,6 +113,24 @@ def test_ablation_no_bps_keeps_only_the_seed(dataset_root: Path) -> None:
     assert AblationConfig.from_name("no-rtc").use_rtc is False
 
 
+def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path, tmp_path: Path) -> None:
+    """--bps-draws 4: the loss falls, the run keeps the setting, and val logs the one-draw
+    loss (comparable with one-draw runs) beside the best-of-draws loss."""
+    train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "draws", "--bps-draws", "4", "--epochs", "10", "--no-progress"])
+    ckpt = loop.load_checkpoint(tmp_path / "draws" / "bps" / "ckpt.pt")
+    assert ckpt["config"].loss.bps_draws == 4 and ckpt["progress"].done
+    rows = _rows(tmp_path / "draws" / "bps" / "train_losses.csv")
+    first = sum(float(r["loss"]) for r in rows[:5]) / 5
+    last = sum(float(r["loss"]) for r in rows[-5:]) / 5
+    assert last < 0.7 * first, (first, last)
+    val = _rows(tmp_path / "draws" / "bps" / "val_losses.csv")
+    assert len(val) == 10 and all(np.isfinite(float(r["loss"])) and np.isfinite(float(r["best_of_draws"])) for r in val)
+    with pytest.raises(SystemExit, match="at least 1"):
+        train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                    "--bps-draws", "0", "--no-progress"])
+
+
 def test_cli_trains_an_ablation(dataset_root: Path, tmp_path: Path) -> None:
     train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
                 "--ablation", "no-rtc", "--max-steps", "2", "--no-progress"])

@@ -5,7 +5,8 @@ import torch
 
 from danceanyway.nets import Skeleton
 from danceanyway.train.losses import (
-    discriminator_loss, generator_adv_loss, knee_bend, leg_loss, pose_loss, trajectory_loss,
+    best_of_draws, discriminator_loss, generator_adv_loss, knee_bend, leg_loss, pose_loss, reconstruction_loss,
+    trajectory_loss,
 )
 
 torch.set_num_threads(1)
@@ -64,3 +65,33 @@ def test_trajectory_loss_sees_drift() -> None:
     target = torch.zeros(1, 70, 3)
     biased = target + 0.01  # tiny per-frame error, large accumulated path error
     assert trajectory_loss(biased, target).item() > 10 * torch.nn.functional.smooth_l1_loss(biased, target).item()
+
+
+def test_per_sample_reconstruction_loss() -> None:
+    """Per window: each is its own loss (masked frames left out), and with equal masks the
+    batch loss is their mean."""
+    u, other = _poses(0), _poses(1)
+    mask = torch.ones(2, 10)
+    pred = torch.stack([u[0], other[1]])  # window 0 exact, window 1 wrong
+    per = reconstruction_loss(pred, u, mask, LEGS, 0.3, per_sample=True)
+    assert per.shape == (2,) and per[0].item() == 0.0 and per[1].item() > 0.01
+    assert torch.allclose(per.mean(), reconstruction_loss(pred, u, mask, LEGS, 0.3))
+    alone = reconstruction_loss(pred[1:], u[1:], mask[1:], LEGS, 0.3)
+    assert torch.allclose(per[1], alone)
+    mask[1, 5:] = 0.0
+    changed = pred.clone()
+    changed[1, 5:] = u[1, 5:] * -1.0
+    masked = reconstruction_loss(changed, u, mask, LEGS, 0.3, per_sample=True)
+    assert torch.allclose(masked, reconstruction_loss(pred, u, mask, LEGS, 0.3, per_sample=True))
+
+
+def test_best_of_draws_trains_through_the_closest_draw() -> None:
+    per_draw = torch.tensor([[1.0, 5.0], [3.0, 2.0], [4.0, 6.0]], requires_grad=True)  # (draws, B)
+    assert best_of_draws(per_draw, 0.0).item() == 1.5  # mean over windows of (1, 2)
+    relaxed = best_of_draws(per_draw, 0.1)
+    assert torch.allclose(relaxed, torch.tensor(0.9 * 1.5 + 0.1 * (8 / 3 + 13 / 3) / 2))
+    relaxed.backward()
+    g = per_draw.grad
+    # The winner of each window gets (1 − relax) / B + relax / (draws · B); the others relax / (draws · B).
+    small, big = 0.1 / 6, 0.9 / 2 + 0.1 / 6
+    assert torch.allclose(g, torch.tensor([[big, small], [small, big], [small, small]]))

@@ -56,6 +56,9 @@ class RunConfig:
     max_song_seconds: float | None = None  # cut every test song (quick runs)
     extras_song_seconds: float = 60.0  # length of the song used by tempo scaling and seeds
     run_extras: bool = True
+    # "val" scores the validation songs instead, for choosing between trained variants
+    # without looking at the test songs; such a run never writes the model card.
+    split: str = "test"
     table: TableConfig = field(default_factory=TableConfig)
     extras: ExtrasConfig = field(default_factory=ExtrasConfig)
 
@@ -271,11 +274,11 @@ def evaluate(cfg: RunConfig) -> dict:
     log: list[str] = []
     dataset = open_dataset(cfg.dataset)
     fps = cfg.table.fps
-    test = [_cut(s, cfg.max_song_seconds, fps) for s in dataset.load_split("test")]
+    test = [_cut(s, cfg.max_song_seconds, fps) for s in dataset.load_split(cfg.split)]
     train = dataset.load_split("train")
     if not test or not train:
-        raise ValueError(f"{dataset.root}: the evaluation needs test and train sequences "
-                         f"(test {len(test)}, train {len(train)})")
+        raise ValueError(f"{dataset.root}: the evaluation needs {cfg.split} and train sequences "
+                         f"({cfg.split} {len(test)}, train {len(train)})")
     reference = make_reference([s.positions(dataset.bone_lengths_m) for s in train], cfg.table)
     beats = [s.beat_frames for s in test]
     rows = [{"name": "Ground truth", "kind": "ground truth",
@@ -295,11 +298,11 @@ def evaluate(cfg: RunConfig) -> dict:
             "models": "; ".join(f"{v}: {i['folder']} (training: {i['training'].get('data')}, config "
                                 f"{i['training'].get('config')}, created {i['createdAt']})" for v, i in infos.items())
                       or "none exported",
-            "data": f"{dataset.root.name}: {len(test)} test songs, {len(train)} training sequences",
+            "data": f"{dataset.root.name}: {len(test)} {cfg.split} songs, {len(train)} training sequences",
             "silenceRow": "TS features of 3 s of zeros" if silence is not None else "zeros (TS feature CLI failed)",
             "log": log,
         },
-        "dataset": {"root": str(dataset.root), "test": [s.name for s in test],
+        "dataset": {"root": str(dataset.root), "split": cfg.split, "test": [s.name for s in test],
                     "testSeconds": sum(s.frames for s in test) / fps, "trainSequences": len(train),
                     "referenceClips": int(reference.features.kinetic.shape[0]),
                     "constantDimensionsLeftOut": {k: np.flatnonzero(~v).tolist() for k, v in reference.varying.items()}},
@@ -329,11 +332,13 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--seed", type=int, default=d.noise_seed)
     p.add_argument("--quick", action="store_true", help="cut songs to 30 s, 3 seeds (a smoke run)")
     p.add_argument("--no-extras", action="store_true")
+    p.add_argument("--split", choices=("test", "val"), default=d.split,
+                   help="songs to score; val is for choosing between variants and never writes the card")
     a = p.parse_args(argv)
     cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, runs=a.runs, songs=a.songs,
                     features_cache=a.features_cache, out=a.out,
-                    card=None if a.no_card else a.card, threads=a.threads, noise_seed=a.seed,
-                    run_extras=not a.no_extras)
+                    card=None if a.no_card or a.split != "test" else a.card, threads=a.threads,
+                    noise_seed=a.seed, run_extras=not a.no_extras, split=a.split)
     if a.quick:
         cfg = replace(cfg, max_song_seconds=30.0, extras_song_seconds=30.0, extras=replace(cfg.extras, seeds=3))
     return cfg

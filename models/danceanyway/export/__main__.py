@@ -25,6 +25,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--run-name", default="cpu")
     p.add_argument("--runs-dir", type=Path, default=DEFAULT_RUNS)
     p.add_argument("--rps-run", default=None, help="take RPS from this run (an ablation), the rest from --run-name")
+    p.add_argument("--bps-run", default=None, help="take BPS from this run (a BPS variant), the rest from --run-name")
     p.add_argument("--allow-unfinished", action="store_true", help="export the latest checkpoints of a run still training")
     p.add_argument("--untrained", action="store_true")
     p.add_argument("--config", default="cpu", choices=sorted(PRESETS), help="with --untrained")
@@ -38,7 +39,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parse_args(argv)
     torch.set_num_threads(1)
     data_root = None if args.no_data else args.data
-    nets = untrained(args.config, data_root) if args.untrained else load_trained(args.runs_dir, args.run_name, args.rps_run, args.allow_unfinished)
+    nets = untrained(args.config, data_root) if args.untrained else load_trained(args.runs_dir, args.run_name, args.rps_run, args.allow_unfinished, args.bps_run)
     data_root = nets.data_root if not args.no_data else None
     seeds, source = seed_bank(data_root)
     spec = export_set(nets, args.out, seeds, source, fixture_window(data_root))

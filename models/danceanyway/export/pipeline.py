@@ -47,13 +47,16 @@ class NetSet:
         return {"bps": self.bps, "rps": self.rps, "traj": self.traj}
 
 
-def load_trained(runs: Path, run_name: str, rps_run: str | None = None, allow_unfinished: bool = False) -> NetSet:
+def load_trained(runs: Path, run_name: str, rps_run: str | None = None, allow_unfinished: bool = False,
+                 bps_run: str | None = None) -> NetSet:
     """The finished checkpoints of one run (every stage done, unless allow_unfinished:
     then the latest checkpoints, and the spec says how many epochs each had); rps_run
-    takes RPS from another run (an ablation retrains RPS only)."""
+    takes RPS from another run (an ablation retrains RPS only), bps_run BPS (a BPS
+    variant; RPS trains on ground-truth beat poses, so it needs no retraining)."""
     ckpts = {}
+    from_run = {"bps": bps_run or run_name, "rps": rps_run or run_name, "traj": run_name}
     for stage in STAGES:
-        path = stage_dir(runs, rps_run if stage == "rps" and rps_run else run_name, stage) / "ckpt.pt"
+        path = stage_dir(runs, from_run[stage], stage) / "ckpt.pt"
         if not path.exists():
             raise FileNotFoundError(f"export: no {stage} checkpoint at {path}; train it first")
         ckpts[stage] = load_checkpoint(path)
@@ -74,7 +77,7 @@ def load_trained(runs: Path, run_name: str, rps_run: str | None = None, allow_un
     training = A.TrainingInfo(
         data=f"Dance with Melody (Tang, Jia & Mao 2018) build {root.name}: {n_train} train windows"
              + (f"; stopped early (epochs done/planned: {', '.join(unfinished)})" if unfinished else ""),
-        config=cfg.name if not rps_run else f"{cfg.name} (RPS from run {rps_run})",
+        config=cfg.name + "".join(f" ({s.upper()} from run {r})" for s, r in (("bps", bps_run), ("rps", rps_run)) if r),
         epochs={s: ckpts[s]["progress"].epoch for s in STAGES},
         date=datetime.now(timezone.utc).date().isoformat())
     return NetSet(skeleton, nets["bps"], nets["rps"], nets["traj"], training, root)

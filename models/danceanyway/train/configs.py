@@ -42,6 +42,10 @@ class LossConfig:
     # rises; a reconstruction-only epoch at the end removes the bursts and keeps what the
     # adversarial epochs taught (MODEL_CARD.md "Discriminator").
     adv_off_epochs: int = 0
+    # BPS: noise draws per window and step; > 1 trains through the best draw of each
+    # window (losses.best_of_draws) so that the noise spreads the beat poses like the data.
+    bps_draws: int = 1
+    bps_draw_relax: float = 0.05
 
 
 @dataclass

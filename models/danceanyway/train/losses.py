@@ -9,9 +9,12 @@ import torch
 import torch.nn.functional as F
 
 
-def _masked_mean(value: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Mean of value (B, T, …) over the entries whose (B, T) mask is 1."""
+def _masked_mean(value: torch.Tensor, mask: torch.Tensor, per_sample: bool = False) -> torch.Tensor:
+    """Mean of value (B, T, …) over the entries whose (B, T) mask is 1: a scalar, or (B,) per sample."""
     m = mask.reshape(mask.shape + (1,) * (value.dim() - mask.dim())).expand_as(value)
+    if per_sample:
+        dims = tuple(range(1, value.dim()))
+        return (value * m).sum(dims) / m.sum(dims).clamp_min(1.0)
     return (value * m).sum() / m.sum().clamp_min(1.0)
 
 
@@ -19,12 +22,12 @@ def _delta(x: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Ten
     return x[:, 1:] - x[:, :-1], mask[:, 1:] * mask[:, :-1]
 
 
-def pose_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+def pose_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, per_sample: bool = False) -> torch.Tensor:
     """SmoothL1(Û, U) + SmoothL1(ΔÛ, ΔU) over real frames; poses (B, T, bones, 3)."""
-    loss = _masked_mean(F.smooth_l1_loss(pred, target, reduction="none"), mask)
+    loss = _masked_mean(F.smooth_l1_loss(pred, target, reduction="none"), mask, per_sample)
     dp, dm = _delta(pred, mask)
     dt, _ = _delta(target, mask)
-    return loss + _masked_mean(F.smooth_l1_loss(dp, dt, reduction="none"), dm)
+    return loss + _masked_mean(F.smooth_l1_loss(dp, dt, reduction="none"), dm, per_sample)
 
 
 def knee_bend(poses: torch.Tensor, legs: list[tuple[int, int]]) -> torch.Tensor:
@@ -34,21 +37,36 @@ def knee_bend(poses: torch.Tensor, legs: list[tuple[int, int]]) -> torch.Tensor:
     return 1.0 - F.cosine_similarity(thigh, shin, dim=-1, eps=1e-6)
 
 
-def leg_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, legs: list[tuple[int, int]]) -> torch.Tensor:
+def leg_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, legs: list[tuple[int, int]],
+             per_sample: bool = False) -> torch.Tensor:
     """0.3·SmoothL1_β=5(k̂, k) + 0.7·SmoothL1_β=5(Δk̂, Δk), thigh compared with shin on both sides."""
     kp, kt = knee_bend(pred, legs), knee_bend(target, legs)
-    level = _masked_mean(F.smooth_l1_loss(kp, kt, reduction="none", beta=5.0), mask)
+    level = _masked_mean(F.smooth_l1_loss(kp, kt, reduction="none", beta=5.0), mask, per_sample)
     dkp, dm = _delta(kp, mask)
     dkt, _ = _delta(kt, mask)
-    motion = _masked_mean(F.smooth_l1_loss(dkp, dkt, reduction="none", beta=5.0), dm)
+    motion = _masked_mean(F.smooth_l1_loss(dkp, dkt, reduction="none", beta=5.0), dm, per_sample)
     return 0.3 * level + 0.7 * motion
 
 
 def reconstruction_loss(
-    pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, legs: list[tuple[int, int]], leg_weight: float
+    pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, legs: list[tuple[int, int]], leg_weight: float,
+    per_sample: bool = False,
 ) -> torch.Tensor:
-    """The BPS loss (and RPS's λ_rec term): pose loss + leg_weight · leg loss."""
-    return pose_loss(pred, target, mask) + leg_weight * leg_loss(pred, target, mask, legs)
+    """The BPS loss (and RPS's λ_rec term): pose loss + leg_weight · leg loss (a scalar, or (B,) per sample)."""
+    return pose_loss(pred, target, mask, per_sample) + leg_weight * leg_loss(pred, target, mask, legs, per_sample)
+
+
+def best_of_draws(per_draw: torch.Tensor, relax: float) -> torch.Tensor:
+    """(draws, B) losses of one batch under different noise draws → scalar.
+
+    Each window is trained through the draw that came closest to it (the rest get the
+    small weight `relax`, so no output region is left untrained): implicit maximum
+    likelihood estimation (Li & Malik, 2018) / relaxed winner-takes-all. A plain
+    regression loss makes a network ignore its noise and predict the average pose; this
+    one rewards covering the data with the spread of the noise.
+    """
+    best = per_draw.min(dim=0).values
+    return ((1.0 - relax) * best + relax * per_draw.mean(dim=0)).mean()
 
 
 def segment_starts(frames: int, length: int, stride: int) -> torch.Tensor:

@@ -70,6 +70,22 @@ class BpsStage(Stage):
         self.models = {"bps": self.net}
         self.optimizers = {"bps": _adam(self.net, self.optim_cfg)}
 
+    def _per_draw(self, w: Windows, draws: int) -> torch.Tensor:
+        """Reconstruction loss of each window under `draws` noise draws: (draws, B)."""
+        c = self.cfg.bps
+        mask = beat_mask(w)  # (B, K)
+        seed_mask = mask * (w.beat_frames < c.seed_frames).float()
+        noise = torch.randn(draws * len(w), c.max_beats, c.noise_dim, device=mask.device)
+
+        def rep(x: torch.Tensor) -> torch.Tensor:
+            return x.repeat((draws,) + (1,) * (x.dim() - 1))
+
+        pred = self.run["bps"](rep(w.audio), rep(w.beat_frames), rep(mask), rep(w.poses[:, :c.seed_frames]),
+                               rep(seed_mask), noise)
+        per = L.reconstruction_loss(pred, rep(beat_targets(w)), rep(mask), self.legs, self.cfg.loss.leg_weight,
+                                    per_sample=True)
+        return per.reshape(draws, len(w))
+
     def _loss(self, w: Windows) -> torch.Tensor:
         c = self.cfg.bps
         mask = beat_mask(w)  # (B, K)
@@ -78,13 +94,22 @@ class BpsStage(Stage):
         pred = self.run["bps"](w.audio, w.beat_frames, mask, w.poses[:, :c.seed_frames], seed_mask, noise)
         return L.reconstruction_loss(pred, beat_targets(w), mask, self.legs, self.cfg.loss.leg_weight)
 
+    def _draws(self) -> int:
+        return getattr(self.cfg.loss, "bps_draws", 1)  # older pickled configs: one draw
+
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
-        loss = self._loss(w)
+        if self._draws() > 1:
+            loss = L.best_of_draws(self._per_draw(w, self._draws()), self.cfg.loss.bps_draw_relax)
+        else:
+            loss = self._loss(w)
         _update(loss, self.net, self.optimizers["bps"], self.optim_cfg.grad_clip)
         return {"loss": loss.item()}
 
     def val_losses(self, w: Windows) -> dict[str, float]:
-        return {"loss": self._loss(w).item()}
+        out = {"loss": self._loss(w).item()}  # one draw: the same figure whatever the config
+        if self._draws() > 1:
+            out["best_of_draws"] = self._per_draw(w, self._draws()).min(dim=0).values.mean().item()
+        return out
 
 
 class RpsStage(Stage):
