@@ -1,5 +1,6 @@
 """Shapes, unit outputs and masking of the networks, and the skeleton graphs they use."""
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -104,6 +105,31 @@ def test_trajectory_follows_the_pose_of_each_frame() -> None:
     changed[:, 40] += 1.0
     diff = (traj(changed) - traj(poses)).abs().sum(dim=-1)[0]
     assert diff[40] > 1e-4
+
+
+def test_canonical_heading_trajectory_turns_with_the_dancer() -> None:
+    """Turning the input poses about the vertical axis turns the predicted displacements
+    by the same angle (exactly, up to rounding), and frame 0 stays zero."""
+    torch.manual_seed(0)
+    traj = TrajectoryPredictor(SKELETON, dataclasses.replace(CFG.traj, canonical_heading=True)).eval()
+    traj.set_stats(torch.tensor([0.02, 0.005, 0.03]))
+    poses = torch.nn.functional.normalize(torch.randn(2, 70, 22, 3), dim=-1)
+    for angle in (0.7, 2.5, -1.9):
+        heading = torch.tensor([math.cos(angle), math.sin(angle)]).expand(2, 1, 2)
+        with torch.no_grad():
+            base, turned = traj(poses), traj(TrajectoryPredictor.turn(poses, heading.unsqueeze(2)))
+        assert torch.equal(turned[:, 0], torch.zeros(2, 3))
+        assert torch.allclose(TrajectoryPredictor.turn(base, heading), turned, atol=1e-5)
+        assert base.abs().max() > 1e-3  # not trivially zero
+    # The turn is a rotation: it keeps lengths and the vertical component, and inverts.
+    v = torch.randn(5, 3)
+    h = torch.tensor([[0.6, 0.8]]).expand(5, 2)
+    t = TrajectoryPredictor.turn(v, h)
+    assert torch.allclose(t.norm(dim=-1), v.norm(dim=-1), atol=1e-6) and torch.equal(t[:, 1], v[:, 1])
+    assert torch.allclose(TrajectoryPredictor.turn(t, h, inverse=True), v, atol=1e-6)
+    assert torch.allclose(TrajectoryPredictor.turn(torch.tensor([[0.6, 0.0, 0.8]]), h[:1]), torch.tensor([[1.0, 0.0, 0.0]]))
+    with pytest.raises(ValueError, match="non-autoregressive"):
+        TrajectoryPredictor(SKELETON, dataclasses.replace(CFG.traj, canonical_heading=True, autoregressive=True))
 
 
 def test_joint_graph_partitions() -> None:

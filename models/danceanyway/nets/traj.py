@@ -9,7 +9,16 @@ causal self-attention mask and cross-attention to the encoder.
 - autoregressive=True (the paper's, for comparison; not exported): the queries also
   carry the previous frame's displacement, teacher-forced in training and fed back
   one frame at a time at inference.
-The model card compares the two on root error and foot sliding. Displacements are predicted in units of the training data's
+The model card compares the two on root error and foot sliding.
+
+canonical_heading (our addition, on in the CPU config): the window is turned about the
+vertical axis so that its first frame's hip line points along +x, the displacements are
+predicted in that frame and turned back. The prediction is then exactly equivariant to
+the dancer's facing, which the network would otherwise have to learn from 28
+sequences; without it, uncertain directions average out and the root moves too slowly
+(on val, ground-truth poses in: 0.32 m/s predicted against 0.52 m/s true).
+
+Displacements are predicted in units of the training data's
 per-axis std (a buffer) and returned in metres per frame; frame 0 is zero by
 definition.
 """
@@ -32,6 +41,7 @@ class TrajConfig:
     encoder: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=4, blocks=6))
     decoder: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=1, blocks=8))
     autoregressive: bool = False
+    canonical_heading: bool = False
 
 
 class TrajectoryPredictor(nn.Module):
@@ -39,7 +49,10 @@ class TrajectoryPredictor(nn.Module):
         super().__init__()
         if cfg.encoder.width != cfg.decoder.width:
             raise ValueError("traj: encoder and decoder must share one width")
+        if cfg.canonical_heading and cfg.autoregressive:
+            raise ValueError("traj: canonical_heading is implemented for the non-autoregressive decoder only")
         self.cfg = cfg
+        self.hips = (skeleton.bone_of("left_hip"), skeleton.bone_of("right_hip"))
         t, w = cfg.window_frames, cfg.encoder.width
         self.pose_enc = PoseEncoder(skeleton, cfg.pose)
         self.enc_in = nn.Linear(cfg.pose.out_dim, w)
@@ -83,7 +96,33 @@ class TrajectoryPredictor(nn.Module):
         y = self.decoder(queries + self.prev_in(previous), self_bias=self.causal_bias, memory=memory)
         return self.out(y) * self.first_zero
 
+    def heading(self, poses: torch.Tensor) -> torch.Tensor:
+        """(B, T, bones, 3) → (B, 1, 2): the unit horizontal direction (x, z) of frame 0's hip line."""
+        left, right = self.hips
+        line = poses[:, :1, left, :] - poses[:, :1, right, :]  # (B, 1, 3)
+        # + 1e-6 on x: a degenerate (vertical) hip line gives the identity turn, not NaN.
+        # Written with Mul/ReduceSum/Sqrt/Div: ops that onnxruntime-web's kernels are checked for.
+        flat = torch.cat([line[..., 0:1] + 1e-6, line[..., 2:3]], dim=-1)  # (B, 1, 2)
+        return flat / torch.sqrt((flat * flat).sum(dim=-1, keepdim=True))
+
+    @staticmethod
+    def turn(v: torch.Tensor, heading: torch.Tensor, inverse: bool = False) -> torch.Tensor:
+        """Rotate (..., 3) vectors about y taking `heading` (cos, sin in the x-z plane) onto +x
+        (or back, with inverse); heading broadcasts over v's middle dimensions."""
+        c, s = heading[..., 0:1], heading[..., 1:2]
+        if inverse:
+            s = s * -1.0
+        x, y, z = v[..., 0:1], v[..., 1:2], v[..., 2:3]
+        return torch.cat([c * x + s * z, y, c * z - s * x], dim=-1)
+
     def forward(self, poses: torch.Tensor, teacher: torch.Tensor | None = None) -> torch.Tensor:
         """(B, T, bones, 3) → (B, T, 3) metres/frame; teacher (B, T, 3) in metres/frame."""
+        if self.cfg.canonical_heading:
+            h = self.heading(poses)  # (B, 1, 2)
+            local = self.turn(poses, h.unsqueeze(2))  # (B, T, bones, 3), frame 0 faces alike
+            # Horizontal axes mix under the turn: one scale for both (their RMS std).
+            hstd = ((self.disp_std[0] ** 2 + self.disp_std[2] ** 2) / 2).sqrt()
+            scale = torch.stack([hstd, self.disp_std[1], hstd])
+            return self.turn(self.forward_normalized(local) * scale, h, inverse=True)
         scaled = None if teacher is None else teacher / self.disp_std
         return self.forward_normalized(poses, scaled) * self.disp_std

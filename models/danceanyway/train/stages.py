@@ -170,7 +170,10 @@ class TrajStage(Stage):
 
     def __init__(self, cfg: TrainConfig, data: Dataset) -> None:
         super().__init__(cfg, data)
-        self.net = TrajectoryPredictor(data.skeleton, dataclasses.replace(cfg.traj, autoregressive=self.autoregressive))
+        # The paper's autoregressive decoder is compared as published: in world coordinates.
+        canonical = getattr(cfg.traj, "canonical_heading", False) and not self.autoregressive
+        self.net = TrajectoryPredictor(data.skeleton, dataclasses.replace(
+            cfg.traj, autoregressive=self.autoregressive, canonical_heading=canonical))
         self.net.set_stats(torch.from_numpy(data.disp_std))
         self.models = {self.name: self.net}
         self.optimizers = {self.name: _adam(self.net, self.optim_cfg)}
