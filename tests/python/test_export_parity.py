@@ -22,7 +22,8 @@ torch.set_num_threads(1)
 def exported(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, NetSet, dict]:
     torch.manual_seed(0)
     cfg = tiny()
-    cfg.rps.residual_interpolation = cfg.bps.residual_seed = cfg.traj.canonical_heading = request.param
+    cfg.rps.residual_interpolation = cfg.bps.residual_seed = request.param
+    cfg.bps.canonical_heading = cfg.traj.canonical_heading = request.param
     skeleton = Skeleton.canonical(tuple(0.1 + 0.01 * i for i in range(22)))
     nets = NetSet(skeleton, BeatPoseSynthesis(skeleton, cfg.bps).eval(), RepletionGenerator(skeleton, cfg.rps).eval(),
                   TrajectoryPredictor(skeleton, cfg.traj).eval(),

@@ -8,6 +8,7 @@ import torch
 
 from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, Skeleton, TrajectoryPredictor
 from danceanyway.nets.graph import BODY_PARTS, joint_graph, part_pooling
+from danceanyway.nets.layers import turn_about_up
 from danceanyway.train.configs import preset, tiny
 
 torch.set_num_threads(1)
@@ -117,19 +118,35 @@ def test_canonical_heading_trajectory_turns_with_the_dancer() -> None:
     for angle in (0.7, 2.5, -1.9):
         heading = torch.tensor([math.cos(angle), math.sin(angle)]).expand(2, 1, 2)
         with torch.no_grad():
-            base, turned = traj(poses), traj(TrajectoryPredictor.turn(poses, heading.unsqueeze(2)))
+            base, turned = traj(poses), traj(turn_about_up(poses, heading.unsqueeze(2)))
         assert torch.equal(turned[:, 0], torch.zeros(2, 3))
-        assert torch.allclose(TrajectoryPredictor.turn(base, heading), turned, atol=1e-5)
+        assert torch.allclose(turn_about_up(base, heading), turned, atol=1e-5)
         assert base.abs().max() > 1e-3  # not trivially zero
     # The turn is a rotation: it keeps lengths and the vertical component, and inverts.
     v = torch.randn(5, 3)
     h = torch.tensor([[0.6, 0.8]]).expand(5, 2)
-    t = TrajectoryPredictor.turn(v, h)
+    t = turn_about_up(v, h)
     assert torch.allclose(t.norm(dim=-1), v.norm(dim=-1), atol=1e-6) and torch.equal(t[:, 1], v[:, 1])
-    assert torch.allclose(TrajectoryPredictor.turn(t, h, inverse=True), v, atol=1e-6)
-    assert torch.allclose(TrajectoryPredictor.turn(torch.tensor([[0.6, 0.0, 0.8]]), h[:1]), torch.tensor([[1.0, 0.0, 0.0]]))
+    assert torch.allclose(turn_about_up(t, h, inverse=True), v, atol=1e-6)
+    assert torch.allclose(turn_about_up(torch.tensor([[0.6, 0.0, 0.8]]), h[:1]), torch.tensor([[1.0, 0.0, 0.0]]))
     with pytest.raises(ValueError, match="non-autoregressive"):
         TrajectoryPredictor(SKELETON, dataclasses.replace(CFG.traj, canonical_heading=True, autoregressive=True))
+
+
+def test_canonical_heading_bps_turns_with_the_seed() -> None:
+    """Turning the seed about the vertical axis turns every beat pose by the same angle."""
+    cfg = dataclasses.replace(CFG.bps, canonical_heading=True, residual_seed=True)
+    torch.manual_seed(0)
+    net = BeatPoseSynthesis(SKELETON, cfg).eval()
+    torch.nn.init.normal_(net.out.weight, std=0.1)  # residual_seed starts at zero
+    x = _bps_inputs(2, 12, torch.Generator().manual_seed(3))
+    for angle in (0.4, -2.2):
+        heading = torch.tensor([math.cos(angle), math.sin(angle)]).expand(2, 1, 1, 2)
+        turned = dict(x, seed_poses=turn_about_up(x["seed_poses"], heading))
+        with torch.no_grad():
+            base, out = net(**x), net(**turned)
+        assert torch.allclose(turn_about_up(base, heading), out, atol=1e-5)
+        assert not torch.allclose(base, out, atol=1e-3)
 
 
 def test_joint_graph_partitions() -> None:

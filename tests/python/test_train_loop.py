@@ -131,6 +131,21 @@ def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path,
                     "--bps-draws", "0", "--no-progress"])
 
 
+def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:
+    from danceanyway.train.__main__ import override
+
+    train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "set", "--set", "bps.canonical_heading=true", "--set", "loss.bps_draw_relax=0.2",
+                "--max-steps", "2", "--no-progress"])
+    cfg = loop.load_checkpoint(tmp_path / "set" / "bps" / "ckpt.pt")["config"]
+    assert cfg.bps.canonical_heading is True and cfg.loss.bps_draw_relax == 0.2
+    for bad, message in (("bps.nope=1", "no field 'nope'"), ("nothing.x=1", "no config section"),
+                         ("bps.canonical_heading=maybe", "not true or false"), ("loss.bps_draws=two", "not an integer"),
+                         ("bps.audio=1", "not a number"), ("bps.canonical_heading", "FIELD=VALUE")):
+        with pytest.raises(SystemExit, match=message):
+            override(tiny(), bad)
+
+
 def test_cli_trains_an_ablation(dataset_root: Path, tmp_path: Path) -> None:
     train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
                 "--ablation", "no-rtc", "--max-steps", "2", "--no-progress"])

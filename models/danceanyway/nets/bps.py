@@ -11,6 +11,10 @@ seed frame for later beats; the output layer starts at zero, so training starts 
 "hold the seed". Without it, on our 28 training sequences BPS memorized the training
 dances and its first beats after the seed were farther from the truth than the seed's
 last frame (mean bone error 0.77 vs 0.51 on val), which shows as a jump every window.
+
+With canonical_heading (our addition) the seed is turned about the vertical axis so that
+its last frame's hip line points along +x, and the beat poses are turned back: BPS is
+then exactly equivariant to the dancer's facing instead of learning it from 28 sequences.
 """
 from __future__ import annotations
 
@@ -22,7 +26,7 @@ from torch import nn
 from .graph import Skeleton
 from .layers import (
     AudioEncoder, AudioEncoderConfig, TransformerConfig, TransformerStack,
-    key_bias, one_hot, sinusoid_table, unit_bones,
+    hip_heading, key_bias, one_hot, sinusoid_table, turn_about_up, unit_bones,
 )
 from .pose_encoder import PoseEncoder, PoseEncoderConfig
 
@@ -37,6 +41,7 @@ class BpsConfig:
     pose: PoseEncoderConfig = field(default_factory=PoseEncoderConfig)
     transformer: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=4, blocks=6))
     residual_seed: bool = False
+    canonical_heading: bool = False
 
 
 class BeatPoseSynthesis(nn.Module):
@@ -44,6 +49,7 @@ class BeatPoseSynthesis(nn.Module):
         super().__init__()
         self.cfg = cfg
         self.bones = skeleton.num_bones
+        self.hips = (skeleton.bone_of("left_hip"), skeleton.bone_of("right_hip"))
         w = cfg.transformer.width
         self.audio_enc = AudioEncoder(cfg.audio)
         self.pose_enc = PoseEncoder(skeleton, cfg.pose)
@@ -68,6 +74,10 @@ class BeatPoseSynthesis(nn.Module):
         noise: torch.Tensor,  # (B, K, N_b)
     ) -> torch.Tensor:
         b, k = beat_frames.shape
+        heading = None
+        if getattr(self.cfg, "canonical_heading", False):  # older pickled configs: off
+            heading = hip_heading(seed_poses[:, -1:], self.hips).unsqueeze(2)  # (B, 1, 1, 2)
+            seed_poses = turn_about_up(seed_poses, heading)
         at_beat = one_hot(beat_frames, self.window_range) * beat_mask.unsqueeze(-1)  # (B, K, T)
         audio_at_beat = at_beat @ self.audio_enc(audio)  # (B, K, D_M + D_C)
         at_seed = one_hot(beat_frames, self.seed_range) * seed_beat_mask.unsqueeze(-1)  # (B, K, T_S)
@@ -80,4 +90,5 @@ class BeatPoseSynthesis(nn.Module):
             seed = seed_poses.reshape(b, seed_poses.shape[1], -1)  # (B, T_S, bones·3)
             anchor = at_seed @ seed + (1.0 - seed_beat_mask).unsqueeze(-1) * seed[:, -1:]  # (B, K, bones·3)
             out = out + anchor
-        return unit_bones(out.reshape(b, k, self.bones, 3))  # (B, K, bones, 3)
+        poses = unit_bones(out.reshape(b, k, self.bones, 3))  # (B, K, bones, 3)
+        return poses if heading is None else turn_about_up(poses, heading, inverse=True)

@@ -105,6 +105,28 @@ def unit_bones(x: torch.Tensor, eps: float = 1e-8) -> torch.Tensor:
     return x / torch.sqrt((x * x).sum(dim=-1, keepdim=True) + eps)
 
 
+def hip_heading(pose: torch.Tensor, hips: tuple[int, int]) -> torch.Tensor:
+    """(..., bones, 3) one frame's unit bones → (..., 2): the unit horizontal direction
+    (x, z) of its hip line (left hip bone − right hip bone)."""
+    left, right = hips
+    line = pose[..., left, :] - pose[..., right, :]
+    # + 1e-6 on x: a degenerate (vertical) hip line gives the identity turn, not NaN.
+    # Written with Mul/ReduceSum/Sqrt/Div: ops that onnxruntime-web's kernels are checked for.
+    flat = torch.cat([line[..., 0:1] + 1e-6, line[..., 2:3]], dim=-1)
+    return flat / torch.sqrt((flat * flat).sum(dim=-1, keepdim=True))
+
+
+def turn_about_up(v: torch.Tensor, heading: torch.Tensor, inverse: bool = False) -> torch.Tensor:
+    """Rotate (..., 3) vectors about the vertical (y) axis taking `heading` (cos, sin in the
+    x-z plane) onto +x, or back with inverse; heading (..., 2) broadcasts against v's
+    leading dimensions."""
+    c, s = heading[..., 0:1], heading[..., 1:2]
+    if inverse:
+        s = s * -1.0
+    x, y, z = v[..., 0:1], v[..., 1:2], v[..., 2:3]
+    return torch.cat([c * x + s * z, y, c * z - s * x], dim=-1)
+
+
 def key_bias(key_mask: torch.Tensor) -> torch.Tensor:
     """(B, Tk) 1 = attend → additive attention bias (B, 1, 1, Tk)."""
     return ((1.0 - key_mask) * -1e4)[:, None, None, :]

@@ -30,7 +30,7 @@ import torch
 from torch import nn
 
 from .graph import Skeleton
-from .layers import TransformerConfig, TransformerStack, sinusoid_table
+from .layers import TransformerConfig, TransformerStack, hip_heading, sinusoid_table, turn_about_up
 from .pose_encoder import PoseEncoder, PoseEncoderConfig
 
 
@@ -96,33 +96,14 @@ class TrajectoryPredictor(nn.Module):
         y = self.decoder(queries + self.prev_in(previous), self_bias=self.causal_bias, memory=memory)
         return self.out(y) * self.first_zero
 
-    def heading(self, poses: torch.Tensor) -> torch.Tensor:
-        """(B, T, bones, 3) → (B, 1, 2): the unit horizontal direction (x, z) of frame 0's hip line."""
-        left, right = self.hips
-        line = poses[:, :1, left, :] - poses[:, :1, right, :]  # (B, 1, 3)
-        # + 1e-6 on x: a degenerate (vertical) hip line gives the identity turn, not NaN.
-        # Written with Mul/ReduceSum/Sqrt/Div: ops that onnxruntime-web's kernels are checked for.
-        flat = torch.cat([line[..., 0:1] + 1e-6, line[..., 2:3]], dim=-1)  # (B, 1, 2)
-        return flat / torch.sqrt((flat * flat).sum(dim=-1, keepdim=True))
-
-    @staticmethod
-    def turn(v: torch.Tensor, heading: torch.Tensor, inverse: bool = False) -> torch.Tensor:
-        """Rotate (..., 3) vectors about y taking `heading` (cos, sin in the x-z plane) onto +x
-        (or back, with inverse); heading broadcasts over v's middle dimensions."""
-        c, s = heading[..., 0:1], heading[..., 1:2]
-        if inverse:
-            s = s * -1.0
-        x, y, z = v[..., 0:1], v[..., 1:2], v[..., 2:3]
-        return torch.cat([c * x + s * z, y, c * z - s * x], dim=-1)
-
     def forward(self, poses: torch.Tensor, teacher: torch.Tensor | None = None) -> torch.Tensor:
         """(B, T, bones, 3) → (B, T, 3) metres/frame; teacher (B, T, 3) in metres/frame."""
         if self.cfg.canonical_heading:
-            h = self.heading(poses)  # (B, 1, 2)
-            local = self.turn(poses, h.unsqueeze(2))  # (B, T, bones, 3), frame 0 faces alike
+            h = hip_heading(poses[:, :1], self.hips)  # (B, 1, 2)
+            local = turn_about_up(poses, h.unsqueeze(2))  # (B, T, bones, 3), frame 0 faces alike
             # Horizontal axes mix under the turn: one scale for both (their RMS std).
             hstd = ((self.disp_std[0] ** 2 + self.disp_std[2] ** 2) / 2).sqrt()
             scale = torch.stack([hstd, self.disp_std[1], hstd])
-            return self.turn(self.forward_normalized(local) * scale, h, inverse=True)
+            return turn_about_up(self.forward_normalized(local) * scale, h, inverse=True)
         scaled = None if teacher is None else teacher / self.disp_std
         return self.forward_normalized(poses, scaled) * self.disp_std

@@ -31,8 +31,41 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--bps-draws", type=int, default=None,
                    help="BPS noise draws per window, trained through the best (default: the config's)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override one config field for a new run, e.g. bps.canonical_heading=true (repeatable)")
     p.add_argument("--no-progress", action="store_true")
     return p.parse_args(argv)
+
+
+def override(cfg: object, assignment: str) -> None:
+    """Set a dotted dataclass field of cfg from "a.b=value", parsed as the field's current type."""
+    path, sep, raw = assignment.partition("=")
+    names = path.strip().split(".")
+    if not sep or not all(names):
+        raise SystemExit(f"--set {assignment!r}: expected FIELD=VALUE, e.g. bps.canonical_heading=true")
+    target = cfg
+    for name in names[:-1]:
+        if not dataclasses.is_dataclass(target) or not hasattr(target, name):
+            raise SystemExit(f"--set {assignment!r}: no config section {name!r}")
+        target = getattr(target, name)
+    field = names[-1]
+    if not dataclasses.is_dataclass(target) or field not in {f.name for f in dataclasses.fields(target)}:
+        raise SystemExit(f"--set {assignment!r}: no field {field!r}")
+    current = getattr(target, field)
+    raw = raw.strip()
+    try:
+        if isinstance(current, bool):
+            if raw.lower() not in ("true", "false", "1", "0"):
+                raise ValueError(raw)
+            value: object = raw.lower() in ("true", "1")
+        elif isinstance(current, (int, float, str)):
+            value = type(current)(raw)
+        else:
+            raise SystemExit(f"--set {assignment!r}: {field} is a {type(current).__name__}, not a number, flag or string")
+    except ValueError:
+        kind = {bool: "true or false", int: "an integer", float: "a number"}.get(type(current), "a string")
+        raise SystemExit(f"--set {assignment!r}: {raw!r} is not {kind}") from None
+    setattr(target, field, value)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -47,6 +80,8 @@ def main(argv: list[str] | None = None) -> None:
         if args.bps_draws < 1:
             raise SystemExit("--bps-draws must be at least 1")
         cfg = cfg.replace(loss=dataclasses.replace(cfg.loss, bps_draws=args.bps_draws))
+    for assignment in args.set:
+        override(cfg, assignment)
     if args.epochs is not None:
         cfg.optim(args.stage).epochs = args.epochs
     torch.set_num_threads(cfg.run.threads)
