@@ -136,10 +136,12 @@ def cpu() -> TrainConfig:
         traj=TrajConfig(pose=pose, encoder=TransformerConfig(width=64, heads=4, blocks=6, mlp_ratio=2),
                         decoder=TransformerConfig(width=64, heads=1, blocks=8, mlp_ratio=2)),
         # Larger batches and learning rates than the paper's: fewer, cheaper steps per epoch.
-        # BPS: val loss is lowest after 1–2 epochs and rises as it memorizes (MODEL_CARD.md).
-        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=20),
+        # BPS trains through the best of 8 noise draws per window: with one draw it ignored
+        # its noise and held near the seed pose; chosen over 1/4/16 draws and 2–30 epochs
+        # by FID_k on the val songs (MODEL_CARD.md "BPS: the best of several noise draws").
+        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=25),
         rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=21),
-        loss=LossConfig(adv_off_epochs=1),  # 20 adversarial epochs, then one without
+        loss=LossConfig(adv_off_epochs=1, bps_draws=8),  # RPS: 20 adversarial epochs, then one without
         traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=30),
     )
 
