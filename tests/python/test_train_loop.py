@@ -126,6 +126,14 @@ def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path,
     assert last < 0.7 * first, (first, last)
     val = _rows(tmp_path / "draws" / "bps" / "val_losses.csv")
     assert len(val) == 10 and all(np.isfinite(float(r["loss"])) and np.isfinite(float(r["best_of_draws"])) for r in val)
+    # Picking draws by their facing-removed poses trains too; an unknown way to pick is refused.
+    cfg = tiny()
+    cfg.loss.bps_draws, cfg.loss.bps_draw_select = 4, "body"
+    path = loop.train_stage("bps", cfg, load_dataset(dataset_root), "body", tmp_path, max_steps=3, progress_bar=False)
+    assert loop.load_checkpoint(path)["progress"].step == 3
+    cfg.loss.bps_draw_select = "sideways"
+    with pytest.raises(ValueError, match="world or body"):
+        loop.train_stage("bps", cfg, load_dataset(dataset_root), "bad", tmp_path, max_steps=1, progress_bar=False)
     with pytest.raises(SystemExit, match="at least 1"):
         train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
                     "--bps-draws", "0", "--no-progress"])

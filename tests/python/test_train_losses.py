@@ -95,3 +95,13 @@ def test_best_of_draws_trains_through_the_closest_draw() -> None:
     # The winner of each window gets (1 − relax) / B + relax / (draws · B); the others relax / (draws · B).
     small, big = 0.1 / 6, 0.9 / 2 + 0.1 / 6
     assert torch.allclose(g, torch.tensor([[big, small], [small, big], [small, small]]))
+
+
+def test_best_of_draws_can_pick_by_other_scores() -> None:
+    """select: another score picks each window's draw; the picked draw's loss trains."""
+    per_draw = torch.tensor([[1.0, 5.0], [3.0, 2.0]], requires_grad=True)
+    select = torch.tensor([[9.0, 0.0], [0.0, 9.0]])  # picks draw 1 for window 0, draw 0 for window 1
+    loss = best_of_draws(per_draw, 0.0, select)
+    assert loss.item() == (3.0 + 5.0) / 2
+    loss.backward()
+    assert torch.equal(per_draw.grad, torch.tensor([[0.0, 0.5], [0.5, 0.0]]))

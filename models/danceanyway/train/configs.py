@@ -46,6 +46,10 @@ class LossConfig:
     # window (losses.best_of_draws) so that the noise spreads the beat poses like the data.
     bps_draws: int = 1
     bps_draw_relax: float = 0.05
+    # "world": the draw closest in the loss itself wins; "body": the closest once every
+    # beat pose (and its target) is turned to face +x, so that the body's configuration,
+    # not its facing, decides which draw trains.
+    bps_draw_select: str = "world"
 
 
 @dataclass

@@ -56,8 +56,11 @@ def reconstruction_loss(
     return pose_loss(pred, target, mask, per_sample) + leg_weight * leg_loss(pred, target, mask, legs, per_sample)
 
 
-def best_of_draws(per_draw: torch.Tensor, relax: float) -> torch.Tensor:
+def best_of_draws(per_draw: torch.Tensor, relax: float, select: torch.Tensor | None = None) -> torch.Tensor:
     """(draws, B) losses of one batch under different noise draws → scalar.
+
+    select (draws, B): scores that pick each window's draw instead of the losses themselves
+    (the loss of the picked draw is still what trains).
 
     Each window is trained through the draw that came closest to it (the rest get the
     small weight `relax`, so no output region is left untrained): implicit maximum
@@ -65,7 +68,8 @@ def best_of_draws(per_draw: torch.Tensor, relax: float) -> torch.Tensor:
     regression loss makes a network ignore its noise and predict the average pose; this
     one rewards covering the data with the spread of the noise.
     """
-    best = per_draw.min(dim=0).values
+    pick = (per_draw if select is None else select).argmin(dim=0)  # (B,)
+    best = per_draw.gather(0, pick[None]).squeeze(0)
     return ((1.0 - relax) * best + relax * per_draw.mean(dim=0)).mean()
 
 

@@ -14,7 +14,7 @@ import torch
 from torch import nn
 
 from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, TrajectoryPredictor
-from danceanyway.nets.layers import FeatureNorm
+from danceanyway.nets.layers import FeatureNorm, hip_heading, turn_about_up
 
 from . import losses as L
 from .configs import OptimConfig, TrainConfig
@@ -70,8 +70,9 @@ class BpsStage(Stage):
         self.models = {"bps": self.net}
         self.optimizers = {"bps": _adam(self.net, self.optim_cfg)}
 
-    def _per_draw(self, w: Windows, draws: int) -> torch.Tensor:
-        """Reconstruction loss of each window under `draws` noise draws: (draws, B)."""
+    def _per_draw(self, w: Windows, draws: int, body_scores: bool = False) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Reconstruction loss of each window under `draws` noise draws (draws, B), and with
+        body_scores the same loss on facing-removed poses (no gradient), to pick draws by."""
         c = self.cfg.bps
         mask = beat_mask(w)  # (B, K)
         seed_mask = mask * (w.beat_frames < c.seed_frames).float()
@@ -82,9 +83,16 @@ class BpsStage(Stage):
 
         pred = self.run["bps"](rep(w.audio), rep(w.beat_frames), rep(mask), rep(w.poses[:, :c.seed_frames]),
                                rep(seed_mask), noise)
-        per = L.reconstruction_loss(pred, rep(beat_targets(w)), rep(mask), self.legs, self.cfg.loss.leg_weight,
-                                    per_sample=True)
-        return per.reshape(draws, len(w))
+        target = rep(beat_targets(w))
+        per = L.reconstruction_loss(pred, target, rep(mask), self.legs, self.cfg.loss.leg_weight, per_sample=True)
+        body = None
+        if body_scores:
+            with torch.no_grad():
+                def facing_removed(p: torch.Tensor) -> torch.Tensor:
+                    return turn_about_up(p, hip_heading(p, self.net.hips).unsqueeze(-2))
+                body = L.reconstruction_loss(facing_removed(pred), facing_removed(target), rep(mask), self.legs,
+                                             self.cfg.loss.leg_weight, per_sample=True).reshape(draws, len(w))
+        return per.reshape(draws, len(w)), body
 
     def _loss(self, w: Windows) -> torch.Tensor:
         c = self.cfg.bps
@@ -99,7 +107,11 @@ class BpsStage(Stage):
 
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
         if self._draws() > 1:
-            loss = L.best_of_draws(self._per_draw(w, self._draws()), self.cfg.loss.bps_draw_relax)
+            select = getattr(self.cfg.loss, "bps_draw_select", "world")
+            if select not in ("world", "body"):
+                raise ValueError(f"loss.bps_draw_select {select!r}: should be world or body")
+            per, body = self._per_draw(w, self._draws(), body_scores=select == "body")
+            loss = L.best_of_draws(per, self.cfg.loss.bps_draw_relax, body)
         else:
             loss = self._loss(w)
         _update(loss, self.net, self.optimizers["bps"], self.optim_cfg.grad_clip)
@@ -108,7 +120,7 @@ class BpsStage(Stage):
     def val_losses(self, w: Windows) -> dict[str, float]:
         out = {"loss": self._loss(w).item()}  # one draw: the same figure whatever the config
         if self._draws() > 1:
-            out["best_of_draws"] = self._per_draw(w, self._draws()).min(dim=0).values.mean().item()
+            out["best_of_draws"] = self._per_draw(w, self._draws())[0].min(dim=0).values.mean().item()
         return out
 
 
