@@ -114,10 +114,10 @@ def test_ablation_no_bps_keeps_only_the_seed(dataset_root: Path) -> None:
 
 
 def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path, tmp_path: Path) -> None:
-    """--bps-draws 4: the loss falls, the run keeps the setting, and val logs the one-draw
+    """--set loss.bps_draws=4: the loss falls, the run keeps the setting, and val logs the one-draw
     loss (comparable with one-draw runs) beside the best-of-draws loss."""
     train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
-                "--run-name", "draws", "--bps-draws", "4", "--epochs", "10", "--no-progress"])
+                "--run-name", "draws", "--set", "loss.bps_draws=4", "--epochs", "10", "--no-progress"])
     ckpt = loop.load_checkpoint(tmp_path / "draws" / "bps" / "ckpt.pt")
     assert ckpt["config"].loss.bps_draws == 4 and ckpt["progress"].done
     rows = _rows(tmp_path / "draws" / "bps" / "train_losses.csv")
@@ -134,9 +134,9 @@ def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path,
     cfg.loss.bps_draw_select = "sideways"
     with pytest.raises(ValueError, match="world or body"):
         loop.train_stage("bps", cfg, load_dataset(dataset_root), "bad", tmp_path, max_steps=1, progress_bar=False)
-    with pytest.raises(SystemExit, match="at least 1"):
-        train_main(["--stage", "bps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
-                    "--bps-draws", "0", "--no-progress"])
+    cfg.loss.bps_draw_select, cfg.loss.bps_draws = "world", 0
+    with pytest.raises(ValueError, match="at least 1"):
+        loop.train_stage("bps", cfg, load_dataset(dataset_root), "none", tmp_path, max_steps=1, progress_bar=False)
 
 
 def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:

@@ -15,6 +15,7 @@ last frame (mean bone error 0.77 vs 0.51 on val), which shows as a jump every wi
 With canonical_heading (our addition) the seed is turned about the vertical axis so that
 its last frame's hip line points along +x, and the beat poses are turned back: BPS is
 then exactly equivariant to the dancer's facing instead of learning it from 28 sequences.
+Off in every preset: its val loss was lower and its dances stiller (MODEL_CARD.md).
 """
 from __future__ import annotations
 

@@ -11,12 +11,11 @@ causal self-attention mask and cross-attention to the encoder.
   one frame at a time at inference.
 The model card compares the two on root error and foot sliding.
 
-canonical_heading (our addition, on in the CPU config): the window is turned about the
+canonical_heading (our addition, off in every preset): the window is turned about the
 vertical axis so that its first frame's hip line points along +x, the displacements are
-predicted in that frame and turned back. The prediction is then exactly equivariant to
-the dancer's facing, which the network would otherwise have to learn from 28
-sequences; without it, uncertain directions average out and the root moves too slowly
-(on val, ground-truth poses in: 0.32 m/s predicted against 0.52 m/s true).
+predicted in that frame and turned back, so the prediction is exactly equivariant to the
+dancer's facing. Trained like the shipped predictor it did not move the root faster
+(val, ground-truth poses in: 0.31 m/s against 0.32, the data 0.52; MODEL_CARD.md).
 
 Displacements are predicted in units of the training data's
 per-axis std (a buffer) and returned in metres per frame; frame 0 is zero by

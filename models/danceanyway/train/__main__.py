@@ -29,10 +29,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--max-steps", type=int, default=None, help="stop (and checkpoint) after this many steps")
     p.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: the config's)")
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--bps-draws", type=int, default=None,
-                   help="BPS noise draws per window, trained through the best (default: the config's)")
     p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                   help="override one config field for a new run, e.g. bps.canonical_heading=true (repeatable)")
+                   help="override one config field for a new run, e.g. loss.bps_draws=16 (repeatable)")
     p.add_argument("--no-progress", action="store_true")
     return p.parse_args(argv)
 
@@ -76,10 +74,6 @@ def main(argv: list[str] | None = None) -> None:
         cfg = cfg.replace(run=dataclasses.replace(cfg.run, seed=args.seed))
     if args.threads is not None:
         cfg = cfg.replace(run=dataclasses.replace(cfg.run, threads=args.threads))
-    if args.bps_draws is not None:
-        if args.bps_draws < 1:
-            raise SystemExit("--bps-draws must be at least 1")
-        cfg = cfg.replace(loss=dataclasses.replace(cfg.loss, bps_draws=args.bps_draws))
     for assignment in args.set:
         override(cfg, assignment)
     if args.epochs is not None:

@@ -103,7 +103,10 @@ class BpsStage(Stage):
         return L.reconstruction_loss(pred, beat_targets(w), mask, self.legs, self.cfg.loss.leg_weight)
 
     def _draws(self) -> int:
-        return getattr(self.cfg.loss, "bps_draws", 1)  # older pickled configs: one draw
+        draws = getattr(self.cfg.loss, "bps_draws", 1)  # older pickled configs: one draw
+        if draws < 1:
+            raise ValueError(f"loss.bps_draws {draws}: should be at least 1")
+        return draws
 
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
         if self._draws() > 1:
