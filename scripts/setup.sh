@@ -4,6 +4,7 @@
 #   bash scripts/setup.sh            # both
 #   bash scripts/setup.sh chromium   # only Chromium
 #   bash scripts/setup.sh python     # only the venv
+#   bash scripts/setup.sh sox        # only SoX (the dataset build's tempo augmentation)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 want="${1:-all}"
@@ -15,6 +16,17 @@ setup_chromium() {
   [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+}
+
+# SoX (with MP3 support): the dataset build's tempo augmentation time-stretches the songs
+# (models/danceanyway/data/stretch.py), and its tests run it.
+setup_sox() {
+  if command -v sox >/dev/null && sox -h 2>/dev/null | grep -q 'AUDIO FILE FORMATS:.* mp3'; then return; fi
+  echo "setup: installing SoX with MP3 support (apt-get)…"
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq sox libsox-fmt-mp3 >/dev/null
 }
 
 setup_python() {
@@ -37,8 +49,9 @@ link_python_package() {
 }
 
 case "$want" in
-  all) setup_chromium; setup_python; link_python_package ;;
+  all) setup_chromium; setup_sox; setup_python; link_python_package ;;
   chromium) setup_chromium ;;
+  sox) setup_sox ;;
   python) setup_python; link_python_package ;;
-  *) echo "usage: scripts/setup.sh [all|chromium|python]" >&2; exit 2 ;;
+  *) echo "usage: scripts/setup.sh [all|chromium|sox|python]" >&2; exit 2 ;;
 esac

@@ -1,6 +1,8 @@
 """The whole build on a tiny synthetic Dance with Melody folder (with bad sequences)."""
 import json
 import os
+import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -143,10 +145,17 @@ def test_rebuilds_only_when_inputs_change(dataset, capsys):
     assert json.loads((out.parent / "latest.json").read_text())["build"] == out.name
     skel = config.data / "DANCE_W_1" / "skeletons.json"
     os.utime(skel, ns=(skel.stat().st_atime_ns, skel.stat().st_mtime_ns + 10**9))
+    assert build(config, progress=False) == out  # a new mtime, the same bytes: the same build
+    copy = config.data.parent / "elsewhere" / config.data.name
+    shutil.copytree(config.data, copy)  # another machine's copy of the data: the same id
+    assert build(replace(config, data=copy), progress=False) == out
+    moved = json.loads(skel.read_text())
+    moved["center"][0][0] += 0.5
+    skel.write_text(json.dumps(moved))
     rebuilt = build(config, progress=False)
     assert rebuilt != out and (out.parent / "latest").resolve() == rebuilt
     assert main(["--data", str(config.data), "--out", str(config.out), "--feature-cache",
-                 str(config.feature_cache)]) == 0
+                 str(config.feature_cache), "--tempo", ""]) == 0
     assert "dataset up to date" in capsys.readouterr().err
 
 

@@ -25,22 +25,31 @@ from tqdm import tqdm
 from . import aist, dwm
 from .buildid import build_id, config_json
 from .checks import bone_length_stats, side_check, side_verdict
-from .features import FeatureCache, feature_code_version
-from .motion import CM_PER_M
+from .features import FeatureCache, align_to_dance, feature_code_version
+from .floor import FloorConfig
+from .motion import CM_PER_M, MOTION_FPS, stretch_time
 from .outputs import write_build
 from .sequence import DanceSequence, process_sequence
 from .source import RawSequence, SkippedSequence
 from .splits import SplitConfig, split_by_genre, split_rule
+from .stretch import MARGIN_SECONDS, StretchJob, stretched_audio
 from .windows import WindowConfig
 
 DEFAULT_CACHE = Path("~/.cache/danceanyway")
+# The CLI's default: train on the song and dance played from 0.8× to 1.25× as fast
+# (issue 16: the dance must follow the tempo; ±5 % did not teach it).
+DEFAULT_TEMPO_FACTORS = (0.8, 0.9, 1.1, 1.25)
+TEMPO_SOURCES = ("audio", "features")
 
 
 @dataclass(frozen=True)
 class AugmentConfig:
     mirror: bool = True
-    tempo_factors: tuple[float, ...] = ()  # e.g. (0.95, 1.05): song and dance 5 % slower / faster
+    tempo_factors: tuple[float, ...] = ()  # e.g. (0.8, 1.25): song and dance 20 % slower / 25 % faster
     splits: tuple[str, ...] = ("train",)  # val/test stay as recorded
+    # "audio": the song time-stretched by SoX (pitch kept) and analysed again (stretch.py);
+    # "features": the feature rows resampled in time (the builds before issue 16).
+    tempo_source: str = "audio"
 
 
 @dataclass(frozen=True)
@@ -52,6 +61,7 @@ class BuildConfig:
     windows: WindowConfig = field(default_factory=WindowConfig)
     splits: SplitConfig = field(default_factory=SplitConfig)
     augment: AugmentConfig = field(default_factory=AugmentConfig)
+    floor: FloorConfig = field(default_factory=FloorConfig)
 
 
 @dataclass
@@ -61,6 +71,9 @@ class Loaded:
     skipped: list[dict[str, str]]
     fmt: str
     splits: dict[str, list[str]]
+    floor: dict[str, dict] = field(default_factory=dict)  # name → FloorFix.as_dict()
+    # name → its tempo-stretched copies from re-analysed audio (tempo_source "audio")
+    stretched: dict[str, list[DanceSequence]] = field(default_factory=dict)
 
 
 def _sources(config: BuildConfig) -> tuple[str, list[tuple[str, Callable[[], RawSequence]]]]:
@@ -84,15 +97,18 @@ def load_all(config: BuildConfig, code_version: str, progress: bool = True) -> L
         except SkippedSequence as skip:
             skipped.append({"name": skip.name, "reason": skip.reason})
     cache.prefetch([raw.audio_path for raw in raws], code_version, progress)
-    sequences, raw_by_name = [], {}
+    sequences, raw_by_name, floor = [], {}, {}
     for raw in raws:
         try:
             try:
                 features = cache.features_for(raw.audio_path, code_version)
             except (RuntimeError, ValueError, OSError) as err:
                 raise SkippedSequence(raw.name, f"feature extraction failed: {err}") from err
-            sequences.append(process_sequence(raw, features, config.windows.frames))
+            sequence, fix = process_sequence(raw, features, config.windows.frames, config.floor)
+            sequences.append(sequence)
             raw_by_name[raw.name] = raw
+            if fix is not None:
+                floor[raw.name] = fix.as_dict()
         except SkippedSequence as skip:
             skipped.append({"name": skip.name, "reason": skip.reason})
     if not sequences:
@@ -108,7 +124,41 @@ def load_all(config: BuildConfig, code_version: str, progress: bool = True) -> L
         sequences = [s for s in sequences if s.name in in_split]
     else:
         splits = split_by_genre({s.name: s.genre for s in sequences}, config.splits)
-    return Loaded(sequences=sequences, raw=raw_by_name, skipped=skipped, fmt=fmt, splits=splits)
+    loaded = Loaded(sequences=sequences, raw=raw_by_name, skipped=skipped, fmt=fmt, splits=splits, floor=floor)
+    aug = config.augment
+    if aug.tempo_factors and aug.tempo_source == "audio":
+        names = [n for split in aug.splits for n in splits.get(split, [])]
+        loaded.stretched = stretch_from_audio([s for s in sequences if s.name in names], raw_by_name, aug.tempo_factors,
+                                              config.feature_cache.expanduser(), cache, code_version, progress)
+    return loaded
+
+
+def stretch_from_audio(sequences: list[DanceSequence], raw: dict[str, RawSequence], factors: tuple[float, ...],
+                       cache_dir: Path, cache: FeatureCache, code_version: str,
+                       progress: bool) -> dict[str, list[DanceSequence]]:
+    """Each sequence played `factor` times faster: the song under it time-stretched by SoX
+    and analysed again by the feature engine, the motion resampled to match."""
+    jobs: dict[tuple[str, float], StretchJob] = {}
+    for seq in sequences:
+        offset = raw[seq.name].song_offset_seconds
+        start = max(0.0, offset - MARGIN_SECONDS)
+        duration = offset - start + seq.frames / MOTION_FPS + MARGIN_SECONDS
+        for factor in factors:
+            jobs[(seq.name, factor)] = StretchJob(raw[seq.name].audio_path, round(start, 3), round(duration, 3), factor)
+    wavs = stretched_audio(list(jobs.values()), cache_dir.parent / "stretched")
+    cache.prefetch(list(wavs.values()), code_version, progress)
+    out: dict[str, list[DanceSequence]] = {}
+    by_name = {s.name: s for s in sequences}
+    for (name, factor), job in jobs.items():
+        seq = by_name[name]
+        features = cache.features_for(wavs[job], code_version)
+        positions = stretch_time(seq.positions_m, factor)
+        aligned = align_to_dance(features, (raw[name].song_offset_seconds - job.start_seconds) / factor,
+                                 positions.shape[0])
+        out.setdefault(name, []).append(DanceSequence(
+            name=name, genre=seq.genre, audio_path=wavs[job], positions_m=positions[:aligned.frames],
+            audio=aligned.features, beat_times_seconds=aligned.beat_times_seconds, tempo_factor=factor))
+    return out
 
 
 def measurements(loaded: Loaded) -> tuple[dict, dict, dict]:
@@ -141,7 +191,7 @@ def build(config: BuildConfig, force: bool = False, progress: bool = True) -> Pa
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
-    meta = {"build": ident, "data": str(config.data), "format": loaded.fmt, "featureCodeVersion": code_version,
+    meta = {"build": ident, "data": str(config.data), "floor": loaded.floor, "format": loaded.fmt, "featureCodeVersion": code_version,
             "createdAt": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "splitRule": split_rule(config.splits) if loaded.fmt != "aist++" else
             "AIST++ official crossmodal splits minus ignore_list.txt",
@@ -174,7 +224,12 @@ def parse_args(argv: list[str] | None) -> tuple[BuildConfig, bool]:
     parser.add_argument("--stride", type=int, default=WindowConfig.stride, help="window stride, frames")
     parser.add_argument("--split-seed", type=int, default=SplitConfig.seed)
     parser.add_argument("--no-mirror", action="store_true", help="no left/right mirrored copies")
-    parser.add_argument("--tempo", type=str, default="", help="tempo factors, e.g. 0.95,1.05 (default none)")
+    parser.add_argument("--tempo", type=str, default=",".join(f"{t:g}" for t in DEFAULT_TEMPO_FACTORS),
+                        help="tempo factors of the train split's stretched copies, e.g. 0.8,1.25 "
+                             "('' for none; default %(default)s)")
+    parser.add_argument("--tempo-source", choices=TEMPO_SOURCES, default="audio",
+                        help="audio: SoX time-stretch + features again (default); features: resample the features")
+    parser.add_argument("--no-floor-level", action="store_true", help="keep the capture's floor as recorded")
     parser.add_argument("--force", action="store_true", help="rebuild even when the inputs are unchanged")
     args = parser.parse_args(argv)
     if args.stride < 1:
@@ -184,7 +239,9 @@ def parse_args(argv: list[str] | None) -> tuple[BuildConfig, bool]:
         parser.error(f"--tempo factors must be in [0.5, 2] and not 1, got {tempo}")
     config = BuildConfig(data=args.data, out=args.out, music=args.music, feature_cache=args.feature_cache,
                          windows=WindowConfig(stride=args.stride), splits=SplitConfig(seed=args.split_seed),
-                         augment=AugmentConfig(mirror=not args.no_mirror, tempo_factors=tempo))
+                         augment=AugmentConfig(mirror=not args.no_mirror, tempo_factors=tempo,
+                                               tempo_source=args.tempo_source),
+                         floor=FloorConfig(level=not args.no_floor_level))
     return config, args.force
 
 

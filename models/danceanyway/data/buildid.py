@@ -6,8 +6,11 @@ import hashlib
 import json
 from pathlib import Path
 
-# Paths that say where things live, not what is built: left out of the id.
-_LOCATION_FIELDS = ("out", "feature_cache")
+from .features import file_sha256
+
+# Paths that say where things live, not what is built: left out of the id (the input
+# files' contents are hashed instead, so a fresh clone on another machine gets the same id).
+_LOCATION_FIELDS = ("out", "feature_cache", "data", "music")
 
 
 def _plain(value: object) -> object:
@@ -35,11 +38,14 @@ def code_version() -> str:
 
 
 def build_id(files: list[Path], config: object, feature_version: str) -> str:
-    """16 hex digits over the input files' names, sizes and mtimes, config and code."""
+    """16 hex digits over the input files' names and contents, config and code.
+
+    Contents, not sizes and times: a copy of the data on another machine (other mtimes)
+    gives the same id, so a fresh clone's `npm run dataset` names the model card's build.
+    """
     digest = hashlib.sha256()
     for path in files:
-        stat = path.stat()
-        digest.update(f"{path.parent.name}/{path.name}:{stat.st_size}:{stat.st_mtime_ns}\n".encode())
+        digest.update(f"{path.parent.name}/{path.name}:{file_sha256(path)}\n".encode())
     digest.update(config_json(config).encode())
     digest.update(code_version().encode())
     digest.update(feature_version.encode())

@@ -22,12 +22,16 @@ if TYPE_CHECKING:
 SEED_BANK_STRIDE = 50  # frames between seed clips taken from one train sequence
 
 
-def variants(sequence: DanceSequence, split: str, config: "BuildConfig") -> list[DanceSequence]:
+def variants(sequence: DanceSequence, split: str, config: "BuildConfig",
+             stretched: dict[str, list[DanceSequence]] | None = None) -> list[DanceSequence]:
     """The recorded sequence plus its augmented copies for this split."""
     aug = config.augment
     if split not in aug.splits:
         return [sequence]
-    base = [sequence] + [sequence.stretch(t) for t in aug.tempo_factors]
+    if aug.tempo_source == "audio":
+        base = [sequence] + (stretched or {}).get(sequence.name, [])
+    else:
+        base = [sequence] + [sequence.stretch(t) for t in aug.tempo_factors]
     return base + ([s.mirror() for s in base] if aug.mirror else [])
 
 
@@ -39,7 +43,7 @@ def write_windows(folder: Path, loaded: "Loaded", config: "BuildConfig", progres
     for split in SPLITS:
         batches, truncated, dropped = [], 0, 0
         for name in loaded.splits[split]:
-            for variant in variants(by_name[name], split, config):
+            for variant in variants(by_name[name], split, config, loaded.stretched):
                 batch = cut_windows(variant, names.index(name), config.windows)
                 batches.append(batch.arrays)
                 truncated += batch.truncated

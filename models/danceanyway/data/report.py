@@ -22,6 +22,14 @@ def report_markdown(report: dict) -> str:
     lines += ["", f"Split rule: {report['splitRule']}", ""]
     for split, names in report["splits"].items():
         lines.append(f"- {split}: {', '.join(names) if names else '(none)'}")
+    if report.get("floor"):
+        lines += ["", "## Floor (floor.py: turned level, slow residual removed)", ""]
+        lines += _table(["name", "tilt °", "contact spread m before → after", "10 s mean range m before → after",
+                         "lowest foot within 3 cm, before → after"],
+                        [[n, f["tiltDegrees"], f"{f['before']['contactSpreadM']} → {f['after']['contactSpreadM']}",
+                          f"{f['before']['tenSecondMeanRangeM']} → {f['after']['tenSecondMeanRangeM']}",
+                          f"{f['before']['within3cm']:.0%} → {f['after']['within3cm']:.0%}"]
+                         for n, f in sorted(report["floor"].items())])
     lines += ["", "## Skipped", ""]
     lines += [f"- {s['name']}: {s['reason']}" for s in report["skipped"]] or ["(none)"]
     lines += ["", "## Sequences", ""]

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .features import FeatureFile, align_to_dance, frame_of
+from .floor import FloorConfig, FloorFix, level_floor
 from .motion import CM_PER_M, MOTION_FPS, poses_and_root, resample_motion, stretch_time
 from .skeleton import mirror_positions
 from .source import RawSequence, SkippedSequence
@@ -58,12 +59,17 @@ class DanceSequence:
                        tempo_factor=self.tempo_factor * tempo_factor)
 
 
-def process_sequence(raw: RawSequence, features: FeatureFile, min_frames: int) -> DanceSequence:
-    """Resample to 10 fps (low-pass), cm → m, align the song; SkippedSequence when unusable."""
+def process_sequence(raw: RawSequence, features: FeatureFile, min_frames: int,
+                     floor: FloorConfig = FloorConfig(level=False)) -> tuple[DanceSequence, FloorFix | None]:
+    """Resample to 10 fps (low-pass), cm → m, level the floor (floor.py), align the song;
+    SkippedSequence when unusable."""
     if raw.song_offset_seconds >= features.duration_seconds:
         raise SkippedSequence(raw.name, f"song offset {raw.song_offset_seconds:.2f} s is past the song's end "
                                         f"({features.duration_seconds:.2f} s)")
     positions = resample_motion(raw.positions_cm, raw.fps, MOTION_FPS) / CM_PER_M
+    fix = None
+    if floor.level:
+        positions, fix = level_floor(positions, MOTION_FPS, floor)
     try:
         aligned = align_to_dance(features, raw.song_offset_seconds, positions.shape[0])
     except ValueError as err:
@@ -78,4 +84,4 @@ def process_sequence(raw: RawSequence, features: FeatureFile, min_frames: int) -
         sequence.poses_and_root()
     except ValueError as err:
         raise SkippedSequence(raw.name, str(err)) from err
-    return sequence
+    return sequence, fix

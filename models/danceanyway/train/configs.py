@@ -50,6 +50,11 @@ class LossConfig:
     # beat pose (and its target) is turned to face +x, so that the body's configuration,
     # not its facing, decides which draw trains.
     bps_draw_select: str = "world"
+    # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
+    fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
+    moment_weight: float = 0.0  # RPS: per-joint RMS speed and mean |acceleration| vs the target's
+    traj_contact_weight: float = 0.0  # trajectory: the stance foot does not slide at GT contacts
+    traj_speed_weight: float = 0.0  # trajectory: mean horizontal root speed vs the target's
 
 
 @dataclass

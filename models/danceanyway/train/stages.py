@@ -17,6 +17,7 @@ from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerato
 from danceanyway.nets.layers import FeatureNorm, hip_heading, turn_about_up
 
 from . import losses as L
+from . import motion_losses as M
 from .configs import OptimConfig, TrainConfig
 from .data import Dataset, Windows, beat_mask, beat_targets, sparse_poses
 
@@ -48,8 +49,16 @@ class Stage(ABC):
         self.cfg = cfg
         self.optim_cfg = cfg.optim(self.name)
         self.legs = data.skeleton.leg_bones()
+        self.kin = M.Kinematics(data.skeleton) if data.skeleton.bone_lengths else None
         self.run: dict[str, nn.Module] = {}
         self.epoch = 0  # set by the loop before each epoch
+
+    def _weight(self, name: str) -> float:
+        """A LossConfig weight (0 in configs pickled before it existed); position terms need bone lengths."""
+        weight = float(getattr(self.cfg.loss, name, 0.0))
+        if weight and self.kin is None:
+            raise ValueError(f"loss.{name} = {weight} needs the skeleton's bone lengths (skeleton.json boneLengths)")
+        return weight
 
     @abstractmethod
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
@@ -85,6 +94,8 @@ class BpsStage(Stage):
                                rep(seed_mask), noise)
         target = rep(beat_targets(w))
         per = L.reconstruction_loss(pred, target, rep(mask), self.legs, self.cfg.loss.leg_weight, per_sample=True)
+        if self._weight("fk_weight"):
+            per = per + self._weight("fk_weight") * M.fk_position_loss(pred, target, rep(mask), self.kin, True)
         body = None
         if body_scores:
             with torch.no_grad():
@@ -100,7 +111,11 @@ class BpsStage(Stage):
         seed_mask = mask * (w.beat_frames < c.seed_frames).float()
         noise = torch.randn(len(w), c.max_beats, c.noise_dim, device=mask.device)
         pred = self.run["bps"](w.audio, w.beat_frames, mask, w.poses[:, :c.seed_frames], seed_mask, noise)
-        return L.reconstruction_loss(pred, beat_targets(w), mask, self.legs, self.cfg.loss.leg_weight)
+        target = beat_targets(w)
+        loss = L.reconstruction_loss(pred, target, mask, self.legs, self.cfg.loss.leg_weight)
+        if self._weight("fk_weight"):
+            loss = loss + self._weight("fk_weight") * M.fk_position_loss(pred, target, mask, self.kin)
+        return loss
 
     def _draws(self) -> int:
         draws = getattr(self.cfg.loss, "bps_draws", 1)  # older pickled configs: one draw
@@ -155,6 +170,14 @@ class RpsStage(Stage):
         rec = self._rec(pred, w)
         total = lc.rec_weight * rec
         out = {"rec": rec.item(), "adv": float("nan")}
+        if self._weight("fk_weight"):
+            fk = M.fk_position_loss(pred, w.poses, torch.ones(pred.shape[:2], device=pred.device), self.kin)
+            total = total + self._weight("fk_weight") * fk
+            out["fk"] = fk.item()
+        if self._weight("moment_weight"):
+            moment = M.moment_loss(pred, w.poses, self.kin)
+            total = total + self._weight("moment_weight") * moment
+            out["moment"] = moment.item()
         if adversarial:
             adv = L.generator_adv_loss(self.run["disc"](pred))
             total = total + lc.adv_weight * adv
@@ -176,7 +199,10 @@ class RpsStage(Stage):
 
     def val_losses(self, w: Windows) -> dict[str, float]:
         pred, _ = self._generate(w)
-        return {"rec": self._rec(pred, w).item()}
+        out = {"rec": self._rec(pred, w).item()}
+        if self.kin is not None:  # logged whatever the weights: how far the motion's energy is off
+            out["moment"] = M.moment_loss(pred, w.poses, self.kin).item()
+        return out
 
 
 class TrajStage(Stage):
@@ -195,8 +221,14 @@ class TrajStage(Stage):
 
     def _loss(self, w: Windows, teacher_forced: bool) -> torch.Tensor:
         teacher = w.root_disp if teacher_forced and self.autoregressive else None
-        pred = self.run[self.name](w.poses, teacher) / self.net.disp_std  # (B, T, 3) std units
-        return L.trajectory_loss(pred, w.root_disp / self.net.disp_std)
+        pred_m = self.run[self.name](w.poses, teacher)  # (B, T, 3) metres/frame
+        loss = L.trajectory_loss(pred_m / self.net.disp_std, w.root_disp / self.net.disp_std)
+        if self._weight("traj_contact_weight"):
+            loss = loss + self._weight("traj_contact_weight") * M.contact_slide_loss(
+                pred_m, w.poses, w.root_disp, self.kin, self.net.disp_std)
+        if self._weight("traj_speed_weight"):
+            loss = loss + self._weight("traj_speed_weight") * M.root_speed_loss(pred_m, w.root_disp, self.net.disp_std)
+        return loss
 
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
         loss = self._loss(w, teacher_forced=True)

@@ -1,0 +1,111 @@
+"""Loss terms on joint positions rather than bone directions (issue 16: dull, averaged motion).
+
+- `fk_position_loss`: L1 on root-relative joint positions rebuilt by forward kinematics,
+  so a thigh (0.48 m, moving every joint below it) weighs more than a 12 cm hand marker.
+- `moment_loss`: per window and joint, the RMS speed and the mean absolute acceleration
+  against the target's. A per-frame L1/L2 loss has the average motion as its optimum,
+  which for uncertain steps is a dancer who barely moves; matching the moments does not
+  (kinetic FID is built from these same energies).
+- `contact_slide_loss` (trajectory): where the ground truth has a stance foot in contact,
+  the predicted root displacement plus the foot's root-relative displacement (its world
+  displacement) should be zero horizontally: the root travels the way the stepping feet
+  carry it. Regression alone shrinks the root speed (0.32 m/s predicted from true poses
+  against 0.52 m/s).
+- `root_speed_loss` (trajectory): the window's mean horizontal root speed against the target's.
+
+Every term is a LossConfig switch (weight 0 = the paper's configuration).
+"""
+from __future__ import annotations
+
+import torch
+
+from danceanyway.nets import Skeleton
+
+# Foot speed under which a stance foot counts as in contact (EDGE's ~0.3 m/s; 10 fps frames).
+CONTACT_SPEED_M_PER_FRAME = 0.03
+# Speeds and accelerations are compared in units of this (m/frame at 10 fps): a typical
+# joint speed in the data, so the moment terms are O(1) when the motion is far off.
+MOMENT_SCALE_M_PER_FRAME = 0.05
+
+
+class Kinematics:
+    """Forward kinematics of unit bones with the dataset's mean bone lengths, as one matmul."""
+
+    def __init__(self, skeleton: Skeleton) -> None:
+        if not skeleton.bone_lengths:
+            raise ValueError("skeleton: bone lengths are needed for position losses (skeleton.json boneLengths)")
+        children = skeleton.bone_children
+        ancestry = torch.zeros(skeleton.num_joints, skeleton.num_bones)
+        for joint in range(skeleton.num_joints):
+            j = joint
+            while skeleton.parents[j] >= 0:
+                ancestry[joint, children.index(j)] = 1.0
+                j = skeleton.parents[j]
+        self.ancestry = ancestry * torch.tensor(skeleton.bone_lengths, dtype=torch.float32)[None]  # (J, bones)
+        feet = [[skeleton.joint(f"{side}_{p}") for p in ("ankle", "heel", "toe")] for side in ("right", "left")]
+        self.feet = torch.tensor(feet)  # (2 sides, 3 points)
+
+    def positions(self, poses: torch.Tensor) -> torch.Tensor:
+        """(B, T, bones, 3) unit bones → (B, T, J, 3) root-relative joints, metres."""
+        return torch.einsum("jb,ntbc->ntjc", self.ancestry.to(poses.device), poses)
+
+
+def fk_position_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, kin: Kinematics,
+                     per_sample: bool = False) -> torch.Tensor:
+    """Mean L1 of root-relative joint positions over the real frames/beats of mask (B, T)
+    (metres ×10, so it is O(0.1–1)); scalar or (B,)."""
+    diff = (kin.positions(pred) - kin.positions(target)).abs().mean(dim=(2, 3)) * 10.0  # (B, T)
+    if per_sample:
+        return (diff * mask).sum(1) / mask.sum(1).clamp_min(1.0)
+    return (diff * mask).sum() / mask.sum().clamp_min(1.0)
+
+
+def _moments(positions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B, T, J, 3) → per window and joint: RMS speed (B, J) and mean |acceleration| (B, J)."""
+    vel = positions[:, 1:] - positions[:, :-1]
+    acc = vel[:, 1:] - vel[:, :-1]
+    speed = (vel.square().sum(-1).mean(1) + 1e-10).sqrt()
+    return speed, acc.norm(dim=-1).mean(1)
+
+
+def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics) -> torch.Tensor:
+    """|RMS speed − target's| + |mean |acc| − target's|, per joint and window, in units of a
+    typical joint speed; poses (B, T, bones, 3)."""
+    sp, ap = _moments(kin.positions(pred))
+    st, at = _moments(kin.positions(target))
+    return ((sp - st).abs() + (ap - at).abs()).mean() / MOMENT_SCALE_M_PER_FRAME
+
+
+def stance_contacts(poses: torch.Tensor, root_disp: torch.Tensor, kin: Kinematics) -> tuple[torch.Tensor, torch.Tensor]:
+    """The stance foot's root-relative horizontal displacement per frame (B, T−1, 2) and
+    whether it is in contact (B, T−1): the lower foot, moving under the contact speed in
+    the world. From the ground truth (no gradient)."""
+    with torch.no_grad():
+        pos = kin.positions(poses)  # (B, T, J, 3)
+        feet = pos[:, :, kin.feet.to(poses.device)]  # (B, T, 2, 3, 3)
+        foot = feet.mean(dim=3)  # (B, T, 2, 3) the mean of ankle, heel and toe per side
+        stance = feet[..., 1].amin(dim=3).argmin(dim=2)  # (B, T) the side with the lower point
+        rel = foot[:, 1:] - foot[:, :-1]  # (B, T−1, 2, 3)
+        world = rel + root_disp[:, 1:, None]  # world displacement of each foot
+        side = stance[:, 1:, None, None].expand(-1, -1, 1, 3)
+        rel_stance = rel.gather(2, side).squeeze(2)[..., [0, 2]]
+        world_stance = world.gather(2, side).squeeze(2)[..., [0, 2]]
+        contact = world_stance.norm(dim=-1) < CONTACT_SPEED_M_PER_FRAME
+    return rel_stance, contact.float()
+
+
+def contact_slide_loss(pred_disp: torch.Tensor, poses: torch.Tensor, root_disp: torch.Tensor, kin: Kinematics,
+                       disp_std: torch.Tensor) -> torch.Tensor:
+    """Mean |horizontal world displacement| of the stance foot at the ground truth's contact
+    frames, with the predicted root; in the displacement's std units. pred_disp (B, T, 3)."""
+    rel, contact = stance_contacts(poses, root_disp, kin)
+    slide = (pred_disp[:, 1:, [0, 2]] + rel) / disp_std[[0, 2]].to(pred_disp.device)
+    return (slide.norm(dim=-1) * contact).sum() / contact.sum().clamp_min(1.0)
+
+
+def root_speed_loss(pred_disp: torch.Tensor, root_disp: torch.Tensor, disp_std: torch.Tensor) -> torch.Tensor:
+    """|mean horizontal root speed − target's| per window, in std units."""
+    scale = disp_std[[0, 2]].norm().to(pred_disp.device)
+    speed_p = pred_disp[:, 1:, [0, 2]].norm(dim=-1).mean(1)
+    speed_t = root_disp[:, 1:, [0, 2]].norm(dim=-1).mean(1)
+    return (speed_p - speed_t).abs().mean() / scale
