@@ -181,3 +181,24 @@ def test_a_second_trainer_of_the_same_run_is_refused(dataset_root: Path, tmp_pat
         with pytest.raises(RuntimeError, match="being trained by another process"):
             loop.train_stage("bps", tiny(), load_dataset(dataset_root), "busy", tmp_path, max_steps=1, progress_bar=False)
     loop.train_stage("bps", tiny(), load_dataset(dataset_root), "busy", tmp_path, max_steps=1, progress_bar=False)
+
+
+def test_position_loss_terms_train_every_stage(dataset_root: Path, tmp_path: Path) -> None:
+    """The issue-16 switches (FK positions, moments, contact slide, root speed) run in each
+    stage, are logged, keep the run's config, and leave the losses finite and falling."""
+    terms = ["--set", "loss.fk_weight=0.1", "--set", "loss.moment_weight=0.05",
+             "--set", "loss.traj_contact_weight=0.5", "--set", "loss.traj_speed_weight=0.5"]
+    for stage in ("bps", "rps", "traj"):
+        train_main(["--stage", stage, "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                    "--run-name", "pos", "--epochs", "6", "--no-progress", *terms])
+        ckpt = loop.load_checkpoint(tmp_path / "pos" / stage / "ckpt.pt")
+        assert ckpt["config"].loss.moment_weight == 0.05 and ckpt["progress"].done
+    rps = _rows(tmp_path / "pos" / "rps" / "train_losses.csv")
+    assert all(np.isfinite(float(r["fk"])) and np.isfinite(float(r["moment"])) for r in rps)
+    val = _rows(tmp_path / "pos" / "rps" / "val_losses.csv")
+    assert all(np.isfinite(float(r["moment"])) for r in val)
+    for stage, column in (("bps", "loss"), ("traj", "loss")):
+        rows = _rows(tmp_path / "pos" / stage / "train_losses.csv")
+        first = sum(float(r[column]) for r in rows[:3]) / 3
+        last = sum(float(r[column]) for r in rows[-3:]) / 3
+        assert np.isfinite(last) and last < first, (stage, first, last)
