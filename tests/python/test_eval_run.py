@@ -25,7 +25,7 @@ def run(tmp_path_factory):
             "--runs", str(root / "runs"),
             "--songs", str(root / "songs"), "--features-cache", str(root / "features"),
             "--out", str(root / "results.json"), "--card", str(card),
-            "--threads", "1"]
+            "--figures", str(root / "figures"), "--threads", "1"]
     main(args)
     first = card.read_text()
     main(args)  # a second run replaces the section instead of appending another
@@ -42,6 +42,29 @@ def test_table_has_every_row_and_notes_the_missing_ablations(run):
     for name in ("Ground truth", "DanceAnyWay (full)", "Still mean pose"):
         for key in ("fid_k", "fid_g", "div_k", "div_g", "bas", "pfc", "fid_k_2d", "div_k_2d", "bas_2d"):
             assert rows[name][key] is not None, (name, key)
+
+
+def test_movement_of_every_scored_model_against_the_ground_truth(run):
+    results, _, card = run
+    movement = results["movement"]
+    assert sorted(movement["models"]) == ["full", "no-rtc"]  # the models that were scored
+    (waltz,) = movement["models"]["full"]  # the tiny dataset's songs are all "waltz"
+    assert waltz["genre"] == "waltz" and waltz["songs"] == results["dataset"]["test"]
+    truth_speed = waltz["truth"]["jointSpeed"]
+    assert truth_speed > 0 and waltz["ratios"]["jointSpeed"] == waltz["generated"]["jointSpeed"] / truth_speed
+    assert set(waltz["pass"]) == set(movement["measures"]) == set(movement["goals"])
+    assert "| joint speed (root-relative) | 0.8–1.25× |" in card
+
+
+def test_figures_are_written_and_linked_from_the_card(run):
+    results, _, card = run
+    figures = results["figures"]
+    assert [p.split("/")[-1] for p in figures] == ["contact-te0.png", "joint-speed.png"]
+    for p in figures:
+        with open(p, "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert "![contact-te0](figures/contact-te0.png)" in card  # relative to the card's folder
+    assert "![joint-speed](figures/joint-speed.png)" in card
 
 
 def test_an_ablation_run_that_fails_to_export_is_logged_not_fatal(run):

@@ -1,8 +1,9 @@
 """`npm run eval`: the paper's Table 1 on our held-out test sequences, baselines and extras.
 
 python -m danceanyway.eval.run [--dataset DIR] [--models public/models]
-    [--exports ~/.cache/danceanyway/exports] [--out models/eval/results.json]
-    [--card models/MODEL_CARD.md] [--quick]
+    [--exports ~/.cache/danceanyway/exports] [--out models/eval/results.json (val: results-val.json)]
+    [--card models/MODEL_CARD.md] [--figures models/eval/figures | --no-figures] [--quick]
+    [--split test|val]
 
 Rows: the test split's ground truth; the full model (public/models); the ablations
 −BPS, −RTC, −rand. from <exports>/<variant>/ (a folder named no-bps, no-rtc, no-rand,
@@ -10,7 +11,10 @@ or ending in -no-bps etc.); a finished ablation run <runs>/<config>-<variant> wi
 export is exported there first (`python -m danceanyway.export --run-name <config>
 --rps-run <config>-<variant>`); those not trained are listed as such; the baselines.
 Extras (full model): tempo scaling, tempo shift (public/songs/tempo-jump.*), seeds,
-window joins; 2D keypoint metrics are columns of the table.
+window joins; 2D keypoint metrics are columns of the table. Movement (movement.py): joint
+speed, acceleration, root speed, knee bend and joint-group speeds of every model against
+the ground truth, per genre; figures (figures.py): contact sheets and joint speed over
+time of the full model, written on the test split (on val only with --figures).
 """
 from __future__ import annotations
 
@@ -29,8 +33,10 @@ import numpy as np
 
 from .baselines import random_training_clips, still_mean_pose, wrong_song_beats
 from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, seed_diversity, tempo_scaling
+from .figures import FigureConfig, write_figures
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
+from .movement import MEASURES, MovementGoals, compare, genre_of
 from .report import goal_check, markdown, write_card_section, write_json
 from .sequences import Dataset, Sequence, SongFeatures, load_feature_dir, open_dataset
 from .table import Reference, TableConfig, make_reference, score_row
@@ -51,6 +57,7 @@ class RunConfig:
     features_cache: Path = CACHE / "eval" / "features"
     out: Path = REPO / "models" / "eval" / "results.json"
     card: Path | None = REPO / "models" / "MODEL_CARD.md"  # None: JSON only
+    figures: Path | None = REPO / "models" / "eval" / "figures"  # None: no pictures
     threads: int = 2
     noise_seed: int = 0
     max_song_seconds: float | None = None  # cut every test song (quick runs)
@@ -61,6 +68,8 @@ class RunConfig:
     split: str = "test"
     table: TableConfig = field(default_factory=TableConfig)
     extras: ExtrasConfig = field(default_factory=ExtrasConfig)
+    figure: FigureConfig = field(default_factory=FigureConfig)
+    movement: MovementGoals = field(default_factory=MovementGoals)
 
 
 def _cut(seq: Sequence, seconds: float | None, fps: float) -> Sequence:
@@ -120,8 +129,9 @@ def dance_all(model: DanceModel, test: list[Sequence], cfg: RunConfig) -> list[n
 
 def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Reference, cfg: RunConfig,
                silence: np.ndarray | None, bone_lengths_m: np.ndarray,
-               log: list[str]) -> tuple[list[dict], dict, DanceModel | None]:
-    rows, infos, full = [], {}, None
+               log: list[str]) -> tuple[list[dict], dict, DanceModel | None, dict[str, list[np.ndarray]]]:
+    """The full model's and the ablations' rows, their infos, the full model and every variant's dances."""
+    rows, infos, full, dances = [], {}, None, {}
     has_full = (cfg.models / "spec.json").is_file()
     config = json.loads((cfg.models / "spec.json").read_text()).get("training", {}).get("config") if has_full else None
     candidates = [("full", "DanceAnyWay (full)", cfg.models if has_full else None)]
@@ -144,14 +154,32 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
         if gap > 1e-3:
             log.append(f"{label}: spec.json bone lengths differ from the dataset's by up to {gap * 100:.1f} cm "
                        "(placeholder lengths?); its dances are rebuilt with the dataset's")
+        dances[variant] = dance_all(model, test, cfg)
         row = {"name": label, "kind": "model" if variant == "full" else "ablation", "variant": variant,
-               **score_row(dance_all(model, test, cfg), beats, reference, cfg.table)}
+               **score_row(dances[variant], beats, reference, cfg.table)}
         rows.append(row)
         infos[variant] = model_info(model)
         log.append(f"{label}: {folder} scored in {time.perf_counter() - started:.1f} s")
         if variant == "full":
             full = model
-    return rows, infos, full
+    return rows, infos, full, dances
+
+
+def movement_and_figures(test: list[Sequence], truth: list[np.ndarray], dances: dict[str, list[np.ndarray]],
+                         cfg: RunConfig, log: list[str]) -> tuple[dict, list[str]]:
+    """Issue 16's movement measures for every scored variant, and the full model's figures."""
+    names = [s.name for s in test]
+    genres = [genre_of(s.name, s.genre) for s in test]
+    movement = {"goals": cfg.movement.describe(), "measures": list(MEASURES),
+                "models": {v: compare(names, genres, truth, d, cfg.movement) for v, d in dances.items()}}
+    figures: list[str] = []
+    if cfg.figures is not None and "full" in dances:
+        started = time.perf_counter()
+        paths = write_figures(cfg.figures, names, genres, truth, dances["full"], cfg.figure)
+        figures = [str(p.resolve().relative_to(REPO)) if p.resolve().is_relative_to(REPO) else str(p.resolve())
+                   for p in paths]
+        log.append(f"figures: {len(paths)} PNGs in {cfg.figures} in {time.perf_counter() - started:.1f} s")
+    return movement, figures
 
 
 def baseline_rows(test: list[Sequence], train: list[Sequence], dataset: Dataset, reference: Reference,
@@ -281,10 +309,11 @@ def evaluate(cfg: RunConfig) -> dict:
                          f"({cfg.split} {len(test)}, train {len(train)})")
     reference = make_reference([s.positions(dataset.bone_lengths_m) for s in train], cfg.table)
     beats = [s.beat_frames for s in test]
-    rows = [{"name": "Ground truth", "kind": "ground truth",
-             **score_row([s.positions(dataset.bone_lengths_m) for s in test], beats, reference, cfg.table)}]
+    truth = [s.positions(dataset.bone_lengths_m) for s in test]
+    rows = [{"name": "Ground truth", "kind": "ground truth", **score_row(truth, beats, reference, cfg.table)}]
     silence = silence_row(cfg, log)
-    models, infos, full = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
+    models, infos, full, dances = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
+    movement, figures = movement_and_figures(test, truth, dances, cfg, log)
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
     extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
     if full is not None and cfg.run_extras:
@@ -310,7 +339,8 @@ def evaluate(cfg: RunConfig) -> dict:
                    "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
                    "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,
                    "cameraDistanceM": cfg.table.camera.distance_m, "maxSongSeconds": cfg.max_song_seconds},
-        "models": infos, "table": rows, "goal": goal_check(rows), "extras": extras, "extrasSummary": summary,
+        "models": infos, "table": rows, "goal": goal_check(rows), "movement": movement, "figures": figures,
+        "extras": extras, "extrasSummary": summary,
     }
     return results
 
@@ -325,9 +355,13 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
     p.add_argument("--runs", type=Path, default=d.runs, help="training runs (finished ablations get exported)")
     p.add_argument("--songs", type=Path, default=d.songs)
     p.add_argument("--features-cache", type=Path, default=d.features_cache, help="TS feature folders (silence, tempo-jump)")
-    p.add_argument("--out", type=Path, default=d.out)
+    p.add_argument("--out", type=Path, default=None,
+                   help=f"results JSON (default {d.out}; with --split val {d.out.with_name('results-val.json')})")
     p.add_argument("--card", type=Path, default=d.card)
     p.add_argument("--no-card", action="store_true", help="write the JSON only")
+    p.add_argument("--figures", type=Path, default=None,
+                   help=f"folder of the PNG figures (default on the test split: {d.figures}; on val: none)")
+    p.add_argument("--no-figures", action="store_true", help="draw no figures")
     p.add_argument("--threads", type=int, default=d.threads)
     p.add_argument("--seed", type=int, default=d.noise_seed)
     p.add_argument("--quick", action="store_true", help="cut songs to 30 s, 3 seeds (a smoke run)")
@@ -336,8 +370,10 @@ def parse_args(argv: list[str] | None = None) -> RunConfig:
                    help="songs to score; val is for choosing between variants and never writes the card")
     a = p.parse_args(argv)
     cfg = RunConfig(dataset=a.dataset, models=a.models, exports=a.exports, runs=a.runs, songs=a.songs,
-                    features_cache=a.features_cache, out=a.out,
+                    features_cache=a.features_cache,
+                    out=a.out or (d.out if a.split == "test" else d.out.with_name("results-val.json")),
                     card=None if a.no_card or a.split != "test" else a.card, threads=a.threads,
+                    figures=None if a.no_figures else a.figures or (d.figures if a.split == "test" else None),
                     noise_seed=a.seed, run_extras=not a.no_extras, split=a.split)
     if a.quick:
         cfg = replace(cfg, max_song_seconds=30.0, extras_song_seconds=30.0, extras=replace(cfg.extras, seeds=3))
@@ -351,7 +387,7 @@ def main(argv: list[str] | None = None) -> None:
     except (FileNotFoundError, ValueError) as err:  # missing dataset / models, malformed files
         raise SystemExit(f"eval: {err}") from None
     write_json(cfg.out, results)
-    table = markdown(results)
+    table = markdown(results, cfg.card)
     if cfg.card is not None:
         write_card_section(cfg.card, table)
     print(table)
