@@ -113,11 +113,12 @@ def _stick_row(ax, motion: np.ndarray, frames: np.ndarray, label: str, cfg: Figu
         shift = np.array([col * pitch - root_u[k], 0.0])
         segments += [view[k, [parent, child]] + shift for parent, child, _ in bones]
         colours += [colour for _, _, colour in bones]
-        trails.append(np.stack([root_u[: k + 1] + shift[0], np.full(k + 1, floor - 0.05)], axis=1))
+        trail = np.clip(root_u[: k + 1] + shift[0], col * pitch - cfg.panel_half_width_m,
+                        col * pitch + cfg.panel_half_width_m)  # inside its own panel
+        trails.append(np.stack([trail, np.full(k + 1, floor - 0.05)], axis=1))
         heads.append(view[k, [joint_index("head_a"), joint_index("head_b")]].mean(axis=0) + shift)
     clip = (-cfg.panel_half_width_m, len(frames) * pitch - cfg.panel_half_width_m)
-    ax.add_collection(LineCollection([np.clip(t, [clip[0], -np.inf], [clip[1], np.inf]) for t in trails],
-                                     colors="#404040", linewidths=1.2, linestyles=":"))
+    ax.add_collection(LineCollection(trails, colors="#404040", linewidths=1.2, linestyles=":"))
     ax.add_collection(LineCollection(segments, colors=colours, linewidths=1.6))
     heads_xy = np.array(heads)
     ax.plot(heads_xy[:, 0], heads_xy[:, 1], "o", color=CENTRE_COLOUR, ms=5)
@@ -173,6 +174,7 @@ def speed_plot(path: Path, names: list[str], truth: list[np.ndarray], generated:
             ax.set_ylabel("m/s", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_ylim(bottom=0)
+            ax.set_xlim(0, max(len(m) for m in truth) / cfg.fps)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     for ax in axes[-1]:
         ax.set_xlabel("song time (s)", fontsize=8)

@@ -178,7 +178,7 @@ def movement_and_figures(test: list[Sequence], truth: list[np.ndarray], dances: 
         paths = write_figures(cfg.figures, names, genres, truth, dances["full"], cfg.figure)
         figures = [str(p.resolve().relative_to(REPO)) if p.resolve().is_relative_to(REPO) else str(p.resolve())
                    for p in paths]
-        log.append(f"figures: {len(paths)} PNGs in {cfg.figures} in {time.perf_counter() - started:.1f} s")
+        log.append(f"figures: {len(paths)} PNGs in {Path(figures[0]).parent} in {time.perf_counter() - started:.1f} s")
     return movement, figures
 
 
