@@ -5,7 +5,7 @@ import shutil
 import numpy as np
 import pytest
 
-from danceanyway.eval.report import BEGIN, END, write_card_section
+from danceanyway.eval.report import BEGIN, END, FIGURES, FIGURES_HEADING, write_card_section
 from danceanyway.eval.run import main
 from eval_fixtures import write_tiny_dataset, write_tiny_export
 
@@ -65,6 +65,9 @@ def test_figures_are_written_and_linked_from_the_card(run):
             assert f.read(8) == b"\x89PNG\r\n\x1a\n"
     assert "![contact-te0](figures/contact-te0.png)" in card  # relative to the card's folder
     assert "![joint-speed](figures/joint-speed.png)" in card
+    # people look before they read: the pictures come before the tables, after the card's own text
+    assert card.index("Training notes") < card.index(FIGURES_HEADING) < card.index(FIGURES[0]) < card.index(BEGIN)
+    assert card.count(FIGURES[0]) == 1 and card.index("![joint-speed]") < card.index(FIGURES[1])
 
 
 def test_an_ablation_run_that_fails_to_export_is_logged_not_fatal(run):
@@ -108,6 +111,15 @@ def test_card_section_replaces_only_its_markers(tmp_path):
     card.write_text(f"top\n{BEGIN}\nold\n{END}\nbottom\n")
     write_card_section(card, "new")
     assert card.read_text() == f"top\n{BEGIN}\nnew\n{END}\nbottom\n"
+
+
+def test_a_first_section_goes_before_the_cards_first_heading(tmp_path):
+    card = tmp_path / "card.md"
+    card.write_text("# Card\n\nintro\n\n## Data\n\ntext\n")
+    write_card_section(card, "pictures", "## Look", FIGURES, first=True)
+    assert card.read_text() == f"# Card\n\nintro\n\n## Look\n\n{FIGURES[0]}\npictures\n{FIGURES[1]}\n\n## Data\n\ntext\n"
+    write_card_section(card, "new pictures", "## Look", FIGURES, first=True)
+    assert card.read_text().count("## Look") == 1 and "new pictures" in card.read_text()
 
 
 def test_missing_dataset_is_a_clear_error(tmp_path):

@@ -175,3 +175,10 @@ def compare(names: list[str], genres: list[str], truth: list[np.ndarray], genera
                      "truth": t, "generated": g, "ratios": ratios, "pass": passed,
                      "corePass": all(passed[m] for m in CORE_MEASURES)})
     return rows
+
+
+def compare_models(names: list[str], genres: list[str], truth: list[np.ndarray],
+                   dances: dict[str, list[np.ndarray]], goals: MovementGoals = MovementGoals()) -> dict:
+    """compare() for every model's dances (variant → motions), with the goals and measure order."""
+    return {"goals": goals.describe(), "measures": list(MEASURES),
+            "models": {variant: compare(names, genres, truth, d, goals) for variant, d in dances.items()}}

@@ -11,10 +11,9 @@ or ending in -no-bps etc.); a finished ablation run <runs>/<config>-<variant> wi
 export is exported there first (`python -m danceanyway.export --run-name <config>
 --rps-run <config>-<variant>`); those not trained are listed as such; the baselines.
 Extras (full model): tempo scaling, tempo shift (public/songs/tempo-jump.*), seeds,
-window joins; 2D keypoint metrics are columns of the table. Movement (movement.py): joint
-speed, acceleration, root speed, knee bend and joint-group speeds of every model against
-the ground truth, per genre; figures (figures.py): contact sheets and joint speed over
-time of the full model, written on the test split (on val only with --figures).
+window joins; 2D keypoint metrics are columns of the table. Movement per genre of every
+model against the ground truth (movement.py); the full model's figures (figures.py), drawn
+on the test split (on val only with --figures).
 """
 from __future__ import annotations
 
@@ -36,8 +35,10 @@ from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, se
 from .figures import FigureConfig, write_figures
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
-from .movement import MEASURES, MovementGoals, compare, genre_of
-from .report import goal_check, markdown, write_card_section, write_json
+from .movement import MovementGoals, compare_models, genre_of
+from .report import (
+    FIGURES, FIGURES_HEADING, figures_markdown, goal_check, markdown, write_card_section, write_json,
+)
 from .sequences import Dataset, Sequence, SongFeatures, load_feature_dir, open_dataset
 from .table import Reference, TableConfig, make_reference, score_row
 
@@ -170,8 +171,7 @@ def movement_and_figures(test: list[Sequence], truth: list[np.ndarray], dances: 
     """Issue 16's movement measures for every scored variant, and the full model's figures."""
     names = [s.name for s in test]
     genres = [genre_of(s.name, s.genre) for s in test]
-    movement = {"goals": cfg.movement.describe(), "measures": list(MEASURES),
-                "models": {v: compare(names, genres, truth, d, cfg.movement) for v, d in dances.items()}}
+    movement = compare_models(names, genres, truth, dances, cfg.movement)
     figures: list[str] = []
     if cfg.figures is not None and "full" in dances:
         started = time.perf_counter()
@@ -387,9 +387,11 @@ def main(argv: list[str] | None = None) -> None:
     except (FileNotFoundError, ValueError) as err:  # missing dataset / models, malformed files
         raise SystemExit(f"eval: {err}") from None
     write_json(cfg.out, results)
-    table = markdown(results, cfg.card)
+    table = markdown(results)
     if cfg.card is not None:
         write_card_section(cfg.card, table)
+        if results["figures"]:  # without new figures the block keeps the last drawn ones
+            write_card_section(cfg.card, figures_markdown(results, cfg.card), FIGURES_HEADING, FIGURES, first=True)
     print(table)
     print(f"\nwrote {cfg.out}" + (f" and the eval section of {cfg.card}" if cfg.card is not None else ""))
 
