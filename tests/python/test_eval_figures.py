@@ -63,6 +63,6 @@ def test_write_figures_makes_one_sheet_per_genre_and_the_speed_plot(tmp_path):
     cfg = FigureConfig()
     assert sheet.shape[1] == round(1.25 * 9 * cfg.dpi)  # 9 times side by side
     assert 2.5 * cfg.dpi < sheet.shape[0] < 5 * cfg.dpi  # two rows of 2 m-tall panels
-    assert plot.shape[:2] == (round((1.7 * 3 + 0.6) * cfg.dpi), 10 * cfg.dpi)  # a row per song
+    assert plot.shape[:2] == (round((1.7 * 3 + 0.8) * cfg.dpi), 10 * cfg.dpi)  # a row per song
     top, bottom = sheet[: sheet.shape[0] // 2], sheet[sheet.shape[0] // 2 :]
     assert not np.array_equal(top, bottom)  # the rows draw different motions

@@ -162,7 +162,7 @@ def speed_plot(path: Path, names: list[str], truth: list[np.ndarray], generated:
     plt = _pyplot()
     everything = [j for j in range(truth[0].shape[1]) if j != ROOT_JOINT]
     legs = [joint_index(n) for g in ("knees", "ankles", "feet") for n in JOINT_GROUPS[g]]
-    fig, axes = plt.subplots(len(names), 2, figsize=(10, 1.7 * len(names) + 0.6), dpi=cfg.dpi,
+    fig, axes = plt.subplots(len(names), 2, figsize=(10, 1.7 * len(names) + 0.8), dpi=cfg.dpi,
                              squeeze=False, sharex=True)
     for row, (name, t, g) in enumerate(zip(names, truth, generated)):
         for col, (joints, what) in enumerate(((everything, "all joints"), (legs, "legs"))):
@@ -179,7 +179,9 @@ def speed_plot(path: Path, names: list[str], truth: list[np.ndarray], generated:
     for ax in axes[-1]:
         ax.set_xlabel("song time (s)", fontsize=8)
     fig.suptitle("Root-relative mean joint speed", fontsize=10)
-    fig.tight_layout()
+    height_in = fig.get_figheight()  # fixed margins: tight_layout would cost as much as the drawing
+    fig.subplots_adjust(left=0.07, right=0.99, top=1 - 0.65 / height_in, bottom=0.45 / height_in, hspace=0.45,
+                        wspace=0.15)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)
