@@ -94,6 +94,11 @@ def definitions(results: dict) -> list[str]:
         "- Baselines: the test dances paired with the next test song's beats; random 10 s training clips "
         "(drawn from the FID reference set, so their FID only measures sampling noise); the mean training pose "
         "held still.",
+        "- Movement: positions relative to the root (the waist) for joint and group speeds |Δq|·fps and "
+        "accelerations |q[t+1] − 2q[t] + q[t−1]|·fps², averaged over the other 22 joints (or the group's) and "
+        "all frames; root speed: the root's horizontal |Δ(x, z)|·fps; knee bend 1 − cos(hip→knee, knee→ankle) "
+        "of both legs, its range the 95th minus the 5th percentile; frames of a genre's songs pooled (genre from "
+        "the name DANCE_G_n, G = C, R, T or W), each value generated / ground truth on the same songs.",
     ]
 
 
