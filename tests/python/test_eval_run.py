@@ -5,7 +5,7 @@ import shutil
 import numpy as np
 import pytest
 
-from danceanyway.eval.report import BEGIN, END, write_card_section
+from danceanyway.eval.report import BEGIN, END, FIGURES, FIGURES_HEADING, write_card_section
 from danceanyway.eval.run import main
 from eval_fixtures import write_tiny_dataset, write_tiny_export
 
@@ -25,7 +25,7 @@ def run(tmp_path_factory):
             "--runs", str(root / "runs"),
             "--songs", str(root / "songs"), "--features-cache", str(root / "features"),
             "--out", str(root / "results.json"), "--card", str(card),
-            "--threads", "1"]
+            "--figures", str(root / "figures"), "--threads", "1"]
     main(args)
     first = card.read_text()
     main(args)  # a second run replaces the section instead of appending another
@@ -42,6 +42,32 @@ def test_table_has_every_row_and_notes_the_missing_ablations(run):
     for name in ("Ground truth", "DanceAnyWay (full)", "Still mean pose"):
         for key in ("fid_k", "fid_g", "div_k", "div_g", "bas", "pfc", "fid_k_2d", "div_k_2d", "bas_2d"):
             assert rows[name][key] is not None, (name, key)
+
+
+def test_movement_of_every_scored_model_against_the_ground_truth(run):
+    results, _, card = run
+    movement = results["movement"]
+    assert sorted(movement["models"]) == ["full", "no-rtc"]  # the models that were scored
+    (waltz,) = movement["models"]["full"]  # the tiny dataset's songs are all "waltz"
+    assert waltz["genre"] == "waltz" and waltz["songs"] == results["dataset"]["test"]
+    truth_speed = waltz["truth"]["jointSpeed"]
+    assert truth_speed > 0 and waltz["ratios"]["jointSpeed"] == waltz["generated"]["jointSpeed"] / truth_speed
+    assert set(waltz["pass"]) == set(movement["measures"]) == set(movement["goals"])
+    assert "| joint speed (root-relative) | 0.8–1.25× |" in card
+
+
+def test_figures_are_written_and_linked_from_the_card(run):
+    results, _, card = run
+    figures = results["figures"]
+    assert [p.split("/")[-1] for p in figures] == ["contact-te0.png", "joint-speed.png"]
+    for p in figures:
+        with open(p, "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert "![contact-te0](figures/contact-te0.png)" in card  # relative to the card's folder
+    assert "![joint-speed](figures/joint-speed.png)" in card
+    # people look before they read: the pictures come before the tables, after the card's own text
+    assert card.index("Training notes") < card.index(FIGURES_HEADING) < card.index(FIGURES[0]) < card.index(BEGIN)
+    assert card.count(FIGURES[0]) == 1 and card.index("![joint-speed]") < card.index(FIGURES[1])
 
 
 def test_an_ablation_run_that_fails_to_export_is_logged_not_fatal(run):
@@ -85,6 +111,15 @@ def test_card_section_replaces_only_its_markers(tmp_path):
     card.write_text(f"top\n{BEGIN}\nold\n{END}\nbottom\n")
     write_card_section(card, "new")
     assert card.read_text() == f"top\n{BEGIN}\nnew\n{END}\nbottom\n"
+
+
+def test_a_first_section_goes_before_the_cards_first_heading(tmp_path):
+    card = tmp_path / "card.md"
+    card.write_text("# Card\n\nintro\n\n## Data\n\ntext\n")
+    write_card_section(card, "pictures", "## Look", FIGURES, first=True)
+    assert card.read_text() == f"# Card\n\nintro\n\n## Look\n\n{FIGURES[0]}\npictures\n{FIGURES[1]}\n\n## Data\n\ntext\n"
+    write_card_section(card, "new pictures", "## Look", FIGURES, first=True)
+    assert card.read_text().count("## Look") == 1 and "new pictures" in card.read_text()
 
 
 def test_missing_dataset_is_a_clear_error(tmp_path):

@@ -3,10 +3,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 BEGIN = "<!-- eval:begin -->"
 END = "<!-- eval:end -->"
+FIGURES = ("<!-- figures:begin -->", "<!-- figures:end -->")
+FIGURES_HEADING = "## What the dances look like"
 
 COLUMNS = (("fid_k", "FID_k ↓"), ("fid_g", "FID_g ↓"), ("div_k", "Div_k →"), ("div_g", "Div_g →"),
            ("bas", "BAS ↑"), ("pfc", "PFC ↓"), ("fid_k_2d", "2D FID_k ↓"), ("div_k_2d", "2D Div_k →"),
@@ -91,6 +94,11 @@ def definitions(results: dict) -> list[str]:
         "- Baselines: the test dances paired with the next test song's beats; random 10 s training clips "
         "(drawn from the FID reference set, so their FID only measures sampling noise); the mean training pose "
         "held still.",
+        "- Movement: positions relative to the root (the waist) for joint and group speeds |Δq|·fps and "
+        "accelerations |q[t+1] − 2q[t] + q[t−1]|·fps², averaged over the other 22 joints (or the group's) and "
+        "all frames; root speed: the root's horizontal |Δ(x, z)|·fps; knee bend 1 − cos(hip→knee, knee→ankle) "
+        "of both legs, its range the 95th minus the 5th percentile; frames of a genre's songs pooled (genre from "
+        "the name DANCE_G_n, G = C, R, T or W), each value generated / ground truth on the same songs.",
     ]
 
 
@@ -122,6 +130,7 @@ def markdown(results: dict) -> str:
                   f"BAS {'met' if goal['basBeatsAll'] else 'not met, behind ' + _pairs(goal['basBehindBy'])}; "
                   f"diversity {_pairs(goal['diversityRelativeToGroundTruth'], percent=True)} of the ground truth's "
                   f"({'met' if goal['diversityWithin10Percent'] else 'not met'})."]
+    lines += movement_markdown(results)
     lines += ["", "Extra tests (module doc of `eval/extras.py`):", ""]
     lines += [f"- {line}" for line in results.get("extrasSummary", [])]
     notes = [n for n in prov.get("log", []) if "not trained" not in n and " scored in " not in n]
@@ -129,6 +138,51 @@ def markdown(results: dict) -> str:
         lines += ["", "Run notes:", ""] + [f"- {n}" for n in notes]
     lines += [""] + definitions(results)
     return "\n".join(lines)
+
+
+MEASURE_LABELS = {"jointSpeed": "joint speed (root-relative)", "acceleration": "acceleration (root-relative)",
+                  "rootSpeed": "root horizontal speed", "kneeRange": "knee-bend range (P5–P95)",
+                  "knees": "knees speed", "ankles": "ankles speed", "feet": "feet (heels, toes) speed",
+                  "hips": "hips speed", "arms": "arms speed", "head": "head speed"}
+ABSOLUTE = dict(jointSpeed="m/s", acceleration="m/s²", rootSpeed="m/s", kneeRange="")
+
+
+def _ratio(value: float | None) -> str:
+    return "–" if value is None else f"{value:.2f}×"
+
+
+def movement_markdown(results: dict) -> list[str]:
+    """Issue 16 item 1: the full model's ratios per genre against their goals, and the ablations'."""
+    movement = results.get("movement")
+    if not movement or "full" not in movement.get("models", {}):
+        return []
+    genres = movement["models"]["full"]
+    goals = movement["goals"]
+    lines = ["", "Movement of the full model, generated / ground truth on the same songs (module doc of "
+             "`eval/movement.py`; the goal column is issue 16's; the groups are held to the joint-speed band):", "",
+             "| measure | goal | " + " | ".join(f"{g['genre']} ({len(g['songs'])})" for g in genres) + " |",
+             "|---|---|" + "---|" * len(genres)]
+    for m in movement["measures"]:
+        cells = [f"{_ratio(g['ratios'][m])} {'pass' if g['pass'][m] else 'fail'}" for g in genres]
+        lines.append(f"| {MEASURE_LABELS.get(m, m)} | {goals[m]} | " + " | ".join(cells) + " |")
+    lines += ["", "| ground truth → generated | " + " | ".join(g["genre"] for g in genres) + " |",
+              "|---|" + "---|" * len(genres)]
+    for m, unit in ABSOLUTE.items():
+        cells = [f"{_fmt(g['truth'][m], 2)} → {_fmt(g['generated'][m], 2)}" for g in genres]
+        lines.append(f"| {MEASURE_LABELS[m]}{' (' + unit + ')' if unit else ''} | " + " | ".join(cells) + " |")
+    core = [g for g in genres if g["genre"] != "all"] or genres
+    lines += ["", "Movement goal (issue 16 item 1: joint speed, acceleration, root speed and knee-bend range within "
+              "their goals in every genre): "
+              f"{'met' if all(g['corePass'] for g in core) else 'not met'} "
+              f"({sum(g['corePass'] for g in core)} of {len(core)} genres)."]
+    others = {v: rows for v, rows in movement["models"].items() if v != "full"}
+    if others:
+        lines += ["", "Ablations, all genres pooled: " + "; ".join(
+            f"{v}: " + ", ".join(f"{MEASURE_LABELS[m]} {_ratio(r[-1]['ratios'][m])}" for m in ABSOLUTE)
+            for v, r in others.items()) + "."]
+    if results.get("figures"):
+        lines += ["", "Pictures of these dances: the section \"What the dances look like\" at the top of the card."]
+    return lines
 
 
 def _pairs(values: dict, percent: bool = False) -> str:
@@ -139,19 +193,47 @@ def _pairs(values: dict, percent: bool = False) -> str:
     return ", ".join(f"{k} by {_fmt(v)}" for k, v in values.items())
 
 
-def write_card_section(card: Path, body: str, heading: str = "## Evaluation") -> None:
-    """Replace the text between the eval markers; append the section if the card lacks them."""
-    block = f"{BEGIN}\n{body}\n{END}"
+def write_card_section(card: Path, body: str, heading: str = "## Evaluation", markers: tuple[str, str] = (BEGIN, END),
+                       first: bool = False) -> None:
+    """Replace the text between the markers; a card without them gets the section appended, or
+    with `first` put before its first `## ` section (after the title and introduction)."""
+    begin, end = markers
+    block = f"{begin}\n{body}\n{end}"
     if not card.exists():
         card.parent.mkdir(parents=True, exist_ok=True)
         card.write_text(f"# Model card\n\n{heading}\n\n{block}\n")
         return
     text = card.read_text()
-    if BEGIN in text and END in text and text.index(BEGIN) < text.index(END):
-        start, end = text.index(BEGIN), text.index(END) + len(END)
-        card.write_text(text[:start] + block + text[end:])
+    if begin in text and end in text and text.index(begin) < text.index(end):
+        start, stop = text.index(begin), text.index(end) + len(end)
+        card.write_text(text[:start] + block + text[stop:])
+    elif first and "\n## " in text:
+        at = text.index("\n## ") + 1
+        card.write_text(text[:at] + f"{heading}\n\n{block}\n\n" + text[at:])
     else:
         card.write_text(text.rstrip("\n") + f"\n\n{heading}\n\n{block}\n")
+
+
+def figures_markdown(results: dict, card: Path | None = None) -> str:
+    """The pictures block near the top of the card, links relative to `card`; "" without figures."""
+    figures = results.get("figures") or []
+    if not figures:
+        return ""
+    base = card.resolve().parent if card is not None else None
+    repo = Path(__file__).resolve().parents[3]
+
+    def link(p: str) -> str:
+        path = Path(p) if Path(p).is_absolute() else repo / p
+        return Path(os.path.relpath(path, base)).as_posix() if base is not None else p
+
+    sheets = [p for p in figures if Path(p).name.startswith("contact-")]
+    lines = ["Drawn by `npm run eval` with the Evaluation section's numbers below (module doc of "
+             "`eval/figures.py`). Ground truth (top rows) next to the full model's dance (bottom rows) "
+             f"on {len(sheets)} test songs, side view every 0.5 s:", ""]
+    lines += "\n\n".join(f"![{Path(p).stem}]({link(p)})" for p in sheets).split("\n")
+    lines += ["", "Root-relative mean joint speed over each test song, ground truth and generated:", ""]
+    lines += [f"![{Path(p).stem}]({link(p)})" for p in figures if p not in sheets]
+    return "\n".join(lines)
 
 
 def write_json(path: Path, results: dict) -> None:
