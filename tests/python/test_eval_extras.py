@@ -8,6 +8,8 @@ import pytest
 
 from danceanyway.data.skeleton import JOINT_NAMES
 from danceanyway.eval.camera import facing_direction, project_to_camera
+from danceanyway.eval.sequences import Sequence
+from danceanyway.eval.tempo import pick_songs
 from danceanyway.eval.extras import (
     ExtrasConfig, cadence_change, discontinuity, seed_diversity, stretch_song, tempo_scaling,
 )
@@ -93,6 +95,30 @@ def test_motion_beat_rate_scales_with_tempo_for_a_beat_following_dancer():
     assert abs(deaf["exponent"]) < 0.1
     rows = {r["factor"]: r for r in follows["rows"]}
     assert rows[1.25]["rateRatio"] == pytest.approx(1.25, rel=0.1) and rows[0.8]["rateRatio"] == pytest.approx(0.8, rel=0.1)
+
+
+def test_tempo_scaling_dances_to_what_the_stretch_gives():
+    """With a stretch (eval/tempo.py: SoX + the feature engine) the dancer gets its songs for
+    every factor but 1, which stays the song as recorded."""
+    audio, beats = song(300, 6)
+    asked = []
+
+    def stretch(factor):
+        asked.append(factor)
+        return stretch_song(audio, beats, factor)
+
+    got = tempo_scaling(BeatDancer(), audio, beats, ExtrasConfig(), stretch=stretch)
+    assert asked == [0.8, 1.25] and got["exponent"] == pytest.approx(1.0, abs=0.1)
+    assert {r["factor"]: r["frames"] for r in got["rows"]} == {0.8: 375, 1.0: 300, 1.25: 240}
+
+
+def test_tempo_songs_are_picked_one_per_genre_first():
+    def seq(name, genre):
+        return Sequence(name, np.zeros((1, 22, 3)), np.zeros((1, 3)), np.zeros((1, 73)), np.zeros(0, np.int64), genre)
+
+    picked = pick_songs([seq("W1", "W"), seq("W2", "W"), seq("C1", "C"), seq("R1", "R"), seq("C2", "C")], 3)
+    assert [s.name for s in picked] == ["W1", "C1", "R1"]
+    assert [s.name for s in pick_songs([seq("W1", "W"), seq("W2", "W")], 3)] == ["W1", "W2"]
 
 
 def jump_song(jump_s=30.0, before=5.0, after=3.75, seconds=60.0):

@@ -87,7 +87,10 @@ def test_known_orderings_on_the_synthetic_data(run):
 
 def test_extras_ran_and_tempo_shift_is_skipped_with_a_reason(run):
     extras = run[0]["extras"]
-    assert [r["factor"] for r in extras["tempoScaling"]["rows"]] == [0.8, 1.0, 1.25]
+    songs = extras["tempoScaling"]["songs"]
+    assert songs and all([r["factor"] for r in song["rows"]] == [0.8, 1.0, 1.25] for song in songs)
+    # The synthetic songs are not audio SoX can read: each says it fell back to resampled features.
+    assert all(song["stretch"].startswith("features") for song in songs)
     assert "tempo-jump" in extras["tempoShift"]["skipped"]
     assert extras["seeds"]["seeds"] == 5 and len(extras["seeds"]["bas"]) == 5
     assert extras["windowJoins"]["withSeed"]["joins"] > 0

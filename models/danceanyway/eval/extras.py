@@ -28,6 +28,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -61,10 +62,19 @@ def motion_beat_rate(positions: np.ndarray, fps: float) -> float:
     return len(motion_beats(positions, BeatConfig(fps=fps))) / (positions.shape[0] / fps)
 
 
-def tempo_scaling(dancer: Dancer, audio: np.ndarray, beat_frames: np.ndarray, cfg: ExtrasConfig) -> dict:
+def tempo_scaling(dancer: Dancer, audio: np.ndarray, beat_frames: np.ndarray, cfg: ExtrasConfig,
+                  stretch: Callable[[float], tuple[np.ndarray, np.ndarray]] | None = None) -> dict:
+    """Motion-beat rate at each tempo factor. stretch(factor) → (features, beat frames) of the
+    song played that fast (eval/tempo.py: real time-stretched audio); by default the feature
+    rows are resampled (stretch_song). Factor 1 is the song as recorded."""
     rows = []
     for factor in cfg.tempo_factors:
-        song, beats = stretch_song(audio, beat_frames, factor)
+        if factor == 1.0:
+            song, beats = audio, np.asarray(beat_frames)
+        elif stretch is not None:
+            song, beats = stretch(factor)
+        else:
+            song, beats = stretch_song(audio, beat_frames, factor)
         dance = dancer.dance(song, beats, cfg.noise_seed)
         rows.append({"factor": factor, "frames": int(len(song)),
                      "musicBeatsPerSecond": len(beats) / (len(song) / cfg.fps),

@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from .baselines import random_training_clips, still_mean_pose, wrong_song_beats
-from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, seed_diversity, tempo_scaling
+from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, seed_diversity
+from .tempo import tempo_scaling_songs
 from .figures import FigureConfig, write_figures
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
@@ -247,11 +248,15 @@ def run_extras(full: DanceModel, test: list[Sequence], reference: Reference, dat
                cfg: RunConfig, log: list[str]) -> tuple[dict, list[str]]:
     ex, summary = {}, []
     song = _cut(test[0], cfg.extras_song_seconds, cfg.table.fps)
-    scaling = tempo_scaling(full, song.audio, song.beat_frames, cfg.extras)
-    ex["tempoScaling"] = {"song": song.name, **scaling}
-    summary.append(f"(a) tempo scaling on {song.name} ({song.frames / 10:.0f} s): motion-beat rate ratio "
-                   + ", ".join(f"{r['factor']}× → {_num(r['rateRatio'])}" for r in scaling["rows"])
-                   + f"; exponent {_num(scaling['exponent'])} (1 = scales with the tempo, 0 = ignores it)")
+    scaling = tempo_scaling_songs(full, [_cut(s, cfg.extras_song_seconds, cfg.table.fps) for s in test],
+                                  dataset.root, cfg.features_cache.parent / "tempo", cfg.extras)
+    ex["tempoScaling"] = scaling
+    summary.append(f"(a) tempo scaling, {scaling['stretch']}: motion-beat rate ratio at "
+                   + "; ".join(f"{r['song']} ({r['seconds']:.0f} s) " + ", ".join(
+                       f"{x['factor']}× → {_num(x['rateRatio'])}" for x in r["rows"]) + f", exponent {_num(r['exponent'])}"
+                       for r in scaling["songs"])
+                   + f" (1 = scales with the tempo, 0 = ignores it; ≥ 0.7 on {scaling['songsAtLeast0.7']} of "
+                   f"{len(scaling['songs'])} songs)")
     jump = tempo_jump_features(cfg, log)
     if jump is None:
         ex["tempoShift"] = {"skipped": log[-1]}
