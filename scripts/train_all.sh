@@ -51,14 +51,17 @@ if [ "${TRAJ_AR:-0}" = "1" ]; then
   stage traj_ar
   "$PY" -m danceanyway.train.compare_traj --run-name "$RUN" --data "$DATA"
 fi
-# ABLATIONS=1: retrain RPS as − BPS, − RTC, − rand. and export each next to the others
-# (BPS and traj from the main run) for the evaluation: ~/.cache/danceanyway/exports/$RUN-<variant>.
+# ABLATIONS=1: retrain RPS as − BPS, − RTC, − rand. (all three side by side, like the full
+# model's RPS) and export each with the main run's BPS and traj for the evaluation:
+# models/eval/ablations/<variant>/ (committed, so `npm run eval` on a fresh clone has them).
 if [ "${ABLATIONS:-0}" = "1" ]; then
   for variant in no-bps no-rtc no-rand; do
     "$PY" -m danceanyway.train --stage rps --config "$CONFIG" --run-name "$RUN-$variant" --ablation "$variant" \
       --data "$DATA" --threads "$THREADS" &
-    wait $!
+  done
+  wait
+  for variant in no-bps no-rtc no-rand; do
     "$PY" -m danceanyway.export --run-name "$RUN" --rps-run "$RUN-$variant" --data "$DATA" \
-      --out "$HOME/.cache/danceanyway/exports/$RUN-$variant"
+      --out "models/eval/ablations/$variant"
   done
 fi

@@ -1,7 +1,7 @@
 """`npm run eval`: the paper's Table 1 on our held-out test sequences, baselines and extras.
 
 python -m danceanyway.eval.run [--dataset DIR] [--models public/models]
-    [--exports ~/.cache/danceanyway/exports] [--out models/eval/results.json (val: results-val.json)]
+    [--exports models/eval/ablations] [--out models/eval/results.json (val: results-val.json)]
     [--card models/MODEL_CARD.md] [--figures models/eval/figures | --no-figures] [--quick]
     [--split test|val]
 
@@ -53,7 +53,9 @@ SONG_EXTENSIONS = (".mp3", ".wav", ".ogg", ".flac", ".m4a")
 class RunConfig:
     dataset: Path | None = None
     models: Path = REPO / "public" / "models"
-    exports: Path = CACHE / "exports"
+    # The ablations' exports, committed beside the results so a fresh clone's eval has them
+    # (BPS and trajectory are the full model's: git stores those identical files once).
+    exports: Path = REPO / "models" / "eval" / "ablations"
     runs: Path = CACHE / "runs"  # training runs: finished ablation runs not yet exported get exported
     songs: Path = REPO / "public" / "songs"
     features_cache: Path = CACHE / "eval" / "features"
