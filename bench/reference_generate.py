@@ -1,7 +1,7 @@
 """Python reference of the whole-song generation engine (web/generation/engine.ts).
 
 Same windowing, the same seeded noise (mulberry32 + Box-Muller, bit for bit), the same
-networks run by onnxruntime (CPU). Used by the parity test (TypeScript engines against
+networks run by onnxruntime (CPU), the same feet on the floor (web/motion/grounding.ts). Used by the parity test (TypeScript engines against
 this) and by the generation benchmark (the same song, in the same run).
 
   reference_generate.py --models DIR --features DIR --out FILE.f32 [--seed N] [--seed-index I]
@@ -101,6 +101,34 @@ def forward_kinematics(bones: np.ndarray, lengths: np.ndarray, root: np.ndarray,
     return pos
 
 
+FOOT_POINTS = ("left_heel", "left_toe", "right_heel", "right_toe")
+
+
+def ground_frames(positions: np.ndarray, feet: list[int]) -> np.ndarray:
+    """Shifts each frame of (F, J, 3) positions in place so its lowest foot point is at y = 0; returns the shifts."""
+    shifts = -positions[:, feet, 1].min(axis=1)
+    positions[..., 1] += shifts[:, None]
+    return shifts
+
+
+def contact_weight(height: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    low = np.clip((0.03 - height) / 0.015, 0.0, 1.0)
+    slow = np.clip((0.3 - speed) / 0.15, 0.0, 1.0)
+    return low * slow
+
+
+def hold_stance(positions: np.ndarray, root_step_xz: np.ndarray, feet: list[int], root_joint: int,
+                fps: float) -> np.ndarray:
+    """(F + 1, J, 3) grounded frames f0 − 1 … and the network's root steps (F, 2) into the F
+    frames -> (F, 2) step corrections that hold feet in contact still (grounding.ts holdStance)."""
+    pos = positions.astype(np.float64)
+    rel = pos[:, feet][..., [0, 2]] - pos[:, root_joint, None][..., [0, 2]]
+    step = root_step_xz.astype(np.float64)[:, None, :] + rel[1:] - rel[:-1]
+    height = np.maximum(pos[:-1, feet, 1], pos[1:, feet, 1])
+    weight = contact_weight(height, np.linalg.norm(step, axis=-1) * fps)
+    return -(weight[..., None] * step).sum(axis=1) / np.maximum(weight.sum(axis=1), 1.0)[:, None]
+
+
 class ReferenceEngine:
     def __init__(self, models: Path, threads: int = 1) -> None:
         self.spec = json.loads((models / "spec.json").read_text())
@@ -123,6 +151,8 @@ class ReferenceEngine:
         entry = self.seeds[idx]
         seed_poses = np.asarray(entry["poses"], np.float32).reshape(S, B, 3)
         last_root = np.array([0.0, entry["rootHeight"], 0.0], np.float32)
+        feet = [s["joints"].index(name) for name in FOOT_POINTS]
+        root_joint = s["parents"].index(-1)
         silence = np.zeros(D, np.float32) if silence is None else silence
         noise = GaussianNoise(seed)
         frames = beat_frames_of(beat_times, fps, total)
@@ -165,11 +195,21 @@ class ReferenceEngine:
             root[max(first - 1, 0)] = last_root
             for t in range(max(first, 1), T):
                 root[t] = root[t - 1] + disp[t]
-            last_root = root[T - 1].copy()
             seed_poses = poses[T - S:].copy()
             kept = min(T - first, total - (start + first))
-            positions[start + first:start + first + kept] = forward_kinematics(
+            placed = forward_kinematics(
                 poses[first:first + kept], s["boneLengths"], root[first:first + kept], s["parents"], s["boneChildren"])
+            shifts = ground_frames(placed, feet)  # height from the feet (web/motion/grounding.ts)
+            f0 = start + first
+            positions[f0:f0 + kept] = placed
+            lo = max(f0, 1)  # frame 0 has no step
+            held = np.cumsum(hold_stance(positions[lo - 1:f0 + kept], disp[lo - start:f0 + kept - start, [0, 2]],
+                                         feet, root_joint, fps), axis=0)
+            positions[lo:f0 + kept, :, 0] += held[:, None, 0]
+            positions[lo:f0 + kept, :, 2] += held[:, None, 1]
+            root[T - 1, 1] += shifts[-1]
+            root[T - 1, [0, 2]] += held[-1] if len(held) else 0.0
+            last_root = root[T - 1].copy()
             if first_window_s is None:
                 first_window_s = time.perf_counter() - t_start
         return positions, count, first_window_s or 0.0, time.perf_counter() - t_start

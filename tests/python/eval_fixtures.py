@@ -15,7 +15,7 @@ import numpy as np
 import onnx
 from onnx import TensorProto, helper, numpy_helper
 
-from danceanyway.data.skeleton import BONE_CHILDREN, PARENTS, forward_kinematics, unit_bones
+from danceanyway.data.skeleton import BONE_CHILDREN, JOINT_NAMES, PARENTS, forward_kinematics, unit_bones
 
 BONES = 22
 BEAT_OFFSET = np.full((BONES, 3), 0.01, dtype=np.float32)
@@ -98,7 +98,7 @@ def write_tiny_export(folder: Path, noise_bps: int = 3, noise_rps: int = 4, seed
     spec = {
         "version": 1, "createdAt": "2026-01-01T00:00:00Z", "fps": 10, "windowFrames": 70, "seedFrames": 20,
         "hopFrames": 50, "maxBeats": 20, "boneLengths": lengths.tolist(),
-        "parents": list(PARENTS), "boneChildren": list(BONE_CHILDREN),
+        "joints": list(JOINT_NAMES), "parents": list(PARENTS), "boneChildren": list(BONE_CHILDREN),
         "noise": {"bps": noise_bps, "rps": noise_rps},
         "models": {k: {"file": f"{k}.onnx"} for k in ("bps", "rps", "traj")},
         "training": {"data": "tiny test graphs", "config": "none", "epochs": 0, "date": "2026-01-01"},

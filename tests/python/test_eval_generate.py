@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from danceanyway.eval.features import world_positions
+from danceanyway.eval.floor import lowest_foot
 from danceanyway.eval.generate import DanceModel, GenerationConfig, beats_in_window, load_seed_bank, pad_song
 from danceanyway.eval.noise import GaussianNoise, mulberry32
 from eval_fixtures import BEAT_OFFSET, write_tiny_export
@@ -80,10 +82,24 @@ def test_without_beat_poses_no_beat_is_pinned(model):
 def test_root_path_continues_across_windows(model):
     audio, beats = song()
     start = np.array([1.0, 0.9, -2.0])
-    dance = model.generate(audio, beats, noise_seed=3, root_start=start)
+    dance = model.generate(audio, beats, noise_seed=3, root_start=start, cfg=GenerationConfig(ground_feet=False))
     np.testing.assert_allclose(dance.root[0], start)
     step = np.diff(dance.root, axis=0)
     np.testing.assert_allclose(step, 0.01 * dance.poses[1:, 0], atol=1e-6)  # tiny traj: 0.01 × bone 0
+
+
+def test_grounded_feet_stand_on_the_floor_and_the_path_has_no_jumps(model):
+    audio, beats = song()
+    start = np.array([1.0, 0.9, -2.0])
+    raw = model.generate(audio, beats, noise_seed=3, root_start=start, cfg=GenerationConfig(ground_feet=False))
+    dance = model.generate(audio, beats, noise_seed=3, root_start=start)
+    positions = world_positions(dance.poses, dance.root, model.bone_lengths_m)
+    np.testing.assert_allclose(lowest_foot(positions), 0.0, atol=1e-6)  # every frame, joins included
+    np.testing.assert_array_equal(dance.poses, raw.poses)  # grounding moves the body, never the pose
+    np.testing.assert_allclose(dance.root[0, [0, 2]], start[[0, 2]])
+    # horizontal steps: the network's, plus at most a planted point's step (< 0.3 m/s = 0.03 m/frame)
+    extra = np.linalg.norm(np.diff(dance.root[:, [0, 2]], axis=0) - np.diff(raw.root[:, [0, 2]], axis=0), axis=-1)
+    assert extra.max() < 0.03
 
 
 def test_spec_and_io_errors_name_the_file(tmp_path):

@@ -1,8 +1,11 @@
 // Whole-song generation: 7 s windows with a 5 s hop, each seeded with the last 2 s the
-// previous window produced; per window BPS → RPS → trajectory; the root path continues
-// across windows. Same engine in the generation worker and under Node (CLI, bench).
+// previous window produced; per window BPS → RPS → trajectory; the horizontal root path
+// continues across windows, every frame stands on the floor y = 0 and feet in contact are
+// held still (motion/grounding.ts).
+// Same engine in the generation worker and under Node (CLI, bench).
 import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import { ForwardKinematics } from '../motion/fk.ts';
+import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
 import { OnnxRuntime, type BackendReport, type HostTensor, type ModelSession, type RuntimeOptions } from './onnx.ts';
 import { checkTensorList, featureDim, MODEL_NAMES, type GenerationSpec, type ModelName } from './spec.ts';
 import type { LoadedModelSet } from './model-store.ts';
@@ -71,6 +74,8 @@ function warmupFeeds(spec: GenerationSpec, name: ModelName): Record<string, Host
 export class GenerationEngine {
   readonly skeleton: SkeletonDefinition;
   private readonly fk: ForwardKinematics;
+  private readonly feet: number[];
+  private readonly rootJoint: number;
   private disposed = false;
 
   private constructor(
@@ -81,6 +86,8 @@ export class GenerationEngine {
   ) {
     this.skeleton = skeletonOf(spec);
     this.fk = new ForwardKinematics(this.skeleton);
+    this.feet = footPointIndices(this.skeleton);
+    this.rootJoint = spec.parents.indexOf(-1);
   }
 
   /** Opens the verified model set on the best backend and checks each session's I/O. */
@@ -205,12 +212,21 @@ export class GenerationEngine {
       for (let t = Math.max(first, 1); t < T; t++) {
         for (let a = 0; a < 3; a++) root[t * 3 + a] = root[(t - 1) * 3 + a] + rootDisp[t * 3 + a];
       }
-      lastRoot.set(root.subarray((T - 1) * 3, T * 3));
       seedPoses.set(poses.subarray((T - s.seedFrames) * P, T * P));
 
       const startFrame = start + first;
       const kept = Math.min(T - first, totalFrames - startFrame);
       this.fk.apply(poses.subarray(first * P), root.subarray(first * 3), kept, motion.positions, startFrame);
+      // Height from the feet, not from the summed vertical displacements (they drift).
+      const lastShift = groundFrames(motion.positions, startFrame, kept, s.joints.length, this.feet);
+      root[(T - 1) * 3 + 1] += lastShift; // the next window continues from a grounded root
+      const [holdX, holdZ] = holdStance(
+        motion.positions, startFrame, kept, s.joints.length, this.rootJoint, this.feet,
+        (f) => rootDisp[(f - start) * 3], (f) => rootDisp[(f - start) * 3 + 2], s.fps,
+      );
+      root[(T - 1) * 3] += holdX;
+      root[(T - 1) * 3 + 2] += holdZ;
+      lastRoot.set(root.subarray((T - 1) * 3, T * 3));
       motion.frameCount = startFrame + kept;
       motion.complete = k === count - 1;
       yield {

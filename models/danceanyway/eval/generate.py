@@ -13,7 +13,10 @@ Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
   then the trajectory model on RPS's poses;
 - window 0 keeps all its 70 frames (its frames 0–19 are RPS's rendering of the seed);
   window k > 0 keeps frames 20–69; the root path continues by summing the kept root
-  displacements from the last kept root position;
+  displacements from the last kept root position; then, as web/motion/grounding.ts,
+  every kept frame's root height is set so that its lowest foot point (heels, toes;
+  with `bone_lengths_m`) is at y = 0 (the summed vertical displacements drift), and
+  each step's horizontal root motion is corrected so feet in contact stay still;
 - bone vectors are normalized; one left at zero length takes the seed's last frame's;
 - noise: the web app's mulberry32 + Box–Muller stream (noise.py) seeded with
   `noise_seed`, drawn window by window (BPS then RPS), and the seed-bank entry
@@ -33,8 +36,9 @@ from typing import Protocol
 
 import numpy as np
 
-from ..data.skeleton import NUM_BONES
+from ..data.skeleton import NUM_BONES, ROOT_JOINT
 from .features import world_positions
+from .floor import lowest_foot, stance_corrections
 from .noise import GaussianNoise
 
 MODEL_INPUTS = {
@@ -50,6 +54,9 @@ class GenerationConfig:
     seed_conditioning: bool = True
     use_beat_poses: bool = True
     seed_index: int | None = None  # seed-bank entry for window 0; None: noise_seed mod bank size
+    # feet on the floor (web/motion/grounding.ts): root height from the lowest foot point,
+    # planted feet held still; False: the trajectory network's root path as summed (it drifts)
+    ground_feet: bool = True
 
 
 @dataclass
@@ -215,7 +222,23 @@ class DanceModel:
             poses[start + first : start + w] = out_poses[first:]
             for t in range(max(first, 1), w):
                 root[start + t] = root[start + t - 1] + disp[t]
+            if cfg.ground_feet:
+                self._ground(poses, root, disp, start, first)
         return GeneratedDance(poses[:frames], root[:frames], starts, [st + s for st in starts[1:]])
+
+    def _ground(self, poses: np.ndarray, root: np.ndarray, disp: np.ndarray, start: int, first: int) -> None:
+        """web/motion/grounding.ts on the window's new frames, in place on `root`: each frame's
+        lowest foot point on y = 0, then each step's horizontal root motion corrected so feet
+        in contact stay still (frame 0 has no step)."""
+        end = start + self.window
+        kept = slice(start + first, end)
+        root[kept, 1] -= lowest_foot(world_positions(poses[kept], root[kept], self.bone_lengths_m))
+        lo = max(start + first, 1)
+        span = slice(lo - 1, end)
+        placed = world_positions(poses[span], root[span], self.bone_lengths_m)
+        held = stance_corrections(placed, disp[lo - start:, [0, 2]], ROOT_JOINT)
+        root[lo:end, 0] += np.cumsum(held[:, 0])
+        root[lo:end, 2] += np.cumsum(held[:, 1])
 
     def _window(self, audio: np.ndarray, local_beats: np.ndarray, seed: np.ndarray,
                 noise: GaussianNoise, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:

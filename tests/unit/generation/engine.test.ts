@@ -60,7 +60,7 @@ describe('GenerationEngine (tiny models, Node WASM)', () => {
     expect(seen.every((w) => w.windowCount === 7)).toBe(true);
   });
 
-  test('bones keep their lengths and the root path has no jumps at window joins', async () => {
+  test('bones keep their lengths, the root path has no jumps at window joins, the feet are on the floor', async () => {
     const song = syntheticSong(400);
     const motion = await engine.generate(song, { seed: 2 });
     const { parents, boneChildren, boneLengthsMetres } = motion.skeleton;
@@ -73,15 +73,19 @@ describe('GenerationEngine (tiny models, Node WASM)', () => {
         expect(d).toBeCloseTo(boneLengthsMetres[b], 5);
       });
     }
-    // The tiny trajectory moves the root by at most 0.01·|mean bone| ≤ 0.01√3 per frame.
+    // The tiny trajectory moves the root by at most 0.01·|mean bone| ≤ 0.01√3 per frame,
+    // and holding a planted foot (contact: slower than 0.3 m/s) adds at most 0.03 m.
     const root = 2;
-    for (let f = 1; f < motion.frameCount; f++) {
-      const step = Math.hypot(p[(f * J + root) * 3] - p[((f - 1) * J + root) * 3], p[(f * J + root) * 3 + 1] - p[((f - 1) * J + root) * 3 + 1], p[(f * J + root) * 3 + 2] - p[((f - 1) * J + root) * 3 + 2]);
-      expect(step).toBeLessThan(0.0175);
+    const feet = ['left_heel', 'left_toe', 'right_heel', 'right_toe'].map((n) => motion.skeleton.jointNames.indexOf(n));
+    for (let f = 0; f < motion.frameCount; f++) {
+      // Height from the feet: every frame's lowest foot point is on the floor, y = 0.
+      expect(Math.min(...feet.map((j) => p[(f * J + j) * 3 + 1]))).toBeCloseTo(0, 6);
+      if (f === 0) continue;
+      const step = Math.hypot(p[(f * J + root) * 3] - p[((f - 1) * J + root) * 3], p[(f * J + root) * 3 + 2] - p[((f - 1) * J + root) * 3 + 2]);
+      expect(step).toBeLessThan(0.0175 + 0.03);
     }
-    // Window 0 starts at the seed's root height, x = z = 0.
+    // Window 0 starts at x = z = 0.
     expect(p[root * 3]).toBe(0);
-    expect(p[root * 3 + 1]).toBeCloseTo(engine.seeds.seeds[2].rootHeightMetres, 6);
     expect(p[root * 3 + 2]).toBe(0);
   });
 

@@ -1,0 +1,94 @@
+// The floor is y = 0 and the dancer stands on it. The trajectory network's vertical root
+// displacements, summed over a song, drift (−1.8 m after 3 minutes with the networks of
+// December 2026), so the engine does not use them for height: every frame is lifted or
+// lowered so that its lowest foot point (heels, toes) touches y = 0. That is a property of
+// each frame's own pose, so it streams window by window, cannot drift, and is continuous
+// wherever the poses are (window joins included). Python twins: bench/reference_generate.py
+// and models/danceanyway/eval/generate.py (`ground_frames`), held equal by tests.
+import type { SkeletonDefinition } from './types.ts';
+
+/** The foot points: the lowest of them is where the dancer meets the floor. */
+export const FOOT_POINTS = ['left_heel', 'left_toe', 'right_heel', 'right_toe'] as const;
+
+/** Indices of FOOT_POINTS in `skeleton`; a clear error when the skeleton lacks one. */
+export function footPointIndices(skeleton: Pick<SkeletonDefinition, 'jointNames'>): number[] {
+  const feet = FOOT_POINTS.map((name) => skeleton.jointNames.indexOf(name));
+  const missing = FOOT_POINTS.filter((_, i) => feet[i] < 0);
+  if (missing.length) throw new Error(`The skeleton has no ${missing.join(', ')} joint(s): the dancer's feet cannot be put on the floor.`);
+  return feet;
+}
+
+/**
+ * Shifts frames [start, start + count) of `positions` (frames × joints × 3) vertically so
+ * each frame's lowest foot point is at y = 0. Returns the last frame's shift (metres
+ * added to every y), so the caller can keep its root path on the same footing.
+ */
+export function groundFrames(positions: Float32Array, start: number, count: number, jointCount: number, feet: readonly number[]): number {
+  const stride = jointCount * 3;
+  let shift = 0;
+  for (let f = start; f < start + count; f++) {
+    const base = f * stride;
+    let lowest = Infinity;
+    for (const j of feet) lowest = Math.min(lowest, positions[base + j * 3 + 1]);
+    shift = -lowest;
+    for (let j = 0; j < jointCount; j++) positions[base + j * 3 + 1] += shift;
+  }
+  return shift;
+}
+
+/** A foot point is fully in contact below these (weights ramp to 0 at twice them). */
+const CONTACT_FULL_METRES = 0.015;
+const CONTACT_FULL_METRES_PER_SECOND = 0.15;
+
+/** How much a foot point carries the body over one step, in [0, 1]: low and slow = 1. */
+export function contactWeight(heightMetres: number, speedMetresPerSecond: number): number {
+  const low = Math.min(Math.max((2 * CONTACT_FULL_METRES - heightMetres) / CONTACT_FULL_METRES, 0), 1);
+  const slow = Math.min(Math.max((2 * CONTACT_FULL_METRES_PER_SECOND - speedMetresPerSecond) / CONTACT_FULL_METRES_PER_SECOND, 0), 1);
+  return low * slow;
+}
+
+/**
+ * Feet in contact do not slide: over each step f−1 → f, the foot points that are low and
+ * slow (contactWeight) would move by d_p = root step + their own step relative to the
+ * root; the root's horizontal step gets c = −Σ w_p d_p / max(Σ w_p, 1), which holds a
+ * single planted point still and leaves swinging feet, and travel by stepping, alone.
+ * (Measured on a 3-minute song with the December 2026 networks: planted feet creep at
+ * 0.09 m/s instead of 0.16, the data's 0.10; the root travels 11 % less.)
+ * Frames [start, start + count) of `positions` (already grounded) are shifted by the
+ * corrections summed from `start`; frame 0 has no step. `rootStepX/Z(f)`: the network's
+ * root step into frame f. Returns the summed correction (x, z), to carry into the root path.
+ */
+export function holdStance(
+  positions: Float32Array, start: number, count: number, jointCount: number, rootJoint: number, feet: readonly number[],
+  rootStepX: (f: number) => number, rootStepZ: (f: number) => number, fps: number,
+): [number, number] {
+  const stride = jointCount * 3;
+  let sumX = 0;
+  let sumZ = 0;
+  for (let f = Math.max(start, 1); f < start + count; f++) {
+    const a = (f - 1) * stride;
+    const b = f * stride;
+    // The previous frame is final (corrected); this frame's step is measured root-relative.
+    const stepX = rootStepX(f);
+    const stepZ = rootStepZ(f);
+    let weight = 0;
+    let cx = 0;
+    let cz = 0;
+    for (const j of feet) {
+      const dx = stepX + (positions[b + j * 3] - positions[b + rootJoint * 3]) - (positions[a + j * 3] - positions[a + rootJoint * 3]);
+      const dz = stepZ + (positions[b + j * 3 + 2] - positions[b + rootJoint * 3 + 2]) - (positions[a + j * 3 + 2] - positions[a + rootJoint * 3 + 2]);
+      const w = contactWeight(Math.max(positions[a + j * 3 + 1], positions[b + j * 3 + 1]), Math.hypot(dx, dz) * fps);
+      weight += w;
+      cx += w * dx;
+      cz += w * dz;
+    }
+    const scale = -1 / Math.max(weight, 1);
+    sumX += scale * cx;
+    sumZ += scale * cz;
+    for (let j = 0; j < jointCount; j++) {
+      positions[b + j * 3] += sumX;
+      positions[b + j * 3 + 2] += sumZ;
+    }
+  }
+  return [sumX, sumZ];
+}
