@@ -7,6 +7,7 @@ import { FootContacts, FootLock, type FootContactOptions } from './foot-lock.ts'
 import { motionJointIndices, motionLegLength } from './motion-joints.ts';
 import { restoreRestPose } from './rest-pose.ts';
 import { Retargeter } from './retarget.ts';
+import { SoleGrounding } from './sole.ts';
 
 export interface CharacterAnimatorOptions {
   /** Keep feet planted during contacts (default true). */
@@ -23,6 +24,9 @@ const HEAD_RECALIBRATE_FRAMES = 50;
 /**
  * The motion's floor: a low percentile of each frame's lowest foot point over the frames
  * there are (up to FLOOR_FRAMES), so a few noisy low frames do not lift the whole dance.
+ * The engine's dances stand on y = 0 in every frame (motion/grounding.ts), so for them
+ * this is 0; it places the stick figure and the foot contacts, while the rig itself is
+ * put on the floor frame by frame by its soles (SoleGrounding).
  */
 function motionFloor(motion: DanceMotion, footJoints: readonly number[]): number {
   const stride = motion.skeleton.jointNames.length * 3;
@@ -46,6 +50,7 @@ export class CharacterAnimator {
   private readonly sampler: MotionSampler;
   private readonly contacts: FootContacts;
   private readonly footLock: FootLock | null;
+  private readonly soles: SoleGrounding;
   private readonly hipJoints: [number, number];
   private lastTime: Seconds = 0;
   private headCalibratedAt = 0;
@@ -73,6 +78,7 @@ export class CharacterAnimator {
     const rigLeg = this.retargeter.rigLegLength;
     const sole = lowestFootBoneY >= 0 && lowestFootBoneY <= 0.15 * rigLeg ? lowestFootBoneY : 0.03 * rigLeg;
     this.retargeter.motionFloorY = floorY - sole / this.retargeter.scale;
+    this.soles = new SoleGrounding(character.rig, lowestFootBoneY - sole);
     this.contacts = new FootContacts(motion, floorY, options.contact);
     const b = character.rig.bones;
     const ankleRestY = Math.min(b.leftFoot.getWorldPosition(scratch).y, b.rightFoot.getWorldPosition(scratch).y);
@@ -86,6 +92,7 @@ export class CharacterAnimator {
     if (this.retargeter.headLineSign === 0 && this.motion.frameCount >= this.headCalibratedAt + HEAD_RECALIBRATE_FRAMES) this.calibrateHead();
     if (!this.sampler.sample(this.motion, timeSeconds, this.pose)) return;
     this.retargeter.apply(this.pose);
+    this.soles.apply();
     if (this.footLock) {
       this.contacts.refresh(this.motion);
       const fps = this.motion.fps;
