@@ -42,15 +42,23 @@ test('BVH of the same song and seed reproduces the JSON positions', async () => 
   const clip = parseBvh(readFileSync(path.join(dir, 'd.bvh'), 'utf8'));
   expect(clip.frames).toHaveLength(json.positions.length);
   let worst = 0;
+  let lowestWorst = 0;
+  const feet = new Set(['left_heel', 'left_toe', 'right_heel', 'right_toe']);
   for (let f = 0; f < clip.frames.length; f += 10) {
     const world = bvhFramePositions(clip, f);
+    let lowest = Infinity;
     clip.joints.forEach((joint, k) => {
       const j = json.joints.indexOf(joint.name);
       const got = j === 2 ? world[k].position : world[k].tail;
       for (let a = 0; a < 3; a++) worst = Math.max(worst, Math.abs(got[a] - json.positions[f][j][a]));
+      if (feet.has(joint.name)) lowest = Math.min(lowest, got[1]);
     });
+    lowestWorst = Math.max(lowestWorst, Math.abs(lowest));
   }
   expect(worst).toBeLessThan(1e-3);
+  // What Blender imports stands on its floor (z = 0 there, y = 0 here) in every frame: the
+  // lowest foot once sank to −0.195 m within 30 s.
+  expect(lowestWorst).toBeLessThan(1e-3);
 }, 180_000);
 
 test('bad arguments say what is wrong', async () => {
