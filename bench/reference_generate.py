@@ -104,9 +104,16 @@ def forward_kinematics(bones: np.ndarray, lengths: np.ndarray, root: np.ndarray,
 FOOT_POINTS = ("left_heel", "left_toe", "right_heel", "right_toe")
 
 
-def ground_frames(positions: np.ndarray, feet: list[int]) -> np.ndarray:
-    """Shifts each frame of (F, J, 3) positions in place so its lowest foot point is at y = 0; returns the shifts."""
+JOIN_EASE_FRAMES = 5
+
+
+def ground_frames(positions: np.ndarray, feet: list[int], ease_join: bool) -> np.ndarray:
+    """Shifts each frame of (F, J, 3) positions in place so its lowest foot point is at y = 0,
+    the first frame's shift eased in over JOIN_EASE_FRAMES at a join; returns the shifts."""
     shifts = -positions[:, feet, 1].min(axis=1)
+    if ease_join:
+        i = np.arange(min(len(shifts), JOIN_EASE_FRAMES))
+        shifts[i] -= shifts[0] * (1 - (i + 1) / (JOIN_EASE_FRAMES + 1))
     positions[..., 1] += shifts[:, None]
     return shifts
 
@@ -199,7 +206,7 @@ class ReferenceEngine:
             kept = min(T - first, total - (start + first))
             placed = forward_kinematics(
                 poses[first:first + kept], s["boneLengths"], root[first:first + kept], s["parents"], s["boneChildren"])
-            shifts = ground_frames(placed, feet)  # height from the feet (web/motion/grounding.ts)
+            shifts = ground_frames(placed, feet, k > 0)  # height from the feet (web/motion/grounding.ts)
             f0 = start + first
             positions[f0:f0 + kept] = placed
             lo = max(f0, 1)  # frame 0 has no step

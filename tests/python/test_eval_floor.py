@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from danceanyway.data.skeleton import JOINT_NAMES, ROOT_JOINT
-from danceanyway.eval.floor import (FOOT_POINTS, contact_weight, floor_report, lowest_foot, rolling_floor,
-                                    stance_corrections)
+from danceanyway.eval.floor import (FOOT_POINTS, JOIN_EASE_FRAMES, contact_weight, floor_report, ground_shifts,
+                                    lowest_foot, rolling_floor, stance_corrections)
 from eval_fixtures import rest_pose
 
 FEET = [JOINT_NAMES.index(n) for n in FOOT_POINTS]
@@ -67,3 +67,12 @@ def test_stance_corrections_hold_a_planted_foot_and_leave_a_stepping_one():
     lifted = motion.copy()
     lifted[:, FEET, 1] += 0.2  # both feet in the air: nothing to hold
     np.testing.assert_allclose(stance_corrections(lifted, step, ROOT_JOINT), 0.0)
+
+
+def test_ground_shifts_put_the_lowest_foot_on_the_floor_easing_a_join_in():
+    lowest = np.array([0.06, 0.05, 0.07, 0.06, 0.05, 0.06, 0.04, -0.02])
+    np.testing.assert_allclose(ground_shifts(lowest, ease_join=False), -lowest)
+    eased = lowest + ground_shifts(lowest, ease_join=True)  # heights after the shift
+    w = 1 - (np.arange(JOIN_EASE_FRAMES) + 1) / (JOIN_EASE_FRAMES + 1)
+    np.testing.assert_allclose(eased[:JOIN_EASE_FRAMES], 0.06 * w)
+    np.testing.assert_allclose(eased[JOIN_EASE_FRAMES:], 0.0)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from danceanyway.eval.features import world_positions
-from danceanyway.eval.floor import lowest_foot
+from danceanyway.eval.floor import JOIN_EASE_FRAMES, lowest_foot
 from danceanyway.eval.generate import DanceModel, GenerationConfig, beats_in_window, load_seed_bank, pad_song
 from danceanyway.eval.noise import GaussianNoise, mulberry32
 from eval_fixtures import BEAT_OFFSET, write_tiny_export
@@ -94,7 +94,11 @@ def test_grounded_feet_stand_on_the_floor_and_the_path_has_no_jumps(model):
     raw = model.generate(audio, beats, noise_seed=3, root_start=start, cfg=GenerationConfig(ground_feet=False))
     dance = model.generate(audio, beats, noise_seed=3, root_start=start)
     positions = world_positions(dance.poses, dance.root, model.bone_lengths_m)
-    np.testing.assert_allclose(lowest_foot(positions), 0.0, atol=1e-6)  # every frame, joins included
+    on_floor = np.ones(len(positions), bool)  # every frame but the first few after a join, eased in
+    for join in dance.first_new_frames:
+        on_floor[join: join + JOIN_EASE_FRAMES] = False
+    np.testing.assert_allclose(lowest_foot(positions)[on_floor], 0.0, atol=1e-6)
+    assert np.abs(lowest_foot(positions)).max() < 0.2
     np.testing.assert_array_equal(dance.poses, raw.poses)  # grounding moves the body, never the pose
     np.testing.assert_allclose(dance.root[0, [0, 2]], start[[0, 2]])
     # horizontal steps: the network's, plus at most a planted point's step (< 0.3 m/s = 0.03 m/frame)

@@ -24,9 +24,9 @@ const HEAD_RECALIBRATE_FRAMES = 50;
 /**
  * The motion's floor: a low percentile of each frame's lowest foot point over the frames
  * there are (up to FLOOR_FRAMES), so a few noisy low frames do not lift the whole dance.
- * The engine's dances stand on y = 0 in every frame (motion/grounding.ts), so for them
- * this is 0; it places the stick figure and the foot contacts, while the rig itself is
- * put on the floor frame by frame by its soles (SoleGrounding).
+ * The engine's dances say where theirs is (`floorY`: 0, motion/grounding.ts) and skip
+ * this. The floor places the stick figure and the foot contacts; the rig itself is put on
+ * the floor frame by frame by its soles (SoleGrounding).
  */
 function motionFloor(motion: DanceMotion, footJoints: readonly number[]): number {
   const stride = motion.skeleton.jointNames.length * 3;
@@ -51,6 +51,9 @@ export class CharacterAnimator {
   private readonly contacts: FootContacts;
   private readonly footLock: FootLock | null;
   private readonly soles: SoleGrounding;
+  private readonly footJoints: readonly number[];
+  /** Where the motion's floor is, motion metres. */
+  private readonly floorY: number;
   private readonly hipJoints: [number, number];
   private lastTime: Seconds = 0;
   private headCalibratedAt = 0;
@@ -69,7 +72,9 @@ export class CharacterAnimator {
     const first = motion.positions.subarray(0, stride);
     restoreRestPose(character.rig.bones.hips); // another animator may have posed this character
     const lowestFootBoneY = lowestFootRestHeight(character);
-    const floorY = motionFloor(motion, [j.left_heel, j.left_toe, j.right_heel, j.right_toe]);
+    this.footJoints = [j.left_heel, j.left_toe, j.right_heel, j.right_toe];
+    const floorY = motion.floorY ?? motionFloor(motion, this.footJoints);
+    this.floorY = floorY;
     const legLength = motionLegLength(skeleton, first);
     this.retargeter = new Retargeter(character.rig, skeleton, legLength);
     this.calibrateHead();
@@ -92,7 +97,9 @@ export class CharacterAnimator {
     if (this.retargeter.headLineSign === 0 && this.motion.frameCount >= this.headCalibratedAt + HEAD_RECALIBRATE_FRAMES) this.calibrateHead();
     if (!this.sampler.sample(this.motion, timeSeconds, this.pose)) return;
     this.retargeter.apply(this.pose);
-    this.soles.apply();
+    let lowest = Infinity;
+    for (const joint of this.footJoints) lowest = Math.min(lowest, this.pose[joint * 3 + 1]);
+    this.soles.apply((lowest - this.floorY) * this.retargeter.scale);
     if (this.footLock) {
       this.contacts.refresh(this.motion);
       const fps = this.motion.fps;

@@ -3,7 +3,7 @@
 // character's toe bone sits 3 cm higher above its ankle than the data's toe point does,
 // so a rig placed by its hips alone hovered 3–6 cm over the floor and its shadow. Each
 // frame, after retargeting, the rig is lowered or lifted so that its lowest sole point
-// touches the floor. Sole points: at rest, the floor under each ankle and each toe bone,
+// is as high above the floor as the motion's lowest foot point (0 on nearly every frame). Sole points: at rest, the floor under each ankle and each toe bone,
 // carried by those bones, so a raised heel or raised toes keep the other end down.
 import { Vector3, type Object3D } from 'three';
 import type { HumanoidRig } from './humanoid.ts';
@@ -31,9 +31,12 @@ export class SoleGrounding {
     return y;
   }
 
-  /** Moves the rig (its hips) vertically so the lowest sole point is on the floor. */
-  apply(): void {
-    const lift = -this.lowest();
+  /**
+   * Moves the rig (its hips) vertically so its lowest sole point is `heightMetres` above
+   * the floor: where the motion's own lowest foot is (0 when it stands on its floor).
+   */
+  apply(heightMetres = 0): void {
+    const lift = heightMetres - this.lowest();
     if (!Number.isFinite(lift) || Math.abs(lift) < 1e-6) return;
     const hips = this.rig.bones.hips;
     hips.getWorldPosition(world);

@@ -136,6 +136,7 @@ export class DanceGenerator {
       complete: false,
       beatTimesSeconds: Float32Array.from(features.beatTimesSeconds),
       durationSeconds: features.durationSeconds,
+      floorY: 0, // the engine grounds every frame
     };
     const first = deferred<DanceMotion>();
     const done = deferred<DanceMotion>();

@@ -130,6 +130,7 @@ export class GenerationEngine {
       complete: false,
       beatTimesSeconds: Float32Array.from(features.beatTimesSeconds),
       durationSeconds: features.durationSeconds,
+      floorY: 0,
     };
   }
 
@@ -218,7 +219,7 @@ export class GenerationEngine {
       const kept = Math.min(T - first, totalFrames - startFrame);
       this.fk.apply(poses.subarray(first * P), root.subarray(first * 3), kept, motion.positions, startFrame);
       // Height from the feet, not from the summed vertical displacements (they drift).
-      const lastShift = groundFrames(motion.positions, startFrame, kept, s.joints.length, this.feet);
+      const lastShift = groundFrames(motion.positions, startFrame, kept, s.joints.length, this.feet, k > 0);
       root[(T - 1) * 3 + 1] += lastShift; // the next window continues from a grounded root
       const [holdX, holdZ] = holdStance(
         motion.positions, startFrame, kept, s.joints.length, this.rootJoint, this.feet,

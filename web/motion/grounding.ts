@@ -1,10 +1,10 @@
 // The floor is y = 0 and the dancer stands on it. The trajectory network's vertical root
 // displacements, summed over a song, drift (−1.8 m after 3 minutes with the networks of
 // December 2026), so the engine does not use them for height: every frame is lifted or
-// lowered so that its lowest foot point (heels, toes) touches y = 0. That is a property of
-// each frame's own pose, so it streams window by window, cannot drift, and is continuous
-// wherever the poses are (window joins included). Python twins: bench/reference_generate.py
-// and models/danceanyway/eval/generate.py (`ground_frames`), held equal by tests.
+// lowered so that its lowest foot point (heels, toes) touches y = 0 (eased in over a few
+// frames where windows join). That is a property of each frame's own pose, so it streams
+// window by window and cannot drift. Python twins: bench/reference_generate.py and
+// models/danceanyway/eval/generate.py with eval/floor.py, held equal by tests.
 import type { SkeletonDefinition } from './types.ts';
 
 /** The foot points: the lowest of them is where the dancer meets the floor. */
@@ -19,18 +19,35 @@ export function footPointIndices(skeleton: Pick<SkeletonDefinition, 'jointNames'
 }
 
 /**
- * Shifts frames [start, start + count) of `positions` (frames × joints × 3) vertically so
- * each frame's lowest foot point is at y = 0. Returns the last frame's shift (metres
- * added to every y), so the caller can keep its root path on the same footing.
+ * Frames over which a window's first new frame eases onto the floor. The networks' poses
+ * jump where windows join (the lowest foot's height under the root changes by 2.1 cm,
+ * median, at a join, against 0.36 cm between other frames), and grounding at once would
+ * turn that into a 2 cm hop of the whole body every 5 s; spread over these frames the
+ * body moves smoothly and the feet are off the floor by a shrinking part of it.
  */
-export function groundFrames(positions: Float32Array, start: number, count: number, jointCount: number, feet: readonly number[]): number {
+export const JOIN_EASE_FRAMES = 5;
+
+/**
+ * Shifts frames [start, start + count) of `positions` (frames × joints × 3) vertically so
+ * each frame's lowest foot point is at y = 0. With `easeJoin` (a window's new frames,
+ * continuing a root path that stood on the floor) the shift s_0 that the first frame
+ * needs is eased in: frame start + i gets its own shift − s_0 · (1 − (i + 1)/(E + 1)) for
+ * i < E = JOIN_EASE_FRAMES. Returns the last frame's shift (metres added to every y),
+ * so the caller can keep its root path on the same footing.
+ */
+export function groundFrames(
+  positions: Float32Array, start: number, count: number, jointCount: number, feet: readonly number[], easeJoin: boolean,
+): number {
   const stride = jointCount * 3;
   let shift = 0;
-  for (let f = start; f < start + count; f++) {
-    const base = f * stride;
+  let joinShift = 0;
+  for (let i = 0; i < count; i++) {
+    const base = (start + i) * stride;
     let lowest = Infinity;
     for (const j of feet) lowest = Math.min(lowest, positions[base + j * 3 + 1]);
     shift = -lowest;
+    if (easeJoin && i === 0) joinShift = shift;
+    if (easeJoin && i < JOIN_EASE_FRAMES) shift -= joinShift * (1 - (i + 1) / (JOIN_EASE_FRAMES + 1));
     for (let j = 0; j < jointCount; j++) positions[base + j * 3 + 1] += shift;
   }
   return shift;

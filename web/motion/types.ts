@@ -31,4 +31,9 @@ export interface DanceMotion {
   readonly beatTimesSeconds: Float32Array;
   /** Total length the dance will have when complete, seconds. */
   readonly durationSeconds: Seconds;
+  /**
+   * Height of the floor the dancer stands on, metres: 0 for the engine's dances (every
+   * frame grounded, motion/grounding.ts). Absent: the character finds it in the frames.
+   */
+  readonly floorY?: number;
 }

@@ -67,6 +67,20 @@ def lowest_foot(positions: np.ndarray) -> np.ndarray:
     return positions[:, _foot_indices(), UP].min(axis=1)
 
 
+JOIN_EASE_FRAMES = 5
+
+
+def ground_shifts(lowest: np.ndarray, ease_join: bool) -> np.ndarray:
+    """web/motion/grounding.ts `groundFrames`: the vertical shift of each of a window's new
+    frames (lowest foot heights `lowest`) that puts its lowest foot point on y = 0; with
+    `ease_join` the first frame's shift is eased in over JOIN_EASE_FRAMES frames."""
+    shifts = -np.asarray(lowest, dtype=np.float64)
+    if ease_join:
+        i = np.arange(min(len(shifts), JOIN_EASE_FRAMES))
+        shifts[i] -= shifts[0] * (1 - (i + 1) / (JOIN_EASE_FRAMES + 1))
+    return shifts
+
+
 CONTACT_FULL_M = 0.015
 CONTACT_FULL_MPS = 0.15
 

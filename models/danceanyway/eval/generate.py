@@ -15,7 +15,8 @@ Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
   window k > 0 keeps frames 20–69; the root path continues by summing the kept root
   displacements from the last kept root position; then, as web/motion/grounding.ts,
   every kept frame's root height is set so that its lowest foot point (heels, toes;
-  with `bone_lengths_m`) is at y = 0 (the summed vertical displacements drift), and
+  with `bone_lengths_m`) is at y = 0 (the summed vertical displacements drift; eased in
+  over 5 frames after a join), and
   each step's horizontal root motion is corrected so feet in contact stay still;
 - bone vectors are normalized; one left at zero length takes the seed's last frame's;
 - noise: the web app's mulberry32 + Box–Muller stream (noise.py) seeded with
@@ -38,7 +39,7 @@ import numpy as np
 
 from ..data.skeleton import NUM_BONES, ROOT_JOINT
 from .features import world_positions
-from .floor import lowest_foot, stance_corrections
+from .floor import ground_shifts, lowest_foot, stance_corrections
 from .noise import GaussianNoise
 
 MODEL_INPUTS = {
@@ -232,7 +233,7 @@ class DanceModel:
         in contact stay still (frame 0 has no step)."""
         end = start + self.window
         kept = slice(start + first, end)
-        root[kept, 1] -= lowest_foot(world_positions(poses[kept], root[kept], self.bone_lengths_m))
+        root[kept, 1] += ground_shifts(lowest_foot(world_positions(poses[kept], root[kept], self.bone_lengths_m)), first > 0)
         lo = max(start + first, 1)
         span = slice(lo - 1, end)
         placed = world_positions(poses[span], root[span], self.bone_lengths_m)

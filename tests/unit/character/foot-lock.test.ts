@@ -48,7 +48,7 @@ describe('foot contact and lock', () => {
     expect(locked.drift).toBeLessThan(0.005);
   });
 
-  test('ankles stay above the floor when a few frames dip below it (soles grounded, with or without the lock)', () => {
+  test('ankles stay above the floor when a few frames dip below it', () => {
     const dipped = { ...motion, positions: motion.positions.slice() };
     const stride = motion.skeleton.jointNames.length * 3;
     for (const k of [20, 21]) for (let j = 1; j < stride; j += 3) dipped.positions[k * stride + j] -= 0.1;
@@ -63,9 +63,7 @@ describe('foot contact and lock', () => {
       }
       return lowest - restAnkle;
     };
-    // The rig is put on the floor by its soles every frame (sole.ts), lock or not: the
-    // 10 cm dip of the motion does not take the feet through the floor.
-    expect(lowestAnkle(false)).toBeGreaterThan(-0.005);
+    expect(lowestAnkle(false)).toBeLessThan(-0.05);
     expect(lowestAnkle(true)).toBeGreaterThan(-0.001);
   });
 

@@ -5,6 +5,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { GenerationEngine, type WindowResult } from '../../../web/generation/engine.ts';
 import { loadModelSet } from '../../../web/generation/model-store.ts';
+import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { makeTinyModels, python, syntheticSong, writeFeatureFolder } from './fixtures.ts';
@@ -78,8 +79,10 @@ describe('GenerationEngine (tiny models, Node WASM)', () => {
     const root = 2;
     const feet = ['left_heel', 'left_toe', 'right_heel', 'right_toe'].map((n) => motion.skeleton.jointNames.indexOf(n));
     for (let f = 0; f < motion.frameCount; f++) {
-      // Height from the feet: every frame's lowest foot point is on the floor, y = 0.
-      expect(Math.min(...feet.map((j) => p[(f * J + j) * 3 + 1]))).toBeCloseTo(0, 6);
+      // Height from the feet: every frame's lowest foot point is on the floor, y = 0, but
+      // for the first few frames after a join (window k ≥ 1 starts at 50k + 20), eased in.
+      const easing = f >= 70 && (f - 70) % 50 < JOIN_EASE_FRAMES;
+      if (!easing) expect(Math.min(...feet.map((j) => p[(f * J + j) * 3 + 1]))).toBeCloseTo(0, 6);
       if (f === 0) continue;
       const step = Math.hypot(p[(f * J + root) * 3] - p[((f - 1) * J + root) * 3], p[(f * J + root) * 3 + 2] - p[((f - 1) * J + root) * 3 + 2]);
       expect(step).toBeLessThan(0.0175 + 0.03);

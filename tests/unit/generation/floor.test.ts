@@ -13,6 +13,7 @@ import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { silenceFeatures } from '../../../web/generation/silence.ts';
 import { floorMetrics, lowestFootHeights } from '../../../web/motion/floor-metrics.ts';
+import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import type { DanceMotion } from '../../../web/motion/types.ts';
 import { longSong, renderSong } from '../../../scripts/songs/index.ts';
 import { repoRoot } from '../../helpers/browser.ts';
@@ -77,10 +78,18 @@ describe('the shipped models over a 3-minute song: feet on the floor', () => {
     const atJoins = [...joins].map((f) => steps[f - 1]);
     const elsewhere = steps.filter((_, i) => !joins.has(i + 1)).sort((x, y) => x - y);
     const p99 = elsewhere[Math.floor(0.99 * (elsewhere.length - 1))];
-    console.log(`root step at joins: max ${Math.max(...atJoins).toFixed(4)} m; elsewhere p99 ${p99.toFixed(4)}, max ${elsewhere[elsewhere.length - 1].toFixed(4)} m`);
+    const median = (v: number[]) => [...v].sort((x, y) => x - y)[v.length >> 1];
+    const rise = (f: number) => Math.abs(p[(f * J + root) * 3 + 1] - p[((f - 1) * J + root) * 3 + 1]);
+    const riseAtJoins = median([...joins].map(rise));
+    const riseElsewhere = median(steps.map((_, i) => i + 1).filter((f) => !joins.has(f)).map(rise));
+    console.log(`root step at joins: max ${Math.max(...atJoins).toFixed(4)} m; elsewhere p99 ${p99.toFixed(4)}, max ${elsewhere[elsewhere.length - 1].toFixed(4)} m; ` +
+      `vertical, median: ${riseAtJoins.toFixed(4)} m at joins, ${riseElsewhere.toFixed(4)} m elsewhere`);
     expect(Math.max(...atJoins)).toBeLessThanOrEqual(elsewhere[elsewhere.length - 1]);
+    // Grounded at once, the networks' pose jump at a join made the body hop: 0.0216 m median
+    // against 0.0039 m elsewhere. Eased in (JOIN_EASE_FRAMES), it steps like elsewhere.
+    expect(riseAtJoins).toBeLessThan(1.5 * riseElsewhere);
     const heights = lowestFootHeights(dance);
-    for (const f of joins) expect(Math.abs(heights[f])).toBeLessThan(1e-6);
+    for (const f of joins) expect(Math.abs(heights[f + JOIN_EASE_FRAMES])).toBeLessThan(1e-6);
   });
 
   test('the character stands on the stage floor (world y = 0) all song long, as the app, its shadow and the GLB show it', () => {

@@ -1,5 +1,5 @@
 import { describe, expect, test } from 'vitest';
-import { contactWeight, footPointIndices, groundFrames, holdStance } from '../../../web/motion/grounding.ts';
+import { contactWeight, footPointIndices, groundFrames, holdStance, JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { floorMetrics, lowestFootHeights } from '../../../web/motion/floor-metrics.ts';
 import { proceduralDance } from '../../helpers/dance-motion.ts';
 
@@ -20,7 +20,7 @@ describe('grounding: the floor is y = 0 and planted feet stay put', () => {
     const sunk = motion.positions.slice();
     for (let f = 0; f < FRAMES; f++) for (let j = 0; j < J; j++) sunk[(f * J + j) * 3 + 1] -= 0.004 * f; // drifts down
     const before = sunk.slice();
-    const last = groundFrames(sunk, 10, 60, J, feet);
+    const last = groundFrames(sunk, 10, 60, J, feet, false);
     const grounded = { ...motion, positions: sunk };
     const heights = lowestFootHeights(grounded);
     for (let f = 10; f < 70; f++) expect(heights[f]).toBeCloseTo(0, 6);
@@ -36,9 +36,22 @@ describe('grounding: the floor is y = 0 and planted feet stay put', () => {
     expect(() => footPointIndices({ jointNames: ['spine', 'left_heel'] })).toThrow(/left_toe, right_heel, right_toe/);
   });
 
+  test('at a window join the first frame’s shift is eased in over JOIN_EASE_FRAMES, then every frame stands on y = 0', () => {
+    const { motion, J, feet } = skater();
+    const p = motion.positions.slice();
+    for (let f = 30; f < FRAMES; f++) for (let j = 0; j < J; j++) p[(f * J + j) * 3 + 1] += 0.06; // the new window starts 6 cm up
+    const before = p.slice();
+    groundFrames(p, 30, 50, J, feet, true);
+    const heights = lowestFootHeights({ ...motion, positions: p });
+    const own = lowestFootHeights({ ...motion, positions: before });
+    const E = JOIN_EASE_FRAMES;
+    for (let i = 0; i < E; i++) expect(heights[30 + i]).toBeCloseTo(own[30] * (1 - (i + 1) / (E + 1)), 5);
+    for (let f = 30 + E; f < FRAMES; f++) expect(heights[f]).toBeCloseTo(0, 6);
+  });
+
   test('holdStance takes the glide out of planted feet; without contact it leaves the path alone', () => {
     const { motion, J, root, feet } = skater();
-    groundFrames(motion.positions, 0, FRAMES, J, feet);
+    groundFrames(motion.positions, 0, FRAMES, J, feet, false);
     const slideBefore = floorMetrics(motion).contactSlidingMetresPerSecond;
     // The root's own steps, as the trajectory network would give them.
     const p = motion.positions;
