@@ -147,7 +147,11 @@ test('a 3-minute song streams window by window with no long task on the page, an
   expect(run.frameCountAtFirst).toBe(70);
   expect(run.firstWindowMs).toBeLessThan(run.totalMs / 4);
   expect(run.longTasks).toEqual([]);
-  expect(run.positions.slice(-69).every((v) => Number.isFinite(v) && v !== 0)).toBe(true);
+  // The last frame is written: finite, and no coordinate left at 0 but the lowest foot
+  // point's height (the engine puts it on the floor, y = 0).
+  const last = run.positions.slice(-69);
+  expect(last.every(Number.isFinite)).toBe(true);
+  expect(last.filter((v) => v === 0).length).toBeLessThanOrEqual(1);
   expect(session.problems.list).toEqual([]);
 }, 240_000);
 

@@ -7,6 +7,7 @@ import path from 'node:path';
 import { promisify } from 'node:util';
 import { repoRoot } from '../../helpers/browser.ts';
 import { bvhFramePositions, parseBvh } from '../../../web/motion/bvh.ts';
+import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { parseDanceArgs } from '../../../web/cli/dance.ts';
 import type { DanceJson } from '../../../web/motion/export-json.ts';
 
@@ -53,11 +54,12 @@ test('BVH of the same song and seed reproduces the JSON positions', async () => 
       for (let a = 0; a < 3; a++) worst = Math.max(worst, Math.abs(got[a] - json.positions[f][j][a]));
       if (feet.has(joint.name)) lowest = Math.min(lowest, got[1]);
     });
-    lowestWorst = Math.max(lowestWorst, Math.abs(lowest));
+    const easing = f >= 70 && (f - 70) % 50 < JOIN_EASE_FRAMES; // a window join, eased onto the floor
+    if (!easing) lowestWorst = Math.max(lowestWorst, Math.abs(lowest));
   }
   expect(worst).toBeLessThan(1e-3);
-  // What Blender imports stands on its floor (z = 0 there, y = 0 here) in every frame: the
-  // lowest foot once sank to −0.195 m within 30 s.
+  // What Blender imports stands on its floor (z = 0 there, y = 0 here) in every frame but
+  // the few after a window join: the lowest foot once sank to −0.195 m within 30 s.
   expect(lowestWorst).toBeLessThan(1e-3);
 }, 180_000);
 
