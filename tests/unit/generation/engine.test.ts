@@ -5,6 +5,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { GenerationEngine, type WindowResult } from '../../../web/generation/engine.ts';
 import { loadModelSet } from '../../../web/generation/model-store.ts';
+import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { makeTinyModels, python, syntheticSong, writeFeatureFolder } from './fixtures.ts';
@@ -60,7 +61,7 @@ describe('GenerationEngine (tiny models, Node WASM)', () => {
     expect(seen.every((w) => w.windowCount === 7)).toBe(true);
   });
 
-  test('bones keep their lengths and the root path has no jumps at window joins', async () => {
+  test('bones keep their lengths, the root path has no jumps at window joins, the feet are on the floor', async () => {
     const song = syntheticSong(400);
     const motion = await engine.generate(song, { seed: 2 });
     const { parents, boneChildren, boneLengthsMetres } = motion.skeleton;
@@ -73,15 +74,21 @@ describe('GenerationEngine (tiny models, Node WASM)', () => {
         expect(d).toBeCloseTo(boneLengthsMetres[b], 5);
       });
     }
-    // The tiny trajectory moves the root by at most 0.01·|mean bone| ≤ 0.01√3 per frame.
+    // The tiny trajectory moves the root by at most 0.01·|mean bone| ≤ 0.01√3 per frame,
+    // and holding a planted foot (contact: slower than 0.3 m/s) adds at most 0.03 m.
     const root = 2;
-    for (let f = 1; f < motion.frameCount; f++) {
-      const step = Math.hypot(p[(f * J + root) * 3] - p[((f - 1) * J + root) * 3], p[(f * J + root) * 3 + 1] - p[((f - 1) * J + root) * 3 + 1], p[(f * J + root) * 3 + 2] - p[((f - 1) * J + root) * 3 + 2]);
-      expect(step).toBeLessThan(0.0175);
+    const feet = ['left_heel', 'left_toe', 'right_heel', 'right_toe'].map((n) => motion.skeleton.jointNames.indexOf(n));
+    for (let f = 0; f < motion.frameCount; f++) {
+      // Height from the feet: every frame's lowest foot point is on the floor, y = 0, but
+      // for the first few frames after a join (window k ≥ 1 starts at 50k + 20), eased in.
+      const easing = f >= 70 && (f - 70) % 50 < JOIN_EASE_FRAMES;
+      if (!easing) expect(Math.min(...feet.map((j) => p[(f * J + j) * 3 + 1]))).toBeCloseTo(0, 6);
+      if (f === 0) continue;
+      const step = Math.hypot(p[(f * J + root) * 3] - p[((f - 1) * J + root) * 3], p[(f * J + root) * 3 + 2] - p[((f - 1) * J + root) * 3 + 2]);
+      expect(step).toBeLessThan(0.0175 + 0.03);
     }
-    // Window 0 starts at the seed's root height, x = z = 0.
+    // Window 0 starts at x = z = 0.
     expect(p[root * 3]).toBe(0);
-    expect(p[root * 3 + 1]).toBeCloseTo(engine.seeds.seeds[2].rootHeightMetres, 6);
     expect(p[root * 3 + 2]).toBe(0);
   });
 
