@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from danceanyway.data.skeleton import JOINT_NAMES, ROOT_JOINT
-from danceanyway.eval.floor import (FOOT_POINTS, JOIN_EASE_FRAMES, contact_weight, floor_report, ground_shifts,
+from danceanyway.eval.floor import (FOOT_POINTS, JOIN_EASE_FRAMES, contact_weight, floor_report, floor_summary, ground_shifts,
                                     lowest_foot, rolling_floor, stance_corrections)
 from eval_fixtures import rest_pose
 
@@ -76,3 +76,14 @@ def test_ground_shifts_put_the_lowest_foot_on_the_floor_easing_a_join_in():
     w = 1 - (np.arange(JOIN_EASE_FRAMES) + 1) / (JOIN_EASE_FRAMES + 1)
     np.testing.assert_allclose(eased[:JOIN_EASE_FRAMES], 0.06 * w)
     np.testing.assert_allclose(eased[JOIN_EASE_FRAMES:], 0.0)
+
+
+def test_floor_summary_pools_songs_and_names_every_variant():
+    on_floor = [standing(120), standing(200)]
+    sinking = standing(200)
+    sinking[..., 1] -= np.linspace(0.0, 0.4, 200)[:, None]
+    summary = floor_summary(on_floor, {"full": on_floor, "sinking": [standing(120), sinking]})
+    assert summary["groundTruth"]["nearFloorShare"] == 1.0 and summary["models"]["full"]["worstBlockMeanM"] == 0.0
+    sunk = summary["models"]["sinking"]
+    assert sunk["worstBlockMeanM"] < -0.2 and 0.3 < sunk["nearFloorShare"] < 0.5  # pooled over 320 frames
+    assert set(summary["goal"]) == {"nearFloorShare", "worstBlockMeanM", "contactSlidingMps"}

@@ -93,6 +93,7 @@ def test_extras_ran_and_tempo_shift_is_skipped_with_a_reason(run):
     assert all(song["stretch"].startswith("features") for song in songs)
     assert "tempo-jump" in extras["tempoShift"]["skipped"]
     assert extras["seeds"]["seeds"] == 5 and len(extras["seeds"]["bas"]) == 5
+    assert "full" in run[0]["floor"]["models"] and run[0]["floor"]["groundTruth"]["nearFloorShare"] >= 0
     assert extras["windowJoins"]["withSeed"]["joins"] > 0
 
 

@@ -146,3 +146,29 @@ def floor_report(positions: np.ndarray, floor_y: float | np.ndarray = 0.0,
                        block_means_m=means, worst_block_mean_m=float(worst),
                        lowest_min_m=float(lowest.min()), lowest_max_m=float(lowest.max()),
                        sliding_mps=sliding, contact_sliding_mps=creep, contact_share=float(contact.mean()))
+
+
+def floor_summary(truth: list[np.ndarray], dances: dict[str, list[np.ndarray]],
+                  cfg: FloorConfig = FloorConfig()) -> dict:
+    """Issue 16 item 4 over a split: per variant (and the ground truth, whose floor the
+    dataset build levelled to y = 0) the share of frames near the floor, the worst 10 s
+    mean and the sliding of feet on the floor, frames of all songs pooled."""
+    def pooled(motions: list[np.ndarray]) -> dict:
+        reports = [floor_report(m, cfg=cfg) for m in motions]
+        frames = np.array([r.frames for r in reports], dtype=np.float64)
+        contact = np.array([r.contact_share * (r.frames - 1) for r in reports])
+
+        def weighted(values: list[float], weights: np.ndarray) -> float:
+            v = np.asarray(values, dtype=np.float64)
+            ok = np.isfinite(v) & (weights > 0)
+            return float(np.sum(v[ok] * weights[ok]) / np.sum(weights[ok])) if ok.any() else float("nan")
+
+        return {"nearFloorShare": weighted([r.near_floor_share for r in reports], frames),
+                "worstBlockMeanM": float(max((r.worst_block_mean_m for r in reports), key=abs)),
+                "slidingMps": weighted([r.sliding_mps for r in reports], contact),
+                "contactSlidingMps": weighted([r.contact_sliding_mps for r in reports], contact)}
+
+    return {"goal": {"nearFloorShare": f"≥ 90 % within {cfg.near_m * 100:.0f} cm",
+                     "worstBlockMeanM": f"|10 s mean| ≤ {cfg.near_m * 100:.0f} cm",
+                     "contactSlidingMps": "≤ the ground truth's"},
+            "groundTruth": pooled(truth), "models": {v: pooled(d) for v, d in dances.items()}}

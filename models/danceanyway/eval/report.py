@@ -131,6 +131,7 @@ def markdown(results: dict) -> str:
                   f"diversity {_pairs(goal['diversityRelativeToGroundTruth'], percent=True)} of the ground truth's "
                   f"({'met' if goal['diversityWithin10Percent'] else 'not met'})."]
     lines += movement_markdown(results)
+    lines += floor_markdown(results)
     lines += ["", "Extra tests (module doc of `eval/extras.py`):", ""]
     lines += [f"- {line}" for line in results.get("extrasSummary", [])]
     notes = [n for n in prov.get("log", []) if "not trained" not in n and " scored in " not in n]
@@ -182,6 +183,22 @@ def movement_markdown(results: dict) -> list[str]:
             for v, r in others.items()) + "."]
     if results.get("figures"):
         lines += ["", "Pictures of these dances: the section \"What the dances look like\" at the top of the card."]
+    return lines
+
+
+def floor_markdown(results: dict) -> list[str]:
+    floor = results.get("floor")
+    if not floor:
+        return []
+    lines = ["", "Feet and floor (`eval/floor.py`, the engine's grounding included; the ground truth on the "
+             "build's levelled floor): lowest foot within 3 cm of the floor, the 10 s mean farthest from it, "
+             "and the horizontal speed of foot points on the floor (all, and planted: slower than 0.3 m/s):", "",
+             "| | within 3 cm (goal ≥ 90 %) | worst 10 s mean (goal ±3 cm) | sliding m/s | planted sliding m/s "
+             "(goal ≤ ground truth) |", "|---|---|---|---|---|"]
+    named = [("Ground truth", floor["groundTruth"])] + [(v, r) for v, r in floor["models"].items()]
+    for name, r in named:
+        lines.append(f"| {name} | {r['nearFloorShare']:.1%} | {r['worstBlockMeanM'] * 100:+.1f} cm | "
+                     f"{_fmt(r['slidingMps'])} | {_fmt(r['contactSlidingMps'])} |")
     return lines
 
 

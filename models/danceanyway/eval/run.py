@@ -36,6 +36,7 @@ from .tempo import tempo_scaling_songs
 from .figures import FigureConfig, write_figures
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
+from .floor import floor_summary
 from .movement import MovementGoals, compare_models, genre_of
 from .report import (
     FIGURES, FIGURES_HEADING, figures_markdown, goal_check, markdown, write_card_section, write_json,
@@ -321,6 +322,7 @@ def evaluate(cfg: RunConfig) -> dict:
     silence = silence_row(cfg, log)
     models, infos, full, dances = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
     movement, figures = movement_and_figures(test, truth, dances, cfg, log)
+    floor = floor_summary(truth, dances)
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
     extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
     if full is not None and cfg.run_extras:
@@ -346,7 +348,7 @@ def evaluate(cfg: RunConfig) -> dict:
                    "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
                    "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,
                    "cameraDistanceM": cfg.table.camera.distance_m, "maxSongSeconds": cfg.max_song_seconds},
-        "models": infos, "table": rows, "goal": goal_check(rows), "movement": movement, "figures": figures,
+        "models": infos, "table": rows, "goal": goal_check(rows), "movement": movement, "floor": floor, "figures": figures,
         "extras": extras, "extrasSummary": summary,
     }
     return results

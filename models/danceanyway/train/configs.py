@@ -149,15 +149,18 @@ def cpu() -> TrainConfig:
         # its noise and held near the seed pose; chosen over 1/4/16 draws and 2–30 epochs
         # by FID_k on the val songs (MODEL_CARD.md "BPS: the best of several noise draws").
         # Epochs for the tempo-augmented build (16.5k train windows, 5× the mirror-only
-        # build's): BPS 1028 steps, RPS 2056, traj 1028, about 2/5, 1/2 and 1/3 of the steps
-        # of the set before (2525, 4242, 3030), so that all three train within one session
+        # build's): 1028 steps each, about 2/5, 1/4 and 1/3 of the steps of the set before
+        # (2525, 4242, 3030), so that all three train within one session
         # on a 2-core machine shared with other work (MODEL_CARD.md "Training run").
         bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=2),
-        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=2),
-        # RPS: one adversarial epoch, then one without. Position terms (issue 16,
+        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=1),
+        # RPS: one adversarial epoch and no reconstruction-only epoch after it: on the val
+        # songs the extra epoch without λ_adv calmed the motion again (knees 0.60× → 0.48×
+        # the data's speed, FID_g 57.7 → 80.9) and 1028 adversarial steps leave no
+        # window-position bursts (MODEL_CARD.md "Training run"). Position terms (issue 16,
         # MODEL_CARD.md "Livelier motion"): FK positions for BPS and RPS, per-joint speed and
         # acceleration moments for RPS, contact slide and root speed for the trajectory.
-        loss=LossConfig(adv_off_epochs=1, bps_draws=8, fk_weight=0.1, moment_weight=0.05,
+        loss=LossConfig(adv_off_epochs=0, bps_draws=8, fk_weight=0.1, moment_weight=0.05,
                         traj_contact_weight=0.5, traj_speed_weight=0.5),
         traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=2),
     )
