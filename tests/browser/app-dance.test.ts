@@ -11,7 +11,7 @@ import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { openPage, repoRoot, startAppServer, type BrowserSession } from '../helpers/browser.ts';
 import { bvhFramePositions, parseBvh } from '../../web/motion/bvh.ts';
 import {
-  imageDifference, interactiveNames, settledViewportShot, timelineSeconds, viewportShot, waitForDance, waitForEngine,
+  imageDifference, interactiveNames, settledViewportShot, timelineSeconds, viewportShotsWhilePlaying, waitForDance, waitForEngine,
 } from './app-helpers.ts';
 
 const DEMO_SONG = path.join(repoRoot, 'public/songs/groove-120.mp3');
@@ -89,17 +89,18 @@ describe('a song of the user\'s own, start to finish', () => {
     const seconds = (): Promise<number> => timelineSeconds(page);
     await page.click('#play-button');
     expect(await page.getAttribute('#play-button', 'aria-pressed')).toBe('true');
-    await page.waitForFunction(() => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) >= 1.5, undefined, { timeout: 20_000 });
-    const whilePlaying1 = await viewportShot(page);
-    const t1 = await seconds();
-    await page.waitForFunction((t) => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) >= t + 0.5, t1, { timeout: 20_000 });
-    const whilePlaying2 = await viewportShot(page);
-    expect(await imageDifference(page, whilePlaying1, whilePlaying2)).toBeGreaterThan(0.002);
+    // Moving: over 3 s of song (one shot a second, timed by the song's clock) the picture
+    // leaves the first shot's. Not one second: a dancer may move little in one, and a
+    // loaded machine drops frames; the exact pose-per-time is checked by seeking below.
+    const shots = await viewportShotsWhilePlaying(page, 1.5, 1, 4);
+    expect(shots[3].seconds - shots[0].seconds).toBeGreaterThanOrEqual(3);
+    const moved = await Promise.all(shots.slice(1).map(({ shot }) => imageDifference(page, shots[0].shot, shot)));
+    expect(Math.max(...moved), `picture change from ${shots[0].seconds} s, per later shot: ${moved.join(', ')}`).toBeGreaterThan(0.002);
     await page.keyboard.press('Space');
     expect(await page.getAttribute('#play-button', 'aria-pressed')).toBe('false');
     await settledViewportShot(page);
     const pausedAt = await seconds();
-    expect(pausedAt).toBeGreaterThan(t1);
+    expect(pausedAt).toBeGreaterThanOrEqual(shots[3].seconds);
     // Paused, the clock stands still.
     await settledViewportShot(page);
     expect(await seconds()).toBe(pausedAt);

@@ -77,6 +77,23 @@ export async function settledViewportShot(page: Page, maxShots = 40): Promise<Bu
   throw new Error(`the 3D view kept changing over ${maxShots} frames while the song was paused`);
 }
 
+/**
+ * While the song plays: shots of the 3D view at song times `from`, `from + step`, … (per
+ * the timeline's clock, never a wall-clock wait), each with the time it was taken at.
+ */
+export async function viewportShotsWhilePlaying(page: Page, fromSeconds: number, stepSeconds: number, count: number): Promise<Array<{ shot: Buffer; seconds: number }>> {
+  const shots: Array<{ shot: Buffer; seconds: number }> = [];
+  let next = fromSeconds;
+  for (let i = 0; i < count; i++) {
+    await page.waitForFunction((t) => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) >= t, next, { timeout: 30_000, polling: 50 });
+    const shot = await viewportShot(page);
+    const seconds = await timelineSeconds(page);
+    shots.push({ shot, seconds });
+    next = seconds + stepSeconds;
+  }
+  return shots;
+}
+
 /** Fraction of pixels (0..1) that differ by more than `threshold` (0..255) in any channel. */
 export async function imageDifference(page: Page, a: Buffer, b: Buffer, threshold = 24): Promise<number> {
   return page.evaluate(async ([pngA, pngB, limit]) => {

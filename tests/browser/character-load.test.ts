@@ -3,6 +3,7 @@ import type { ViteDevServer } from 'vite';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+import { largestPointMove } from '../helpers/dance-motion.ts';
 
 let server: ViteDevServer;
 let session: BrowserSession;
@@ -62,9 +63,10 @@ test('a dropped rig shows in the view and dances', async () => {
   await page.evaluate(() => window.characterHarness!.showGlbFixture());
   const coverage = await page.evaluate(() => window.characterHarness!.characterCoverage(1.0));
   expect(coverage).toBeGreaterThan(0.01); // its skinned cylinders and their shadow
-  await page.evaluate(() => window.characterHarness!.renderAt(1.0, 'rig-a'));
-  await page.evaluate(() => window.characterHarness!.renderAt(1.3, 'rig-b'));
-  expect(await page.evaluate(() => window.characterHarness!.differingFraction('rig-a', 'rig-b'))).toBeGreaterThan(0.002);
+  // It dances: the rig's own bones move between two song times.
+  const [a, b] = await page.evaluate(() => [window.characterHarness!.bonePositionsAt(1.0), window.characterHarness!.bonePositionsAt(1.3)]);
+  expect(a.length).toBeGreaterThan(3 * 10);
+  expect(largestPointMove(a, b)).toBeGreaterThan(0.03);
   await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-glb-rig.png') });
   expect(session.problems.list).toEqual([]);
 });

@@ -3,7 +3,7 @@ import type { ViteDevServer } from 'vite';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
-import { proceduralDance } from '../helpers/dance-motion.ts';
+import { largestPointMove, proceduralDance } from '../helpers/dance-motion.ts';
 
 let server: ViteDevServer;
 let session: BrowserSession;
@@ -29,10 +29,12 @@ test('the default character is drawn, on the floor with a shadow, and moves betw
   await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-character-1.0s.png') });
   await page.evaluate(() => window.characterHarness!.renderAt(1.25, 'b'));
   await page.locator('#stage').screenshot({ path: path.join(tmpdir(), 'danceanyway-character-1.25s.png') });
+  // It moves: its bones are elsewhere a quarter second later (what the animator computed).
+  const [at1, at125] = await page.evaluate(() => [window.characterHarness!.bonePositionsAt(1.0), window.characterHarness!.bonePositionsAt(1.25)]);
+  expect(at1.length).toBeGreaterThan(3 * 15);
+  expect(largestPointMove(at1, at125)).toBeGreaterThan(0.03);
   await page.evaluate(() => window.characterHarness!.renderAt(1.0, 'a2'));
-  const moved = await page.evaluate(() => window.characterHarness!.differingFraction('a', 'b'));
   const same = await page.evaluate(() => window.characterHarness!.differingFraction('a', 'a2'));
-  expect(moved).toBeGreaterThan(0.002);
   expect(same).toBe(0); // the same song time draws the same frame
   expect(session.problems.list).toEqual([]);
 });

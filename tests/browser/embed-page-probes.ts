@@ -1,7 +1,9 @@
 // What the widget tests read from a page: computed styles of the page's own elements and
-// of the widget's shadow internals, a widget's song time, and how much two shots differ.
+// of the widget's shadow internals, a widget's song time and the pose it drew, and how
+// much two shots differ.
 import { inflateSync } from 'node:zlib';
 import type { Page } from 'playwright-core';
+import { largestPointMove } from '../helpers/dance-motion.ts';
 
 const STYLE_PROPERTIES = Object.freeze([
   'color', 'background-color', 'font-family', 'font-size', 'font-weight', 'line-height',
@@ -47,24 +49,33 @@ export async function shadowStyleSnapshot(page: Page, id: string): Promise<Recor
   }, [id, [...STYLE_PROPERTIES]] as const);
 }
 
-/** Waits until widget `#id` has played past `seconds` of its song; returns its time then. */
-export async function waitForWidgetTime(page: Page, id: string, seconds: number, timeoutMs = 30_000): Promise<number> {
-  const state = (): Promise<string> =>
-    page.evaluate((hostId) => {
-      const w = document.getElementById(hostId) as (HTMLElement & { currentTime: number; paused: boolean; readyState: string }) | null;
-      return w ? `readyState ${w.readyState}, paused ${w.paused}, currentTime ${w.currentTime}` : 'no such widget';
-    }, id);
-  await page.waitForFunction(
+/** A widget's `pose` as read from the page (the typed array as a plain array). */
+export interface WidgetPose {
+  readonly timeSeconds: number;
+  readonly jointNames: readonly string[];
+  readonly positionsMetres: readonly number[];
+}
+
+/** Waits until widget `#id` has drawn a frame past `seconds` of its song; returns that pose. */
+export async function waitForWidgetPose(page: Page, id: string, seconds: number, timeoutMs = 30_000): Promise<WidgetPose> {
+  type PosedWidget = HTMLElement & { pose: { timeSeconds: number; jointNames: readonly string[]; positionsMetres: Float32Array } | null };
+  const handle = await page.waitForFunction(
     ([hostId, t]) => {
-      const widget = document.getElementById(hostId) as (HTMLElement & { currentTime: number }) | null;
-      return widget !== null && widget.currentTime > t;
+      const pose = (document.getElementById(hostId) as PosedWidget | null)?.pose;
+      return pose && pose.timeSeconds > t ? { timeSeconds: pose.timeSeconds, jointNames: pose.jointNames, positionsMetres: Array.from(pose.positionsMetres) } : null;
     },
     [id, seconds] as const,
     { timeout: timeoutMs, polling: 50 },
   ).catch(async (error: unknown) => {
-    throw new Error(`widget #${id} did not play past ${seconds} s (${await state()}): ${String(error)}`);
+    const drawn = await page.evaluate((hostId) => (document.getElementById(hostId) as PosedWidget | null)?.pose?.timeSeconds ?? null, id);
+    throw new Error(`widget #${id} drew no frame past ${seconds} s (last drawn: ${drawn} s): ${String(error)}`);
   });
-  return page.evaluate((hostId) => (document.getElementById(hostId) as HTMLElement & { currentTime: number }).currentTime, id);
+  return (await handle.jsonValue()) as WidgetPose;
+}
+
+/** The largest distance any joint lies apart in two poses of one skeleton, metres. */
+export function largestJointMoveMetres(a: WidgetPose, b: WidgetPose): number {
+  return largestPointMove(a.positionsMetres, b.positionsMetres);
 }
 
 /** Fraction of pixels (0..1) whose largest channel difference exceeds 16 of 255 (PNGs decoded in Node). */

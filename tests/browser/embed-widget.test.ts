@@ -10,7 +10,7 @@ import type { BrowserContext, Page } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
 import { serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
-import { canvasDifference, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetTime } from './embed-page-probes.ts';
+import { largestJointMoveMetres, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetPose } from './embed-page-probes.ts';
 
 let workDir = '';
 let server: CspServer;
@@ -137,8 +137,8 @@ describe('<dance-anyway> on a static page', () => {
       expect(requests.filter((r) => /generation\.worker-[\w-]+\.js$/.test(r))).toHaveLength(1);
       expect(requests.filter((r) => /\.wasm$/.test(r))).toHaveLength(1);
 
-      // Both dance: each canvas changes while its song plays (song time drives the pose).
-      // Each song is restarted first: the songs are short and may have ended meanwhile.
+      // Both dance: the pose each widget draws changes as its song plays (song time drives
+      // the pose). Each song is restarted first: the songs are short and may have ended.
       for (const id of ['a', 'b']) {
         await page.evaluate(async (hostId) => {
           const widget = document.getElementById(hostId) as HTMLElement & { pause(): void; play(): Promise<void>; currentTime: number };
@@ -146,11 +146,11 @@ describe('<dance-anyway> on a static page', () => {
           widget.currentTime = 0;
           await widget.play();
         }, id);
-        const t0 = await waitForWidgetTime(page, id, 0.3);
-        const first = await page.locator(`#${id} canvas`).screenshot();
-        await waitForWidgetTime(page, id, t0 + 1);
-        const later = await page.locator(`#${id} canvas`).screenshot();
-        expect(canvasDifference(first, later), `widget ${id} canvas changed`).toBeGreaterThan(0.002);
+        const first = await waitForWidgetPose(page, id, 0.3);
+        const later = await waitForWidgetPose(page, id, first.timeSeconds + 1);
+        expect(first.jointNames, `widget ${id} joints`).toContain('left_wrist');
+        expect(first.positionsMetres.every(Number.isFinite), `widget ${id} pose is finite`).toBe(true);
+        expect(largestJointMoveMetres(first, later), `widget ${id}: a joint moved from ${first.timeSeconds} s to ${later.timeSeconds} s`).toBeGreaterThan(0.05);
       }
       // The song plays to its end: 'ended' once.
       await page.waitForFunction(() => (window as unknown as { __events: { id: string; type: string }[] }).__events.some((e) => e.id === 'b' && e.type === 'ended'), undefined, { timeout: 20_000 });

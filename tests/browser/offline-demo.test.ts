@@ -8,8 +8,8 @@ import path from 'node:path';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { launchChromium, watchPage } from '../helpers/browser.ts';
 import { buildApp, serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
-import { waitForDance, waitForEngine } from './app-helpers.ts';
-import { canvasDifference, waitForWidgetTime } from './embed-page-probes.ts';
+import { viewportShotsWhilePlaying, waitForDance, waitForEngine } from './app-helpers.ts';
+import { canvasDifference, largestJointMoveMetres, waitForWidgetPose } from './embed-page-probes.ts';
 import { PRECACHE_PREFIX } from '../../web/offline/cache-plan.ts';
 
 let app: Awaited<ReturnType<typeof buildApp>>;
@@ -99,19 +99,20 @@ describe('offline demo', () => {
       await waitForEngine(page);
       await waitForDance(page);
       await page.click('#play-button');
-      await page.waitForFunction(() => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) > 0.5, undefined, { timeout: 30_000, polling: 50 });
-      const shot = await page.locator('#viewport canvas').screenshot();
-      const t0 = Number(await page.getAttribute('.timeline', 'aria-valuenow'));
-      await page.waitForFunction((t) => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) > t + 1, t0, { timeout: 30_000, polling: 50 });
-      expect(canvasDifference(shot, await page.locator('#viewport canvas').screenshot())).toBeGreaterThan(0.002);
+      // The app dances: over 3 s of song the picture leaves the first shot's (pixels over
+      // one second are not enough: a dancer may move little in one; tests/browser/app-dance
+      // checks the pose per time exactly).
+      const shots = await viewportShotsWhilePlaying(page, 0.5, 1, 4);
+      const moved = shots.slice(1).map(({ shot }) => canvasDifference(shots[0].shot, shot));
+      expect(Math.max(...moved), `picture change per later shot: ${moved.join(', ')}`).toBeGreaterThan(0.002);
 
-      // The iframe embed page, never visited before, is precached as well.
+      // The iframe embed page, never visited before, is precached as well: its widget dances
+      // (the joints it draws move as the song plays).
       await page.goto(new URL('/embed.html?src=songs/groove-120.mp3&seed=4&autoplay&controls', server.url).href);
       await page.evaluate(() => (document.querySelector('dance-anyway') as HTMLElement).id = 'w');
-      const t1 = await waitForWidgetTime(page, 'w', 0.5, 110_000);
-      const before = await page.locator('#w canvas').screenshot();
-      await waitForWidgetTime(page, 'w', t1 + 1);
-      expect(canvasDifference(before, await page.locator('#w canvas').screenshot())).toBeGreaterThan(0.002);
+      const drawn = await waitForWidgetPose(page, 'w', 0.5, 110_000);
+      const later = await waitForWidgetPose(page, 'w', drawn.timeSeconds + 1);
+      expect(largestJointMoveMetres(drawn, later)).toBeGreaterThan(0.05);
       expect(problems.list).toEqual([]);
     } finally {
       await context.close();

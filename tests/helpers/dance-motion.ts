@@ -238,3 +238,11 @@ function buildMotion(
     beatTimesSeconds: Float32Array.from(beats), durationSeconds,
   };
 }
+
+/** The largest distance between corresponding points of two flat (x, y, z, …) lists, metres. */
+export function largestPointMove(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  if (a.length !== b.length) throw new Error(`point lists differ in length (${a.length} vs ${b.length})`);
+  let largest = 0;
+  for (let i = 0; i + 2 < a.length; i += 3) largest = Math.max(largest, Math.hypot(a[i] - b[i], a[i + 1] - b[i + 1], a[i + 2] - b[i + 2]));
+  return largest;
+}

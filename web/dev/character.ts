@@ -90,6 +90,17 @@ const harness = {
     view.renderAt(t, 0);
     if (name) snapshots.set(name, pixels());
   },
+  /** Renders song time `t`; the world position of every bone of the character shown, metres. */
+  bonePositionsAt(t: number): number[] {
+    view.renderAt(t, 0);
+    character.object.updateMatrixWorld(true);
+    const out: number[] = [];
+    const point = new Vector3();
+    character.object.traverse((node) => {
+      if ((node as { isBone?: boolean }).isBone) out.push(...node.getWorldPosition(point).toArray());
+    });
+    return out;
+  },
   differingFraction(a: string, b: string): number {
     const pa = snapshots.get(a);
     const pb = snapshots.get(b);

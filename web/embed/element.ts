@@ -1,11 +1,13 @@
 // <dance-anyway src="song.mp3">: a dancer for any page. Attributes: src, character
 // (default | stick | URL of a .glb/.gltf/.vrm), seed, autoplay, controls, models (the
-// folder the networks are served from). Events: progress {stage, fraction}, ready
-// {durationSeconds, tempoBpm, seed, backend}, error {message}, ended. Sized by CSS: the
-// canvas fills the host's box and follows it (ResizeObserver in the view). Every widget
-// on a page shares one model runtime (runtime.ts).
+// folder the networks are served from). Properties: currentTime, duration, paused,
+// readyState, complete, pose (the joints' world positions in the frame shown). Events:
+// progress {stage, fraction}, ready {durationSeconds, tempoBpm, seed, backend}, error
+// {message}, ended. Sized by CSS: the canvas fills the host's box and follows it
+// (ResizeObserver in the view). Every widget on a page shares one model runtime (runtime.ts).
 import { SongPlayer } from '../playback/song-player.ts';
 import { describeError, isAbortError } from '../ui/alert.ts';
+import type { DrawnPose } from '../render/dance-view.ts';
 import { DanceViewStage } from '../ui/stage-service.ts';
 import { loadSong, startDance, type LoadedSong, type StartedDance, type WidgetStage } from './dance-loader.ts';
 import { fetchBytes } from './fetch-bytes.ts';
@@ -97,6 +99,15 @@ export class DanceAnywayElement extends HTMLElement {
   /** Whether the whole dance has been generated (playback can start before). */
   get complete(): boolean {
     return this.dance?.motion.complete ?? false;
+  }
+
+  /**
+   * The dancer as shown now: the song time of the frame last drawn and each joint's world
+   * position (metres, Y up; names in `jointNames`), a fresh copy per read. Null until a
+   * dance is drawn. For pages that attach effects or labels to the dancer's hands or feet.
+   */
+  get pose(): DrawnPose | null {
+    return this.stage?.drawnPose() ?? null;
   }
 
   async play(): Promise<void> {

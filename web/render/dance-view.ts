@@ -13,6 +13,16 @@ export interface SongClock {
   readonly timeSeconds: Seconds;
 }
 
+/** The pose of the frame last drawn, in the world the camera sees. */
+export interface DrawnPose {
+  /** Song time the frame shows, seconds. */
+  readonly timeSeconds: Seconds;
+  /** Joint names in motion order (docs/ARCHITECTURE.md "Canonical skeleton"). */
+  readonly jointNames: readonly string[];
+  /** (joints × 3) world positions, metres, Y up, on the character's floor and scale. */
+  readonly positionsMetres: Float32Array;
+}
+
 export interface DanceViewOptions extends StageOptions {
   animator?: CharacterAnimatorOptions;
 }
@@ -29,6 +39,8 @@ export class DanceView {
   private stick: StickFigure | null = null;
   private stickVisible = false;
   private clock: SongClock | null = null;
+  /** Song time of the pose last drawn; null before a dance is shown. */
+  private drawnTimeSeconds: Seconds | null = null;
   private frameRequest = 0;
   private lastWallTime: number | null = null;
   private readonly focus = new Vector3();
@@ -99,13 +111,31 @@ export class DanceView {
     const animator = this.animator;
     if (animator) {
       animator.update(timeSeconds, wallDeltaSeconds);
+      this.drawnTimeSeconds = timeSeconds;
       animator.centre(this.focus);
       this.stick?.update(animator.pose, this.toRigWorld);
       this.stage.followLight(this.focus);
       this.focus.y += FOCUS_ABOVE_HIPS;
-    } else this.focus.set(0, 0.95, 0);
+    } else {
+      this.drawnTimeSeconds = null;
+      this.focus.set(0, 0.95, 0);
+    }
     this.camera.update(this.focus, wallDeltaSeconds);
     this.stage.render();
+  }
+
+  /**
+   * A copy of the pose last drawn (what the viewer sees now), or null while no dance is
+   * drawn: for pages that place things at the dancer's joints, and tests that check motion.
+   */
+  drawnPose(): DrawnPose | null {
+    const animator = this.animator;
+    if (!animator || this.drawnTimeSeconds === null) return null;
+    const joints = animator.motion.skeleton.jointNames.length;
+    const positionsMetres = new Float32Array(joints * 3);
+    const point = new Vector3();
+    for (let j = 0; j < joints; j++) this.toRigWorld(animator.pose, j, point).toArray(positionsMetres, j * 3);
+    return { timeSeconds: this.drawnTimeSeconds, jointNames: animator.motion.skeleton.jointNames, positionsMetres };
   }
 
   /** Runs the display loop: each frame reads the clock (no clock: holds time 0). */
@@ -153,6 +183,7 @@ export class DanceView {
   private rebuildAnimator(): void {
     const hadAnimator = this.animator !== null;
     this.animator = null;
+    this.drawnTimeSeconds = null;
     if (!this.character || !this.motion || this.motion.frameCount < 1) return;
     this.animator = new CharacterAnimator(this.character, this.motion, this.options.animator);
     this.animator.update(this.clock?.timeSeconds ?? 0);

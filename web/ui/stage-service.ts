@@ -8,7 +8,7 @@ import { createDefaultCharacter } from '../character/default-character.ts';
 import { loadCharacterFile } from '../character/load.ts';
 import type { KeypointCamera } from '../export/keypoints.ts';
 import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
-import { DanceView } from '../render/dance-view.ts';
+import { DanceView, type DrawnPose } from '../render/dance-view.ts';
 import type { CameraMode, CharacterChoice, DanceStage, ExportRig, KeypointView } from './services.ts';
 
 const viewProjection = new Matrix4();
@@ -68,6 +68,11 @@ export class DanceViewStage implements DanceStage {
     const position = this.view.stage.camera.position;
     if (position.distanceToSquared(this.lastCameraPosition) > 1e-12) this.onChange();
     this.lastCameraPosition.copy(position);
+  }
+
+  /** The pose on screen now (world joint positions of the frame last drawn), or null. */
+  drawnPose(): DrawnPose | null {
+    return this.view.drawnPose();
   }
 
   setCameraMode(mode: CameraMode): void {
