@@ -1,6 +1,7 @@
 // <dance-anyway> from the library build, on a static page served without Vite and under
 // the app's strict CSP (tests/helpers/csp-server.ts): two widgets share one model runtime and both dance; the page's styles
-// are untouched, and a hostile page style does not reach inside the widget.
+// are untouched, and a hostile page style does not reach inside the widget; a missing or
+// damaged song, or missing models, give an error event that says what to do.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { mkdtemp, rm, writeFile, mkdir, symlink } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
@@ -10,6 +11,7 @@ import type { BrowserContext, Page } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
 import { serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
+import { DAMAGED, MPEG_FRAME_HEADER, headerThenNoise } from '../helpers/bad-inputs.ts';
 import { largestJointMoveMetres, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetPose } from './embed-page-probes.ts';
 
 let workDir = '';
@@ -78,6 +80,12 @@ beforeAll(async () => {
   await writeFile(
     path.join(siteDir, 'calm.html'),
     pageHtml({ script: true, css: ['/site/page.css'], widgets: '<dance-anyway id="h" src="/site/song-missing.mp3" controls></dance-anyway>' }),
+  );
+  // Random bytes behind an MPEG frame header: the browser would decode seconds of noise from it.
+  await writeFile(path.join(siteDir, 'not-really.mp3'), headerThenNoise(new Uint8Array(MPEG_FRAME_HEADER), 200_000, 21));
+  await writeFile(
+    path.join(siteDir, 'damaged.html'),
+    pageHtml({ script: true, css: ['/site/page.css'], widgets: '<dance-anyway id="d" src="/site/not-really.mp3" controls></dance-anyway>' }),
   );
   // The widget's default models folder is ../models/ from the script: /models/ here.
   await symlink(path.join(repoRoot, 'public/models'), path.join(workDir, 'models'));
@@ -192,6 +200,21 @@ describe('<dance-anyway> on a static page', () => {
       }
     }
     expect(snapshots[1]).toEqual(snapshots[0]);
+  });
+
+  it('a song that is mostly not audio gives an error event that says so, and no dance', async () => {
+    const { context, page, problems } = await open('/site/damaged.html');
+    try {
+      await page.waitForFunction(() => (window as unknown as { __events: { type: string }[] }).__events.some((e) => e.type === 'error'), undefined, { timeout: 60_000 });
+      const message = await page.evaluate(() => (window as unknown as { __events: { type: string; detail: { message: string } }[] }).__events.find((e) => e.type === 'error')!.detail.message);
+      expect(message).toMatch(DAMAGED);
+      expect(message).toContain('"not-really.mp3"');
+      expect(await page.locator('#d .status').textContent()).toBe(message);
+      expect(await page.evaluate(() => (document.getElementById('d') as HTMLElement & { readyState: string }).readyState)).toBe('error');
+      expect(problems.list).toEqual([]);
+    } finally {
+      await context.close();
+    }
   });
 
   it('models that cannot be loaded give an error that names the models attribute and the missing file', async () => {

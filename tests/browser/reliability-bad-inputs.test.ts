@@ -72,19 +72,28 @@ describe('bad songs through the app', () => {
     const seen: string[] = [];
     for (const input of corpus) {
       await dismissAlert(page);
-      await page.setInputFiles('#song-input', { name: input.name, mimeType: 'application/octet-stream', buffer: Buffer.from(input.bytes) });
+      await page.setInputFiles('#song-input', { name: input.name, mimeType: 'application/octet-stream', buffer: Buffer.from(input.bytes) }).catch((error: unknown) => {
+        throw new Error(`${input.name}: the page did not take the file; before: ${seen.join(' | ')}`, { cause: error });
+      });
       const outcome = await outcomeOf(page, 60_000).catch(async (error: unknown) => {
         const state = await page.evaluate(() => ({ progress: document.getElementById('progress-card')?.textContent, status: document.getElementById('export-status')?.textContent }));
         throw new Error(`${input.name}: no answer within 60 s (${JSON.stringify(state)}); before: ${seen.join(' | ')}`, { cause: error });
       });
       seen.push(`${input.name}: ${outcome.kind === 'alert' ? outcome.message : 'danced'}`);
-      if (input.outcome.kind === 'refused') {
+      const expected = input.outcome;
+      // A damaged file may be refused or danced to; the others exactly as listed.
+      const refusal = expected.kind === 'refused' || (expected.kind === 'refused-or-analysed' && outcome.kind === 'alert') ? expected : null;
+      if (refusal) {
         expect(outcome, `${input.name} (${input.about})`).toMatchObject({ kind: 'alert' });
-        expect((outcome as { message: string }).message, input.name).toMatch(input.outcome.message);
+        expect((outcome as { message: string }).message, input.name).toMatch(refusal.message);
         // Back at the start: another song can be chosen.
         expect(await page.isVisible('#pick-song'), input.name).toBe(true);
       } else {
         expect(outcome, `${input.name} (${input.about}); so far: ${seen.join(' | ')}`).toEqual({ kind: 'danced' });
+        if (expected.kind === 'refused-or-analysed') {
+          const tempo = Number((await page.textContent('#fact-tempo'))?.replace(/ BPM$/, ''));
+          expect(Math.abs(tempo - expected.tempoBpm), `${input.name}: tempo ${tempo}`).toBeLessThan(3);
+        }
       }
     }
     await dismissAlert(page);

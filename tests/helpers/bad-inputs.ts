@@ -4,7 +4,7 @@
 // warning). Node tests write the entries to a temporary folder; browser tests drop them
 // onto the app page.
 import { closeSync, openSync, writeSync } from 'node:fs';
-import { encodeMp3, encodeOggVorbis, encodeWav, longSong, projectSong, renderSong } from '../../scripts/songs/index.ts';
+import { encodeFlac, encodeMp3, encodeOggVorbis, encodeWav, longSong, projectSong, renderSong } from '../../scripts/songs/index.ts';
 
 /** Rejects if `promise` has not settled within `ms`: a hang fails the test, it does not stall it. */
 export function within<T>(promise: Promise<T>, ms: number, what: string): Promise<T> {
@@ -15,10 +15,15 @@ export function within<T>(promise: Promise<T>, ms: number, what: string): Promis
   return Promise.race([promise, deadline]).finally(() => clearTimeout(timer));
 }
 
-/** What the app must do with an input: a refusal (error code + message) or an analysis. */
+/**
+ * What the app must do with an input: a refusal (error code + message), an analysis, or,
+ * for a damaged file, either one: a refusal saying so, or an analysis that warns of the
+ * damage and still finds the song's tempo (the decoders differ in what they recover).
+ */
 export type BadInputOutcome =
   | { readonly kind: 'refused'; readonly code: string; readonly message: RegExp }
-  | { readonly kind: 'analysed'; readonly warning?: RegExp };
+  | { readonly kind: 'analysed'; readonly warning?: RegExp }
+  | { readonly kind: 'refused-or-analysed'; readonly code: string; readonly message: RegExp; readonly warning: RegExp; readonly tempoBpm: number };
 
 export interface BadAudioInput {
   /** The file name the user's file has (its extension is what the user claims it is). */
@@ -30,7 +35,10 @@ export interface BadAudioInput {
 }
 
 const NOT_AUDIO = /is not an audio file this app can read\. Choose an mp3, ogg \(Vorbis\), wav or flac file\./;
-const CORRUPT = /looks like audio but could not be decoded \(truncated or damaged\)\. Try another copy/;
+const CORRUPT = /looks like audio but (most of it )?could not be decoded .*Try another copy/;
+/** The refusal of a file most of which is not the audio its header announces. */
+export const DAMAGED = /looks like audio but most of it could not be decoded \(.+\)\. Try another copy of the file, or re-export it\./;
+const PARTLY_DAMAGED = /is partly damaged: .* could not be decoded and was skipped|decoder had trouble|is truncated/;
 
 /** Deterministic bytes (an LCG), never starting with 0xFF (which would look like MPEG sync). */
 export function noiseBytes(length: number, seed = 1): Uint8Array {
@@ -43,6 +51,46 @@ export function noiseBytes(length: number, seed = 1): Uint8Array {
   if (length > 0 && out[0] === 0xff) out[0] = 0x00;
   return out;
 }
+
+/** `bytes` with the share `from`..`to` of its length overwritten by noise (a damaged middle). */
+export function damagedMiddle(bytes: Uint8Array, from: number, to: number, seed = 7): Uint8Array {
+  const out = bytes.slice();
+  const start = Math.floor(bytes.length * from);
+  out.set(noiseBytes(Math.floor(bytes.length * to) - start, seed), start);
+  return out;
+}
+
+/** Where the first audio page starts: after the identification, comment and setup headers. */
+function oggHeaderEnd(ogg: Uint8Array): number {
+  let pages = 0;
+  for (let i = 0; i + 4 <= ogg.length; i++) {
+    if (ogg[i] === 0x4f && ogg[i + 1] === 0x67 && ogg[i + 2] === 0x67 && ogg[i + 3] === 0x53 && ++pages === 3) return i;
+  }
+  throw new Error('an Ogg Vorbis file with fewer than three pages');
+}
+
+/** Where a FLAC file's first frame starts: after "fLaC" and its metadata blocks. */
+function flacHeaderEnd(flac: Uint8Array): number {
+  let at = 4;
+  for (;;) {
+    const last = flac[at] & 0x80;
+    at += 4 + ((flac[at + 1] << 16) | (flac[at + 2] << 8) | flac[at + 3]);
+    if (last) return at;
+  }
+}
+
+/** The 4-byte header of an MPEG-1 Layer III frame (128 kbit/s, 44.1 kHz, joint stereo). */
+export const MPEG_FRAME_HEADER = Object.freeze([0xff, 0xfb, 0x90, 0x64]);
+
+/** Noise of `length` bytes behind the first bytes of a real file: a header that promises audio. */
+export function headerThenNoise(header: Uint8Array, length: number, seed: number): Uint8Array {
+  const out = noiseBytes(length, seed);
+  out.set(header);
+  return out;
+}
+
+/** An MP4 "ftyp" box (M4A): what an .m4a starts with. */
+export const MP4_FTYP = new Uint8Array([0, 0, 0, 0x18, 0x66, 0x74, 0x79, 0x70, 0x4d, 0x34, 0x41, 0x20, 0, 0, 0, 0, 0x4d, 0x34, 0x41, 0x20, 0x69, 0x73, 0x6f, 0x6d]);
 
 function tone(durationSeconds: number, sampleRateHz: number, sample: (t: number) => number): Float32Array {
   const out = new Float32Array(Math.round(durationSeconds * sampleRateHz));
@@ -63,7 +111,11 @@ export async function badAudioInputs(songSeconds = 10): Promise<BadAudioInput[]>
   const song = renderSong({ ...projectSong('groove-120'), durationSeconds: songSeconds });
   const mp3 = await encodeMp3(song.channels, song.sampleRateHz, { bitrateKbps: 128 });
   const ogg = await encodeOggVorbis(song.channels, song.sampleRateHz);
+  // Mono at 22.05 kHz: our FLAC writer stores samples verbatim, and a page gets the file whole.
+  const flac = encodeFlac(renderSong({ ...projectSong('groove-120'), durationSeconds: songSeconds, sampleRateHz: 22050, channelCount: 1 }).channels, 22050);
   const rate = 44100;
+  const refusedDamaged = { kind: 'refused', code: 'corrupt', message: DAMAGED } as const;
+  const eitherDamaged = { kind: 'refused-or-analysed', code: 'corrupt', message: DAMAGED, warning: PARTLY_DAMAGED, tempoBpm: 120 } as const;
   const text = new TextEncoder().encode('This is a text file, not a song.\n'.repeat(200));
   const png = new Uint8Array([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, ...noiseBytes(4000, 9)]);
   const inputs: BadAudioInput[] = [
@@ -77,6 +129,21 @@ export async function badAudioInputs(songSeconds = 10): Promise<BadAudioInput[]>
     { name: 'cut-in-half.mp3', bytes: mp3.slice(0, mp3.length >> 1), outcome: { kind: 'analysed' }, about: 'an mp3 truncated halfway: the part present is analysed' },
     { name: 'cut-in-half.ogg', bytes: ogg.slice(0, ogg.length >> 1), outcome: { kind: 'analysed' }, about: 'an ogg truncated halfway: the part present is analysed' },
     { name: 'garbage-body.mp3', bytes: new Uint8Array([...mp3.subarray(0, 600), ...noiseBytes(mp3.length - 600, 4)]), outcome: { kind: 'refused', code: 'corrupt', message: CORRUPT }, about: 'an mp3 header followed by garbage' },
+    // Random bytes under each audio name, bare or behind the header of a real file of that kind.
+    { name: 'noise.mp3', bytes: noiseBytes(200_000, 10), outcome: { kind: 'refused', code: 'not-audio', message: NOT_AUDIO }, about: 'random bytes under an .mp3 name' },
+    { name: 'noise.wav', bytes: noiseBytes(8000, 11), outcome: { kind: 'refused', code: 'not-audio', message: NOT_AUDIO }, about: 'random bytes under a .wav name' },
+    { name: 'noise.m4a', bytes: noiseBytes(8000, 12), outcome: { kind: 'refused', code: 'not-audio', message: NOT_AUDIO }, about: 'random bytes under an .m4a name' },
+    { name: 'sync-noise.mp3', bytes: headerThenNoise(new Uint8Array(MPEG_FRAME_HEADER), 200_000, 13), outcome: refusedDamaged, about: 'an MPEG frame header, then 200 kB of random bytes (mpg123 would "decode" 2–4 s of noise out of it)' },
+    { name: 'id3-noise.mp3', bytes: headerThenNoise(new Uint8Array([0x49, 0x44, 0x33, 3, 0, 0, 0, 0, 0, 10, ...new Uint8Array(10)]), 200_000, 14), outcome: refusedDamaged, about: 'an empty ID3v2 tag, then random bytes' },
+    { name: 'garbage-body.ogg', bytes: headerThenNoise(ogg.subarray(0, oggHeaderEnd(ogg)), ogg.length, 15), outcome: { kind: 'refused', code: 'corrupt', message: CORRUPT }, about: 'an ogg\'s three header pages, then random bytes' },
+    { name: 'garbage-body.flac', bytes: headerThenNoise(flac.subarray(0, flacHeaderEnd(flac)), 200_000, 16), outcome: { kind: 'refused', code: 'corrupt', message: CORRUPT }, about: 'a FLAC header (STREAMINFO), then random bytes' },
+    { name: 'garbage-body.m4a', bytes: headerThenNoise(MP4_FTYP, 50_000, 17), outcome: { kind: 'refused', code: 'corrupt', message: CORRUPT }, about: 'an MP4 "ftyp" box, then random bytes' },
+    // Real songs with damaged middles: mostly intact is analysed (or refused, plainly); mostly noise is refused.
+    { name: 'damaged-fifth.mp3', bytes: damagedMiddle(mp3, 0.4, 0.6), outcome: eitherDamaged, about: 'an mp3 with its middle fifth overwritten by noise' },
+    { name: 'damaged-fifth.ogg', bytes: damagedMiddle(ogg, 0.4, 0.6), outcome: eitherDamaged, about: 'an ogg with its middle fifth overwritten by noise' },
+    { name: 'damaged-fifth.flac', bytes: damagedMiddle(flac, 0.4, 0.6), outcome: eitherDamaged, about: 'a FLAC with its middle fifth overwritten by noise' },
+    { name: 'damaged-most.mp3', bytes: damagedMiddle(mp3, 0.15, 0.9), outcome: refusedDamaged, about: 'an mp3 with three quarters overwritten by noise' },
+    { name: 'damaged-most.ogg', bytes: damagedMiddle(ogg, 0.15, 0.9), outcome: refusedDamaged, about: 'an ogg with three quarters overwritten by noise' },
     {
       name: 'silence.wav',
       bytes: encodeWav([new Float32Array(rate * songSeconds)], rate),

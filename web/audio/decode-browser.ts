@@ -3,7 +3,9 @@
 // and our resampler in the worker does, as under Node. Only decoding runs on the UI
 // thread (decodeAudioData itself works off-thread); everything else runs in the worker.
 import { AUDIO_LIMITS, corruptError, emptyFileError, fileTooLargeError, notAudioError, sampleRateError, tooLongError } from './errors.ts';
+import { judgeDecode, judgeStructure, truncationWarnings } from './decode-judge.ts';
 import { declaredSampleCount, estimateDurationSeconds, sniffContainer, sniffSampleRateHz } from './sniff.ts';
+import { censusOf } from './stream-census.ts';
 
 export interface DecodedChannels {
   /** One array per channel, at sampleRateHz. */
@@ -19,12 +21,17 @@ export async function decodeInBrowser(bytes: ArrayBuffer, name: string): Promise
   if (bytes.byteLength === 0) throw emptyFileError(name);
   if (bytes.byteLength > AUDIO_LIMITS.maxFileBytes) throw fileTooLargeError(name, bytes.byteLength);
   const head = new Uint8Array(bytes, 0, Math.min(bytes.byteLength, 4096));
-  if (!sniffContainer(head)) throw notAudioError(name);
+  const container = sniffContainer(head);
+  if (!container) throw notAudioError(name);
   const estimate = estimateDurationSeconds(head, bytes.byteLength);
   // 10% slack: VBR estimates from the first frame are approximate.
   if (estimate !== null && estimate > AUDIO_LIMITS.maxDurationSeconds * 1.1) throw tooLongError(estimate);
   const rate = sniffSampleRateHz(head) ?? FALLBACK_RATE_HZ;
   if (rate < AUDIO_LIMITS.minSampleRateHz || rate > AUDIO_LIMITS.maxSampleRateHz) throw sampleRateError(rate);
+  // Most of it not valid frames: refused before the browser decodes noise out of it.
+  const census = censusOf(container, new Uint8Array(bytes));
+  const structural = judgeStructure(name, census);
+  if (structural) throw structural;
   const context = new OfflineAudioContext(1, 1, rate);
   let buffer: AudioBuffer;
   try {
@@ -34,14 +41,11 @@ export async function decodeInBrowser(bytes: ArrayBuffer, name: string): Promise
     throw corruptError(name, error);
   }
   if (buffer.length === 0) throw corruptError(name, new Error('no audio samples decoded'));
+  // As under Node: far less (or more) audio than the valid frames hold is refused.
+  const verdict = judgeDecode(name, census, buffer.duration);
+  if (verdict.error) throw verdict.error;
   // Copies: the AudioBuffer keeps its own storage, ours is transferred to the worker.
   const channels = Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c).slice());
-  const warnings: string[] = [];
-  const declared = declaredSampleCount(head);
-  if (declared !== null && buffer.length < 0.999 * declared) {
-    warnings.push(
-      `"${name}" is truncated: its header promises ${(declared / rate).toFixed(1)} s but it holds ${buffer.duration.toFixed(1)} s; the part present was analysed.`,
-    );
-  }
+  const warnings = [...verdict.warnings, ...truncationWarnings(name, declaredSampleCount(head), buffer.length, buffer.sampleRate, verdict)];
   return { channels, sampleRateHz: buffer.sampleRate, warnings };
 }

@@ -18,8 +18,11 @@ import {
   sampleRateError,
   tooLongError,
 } from './errors.ts';
+import { judgeDecode, truncationWarnings } from './decode-judge.ts';
+import { withDecoderMessages } from './decoder-messages.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
-import { declaredSampleCount, estimateDurationSeconds, isLossy, sniffContainer } from './sniff.ts';
+import { StreamCensusBuilder } from './stream-census.ts';
+import { declaredSampleCount, estimateDurationSeconds, isLossy, sniffContainer, type AudioContainer } from './sniff.ts';
 
 export interface DecodedMono {
   /** (N,) mono at 22050 Hz. */
@@ -75,7 +78,32 @@ export async function decodeFileToMono(filePath: string, onProgress?: (fraction:
   const estimate = estimateDurationSeconds(head, info.size);
   if (estimate !== null && estimate > AUDIO_LIMITS.maxDurationSeconds * 1.1) throw tooLongError(estimate);
 
+  return withDecoderMessages(async (messages) => {
+    const { mono, census } = await decodeStream(filePath, name, container, info.size, onProgress);
+    const verdict = judgeDecode(name, census.finish(), mono.durationSeconds, messages.summary());
+    if (verdict.error) throw verdict.error;
+    const rate = mono.sourceSampleRateHz;
+    mono.warnings.push(...verdict.warnings, ...truncationWarnings(name, declaredSampleCount(head), Math.round(mono.durationSeconds * rate), rate, verdict));
+    return mono;
+  });
+}
+
+async function decodeStream(
+  filePath: string,
+  name: string,
+  container: AudioContainer,
+  fileBytes: number,
+  onProgress?: (fraction: number) => void,
+): Promise<{ mono: DecodedMono; census: StreamCensusBuilder }> {
   const stream = createReadStream(filePath, { highWaterMark: 1 << 18 });
+  const census = new StreamCensusBuilder(container);
+  // The census reads every chunk on its way to the decoder.
+  const counted = (async function* () {
+    for await (const chunk of stream as AsyncIterable<Uint8Array>) {
+      census.push(chunk);
+      yield chunk;
+    }
+  })();
   const sink = new SampleSink();
   const maxOutput = AUDIO_LIMITS.maxDurationSeconds * ANALYSIS_SAMPLE_RATE_HZ;
   let resampler: StreamingResampler | null = null;
@@ -83,7 +111,7 @@ export async function decodeFileToMono(filePath: string, onProgress?: (fraction:
   let sourceChannels = 0;
   let sourceSamples = 0;
   try {
-    for await (const chunk of decodeChunked(stream, container)) {
+    for await (const chunk of decodeChunked(counted, container)) {
       const channels = chunk.channelData;
       if (channels.length === 0 || channels[0].length === 0) continue;
       if (!resampler) {
@@ -96,7 +124,7 @@ export async function decodeFileToMono(filePath: string, onProgress?: (fraction:
         resampler = new StreamingResampler(sourceRate, ANALYSIS_SAMPLE_RATE_HZ);
       }
       sourceSamples += channels[0].length;
-      onProgress?.(stream.bytesRead / info.size);
+      onProgress?.(stream.bytesRead / fileBytes);
       sink.append(sourceRate === ANALYSIS_SAMPLE_RATE_HZ ? downmixToMono(channels).slice() : resampler.push(downmixToMono(channels)));
       if (sink.length > maxOutput) throw tooLongError(null);
     }
@@ -107,16 +135,9 @@ export async function decodeFileToMono(filePath: string, onProgress?: (fraction:
   }
   if (!resampler || sourceSamples === 0) throw corruptError(name, new Error('no audio samples decoded'));
   const durationSeconds = sourceSamples / sourceRate;
-  if (isLossy(container) && info.size / durationSeconds > MAX_LOSSY_BYTES_PER_SECOND) {
-    throw corruptError(name, new Error(`only ${durationSeconds.toFixed(2)} s decoded from ${info.size} bytes`));
-  }
-  const warnings: string[] = [];
-  const declared = declaredSampleCount(head);
-  if (declared !== null && sourceSamples < 0.999 * declared) {
-    warnings.push(
-      `"${name}" is truncated: its header promises ${(declared / sourceRate).toFixed(1)} s but it holds ${durationSeconds.toFixed(1)} s; the part present was analysed.`,
-    );
+  if (isLossy(container) && fileBytes / durationSeconds > MAX_LOSSY_BYTES_PER_SECOND) {
+    throw corruptError(name, new Error(`only ${durationSeconds.toFixed(2)} s decoded from ${fileBytes} bytes`));
   }
   if (sourceRate !== ANALYSIS_SAMPLE_RATE_HZ) sink.append(resampler.flush());
-  return { samples: sink.result(), sourceSampleRateHz: sourceRate, sourceChannels, durationSeconds, warnings };
+  return { mono: { samples: sink.result(), sourceSampleRateHz: sourceRate, sourceChannels, durationSeconds, warnings: [] }, census };
 }

@@ -68,6 +68,15 @@ export function corruptError(name: string, cause?: unknown): AudioAnalysisError 
   );
 }
 
+/** Most of the file is not the audio its header announces (damaged, or not audio at all). */
+export function damagedError(name: string, detail: string, cause?: unknown): AudioAnalysisError {
+  return new AudioAnalysisError(
+    'corrupt',
+    `"${name}" looks like audio but most of it could not be decoded (${detail}). Try another copy of the file, or re-export it.`,
+    { cause },
+  );
+}
+
 export function fileTooLargeError(name: string, bytes: number): AudioAnalysisError {
   const mb = Math.round(bytes / (1024 * 1024));
   const limit = Math.round(AUDIO_LIMITS.maxFileBytes / (1024 * 1024));

@@ -5,7 +5,7 @@
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, it, vi } from 'vitest';
 import { analyzeFile } from '../../../web/audio/analyze-file.ts';
 import { analyzeSamples, type AudioAnalysis } from '../../../web/audio/analyze.ts';
 import { decodeFileToMono } from '../../../web/audio/decode-node.ts';
@@ -28,6 +28,7 @@ afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
 describe('the bad-audio corpus under Node', () => {
   it('refuses or analyses every entry as listed, each within 10 s, with finite features', async () => {
+    const seen: string[] = [];
     for (const input of corpus) {
       const file = path.join(dir, input.name);
       writeFileSync(file, input.bytes);
@@ -35,24 +36,52 @@ describe('the bad-audio corpus under Node', () => {
         (result) => ({ result, error: null }),
         (error: unknown) => ({ result: null, error }),
       );
-      if (input.outcome.kind === 'refused') {
-        expect(outcome.error, `${input.name} (${input.about})`).toBeInstanceOf(AudioAnalysisError);
+      const { outcome: expected } = input;
+      const what = `${input.name} (${input.about})`;
+      // A damaged file may be refused or analysed; the others exactly as listed.
+      const refusal = expected.kind === 'refused' || (expected.kind === 'refused-or-analysed' && outcome.error !== null) ? expected : null;
+      if (refusal) {
+        expect(outcome.error, what).toBeInstanceOf(AudioAnalysisError);
         const error = outcome.error as AudioAnalysisError;
-        expect(error.code, input.name).toBe(input.outcome.code);
-        expect(error.userMessage, input.name).toMatch(input.outcome.message);
+        expect(error.code, input.name).toBe(refusal.code);
+        expect(error.userMessage, input.name).toMatch(refusal.message);
         expect(error.userMessage, input.name).toContain(`"${input.name}"`);
       } else {
-        expect(outcome.error, `${input.name} (${input.about})`).toBeNull();
+        expect(outcome.error, what).toBeNull();
         const result = outcome.result!;
         expect(result.motionFrames, input.name).toBeGreaterThan(0);
         expect(everyValueFinite(result), `${input.name}: features are finite`).toBe(true);
-        if (input.outcome.warning) expect(result.warnings.join(' '), input.name).toMatch(input.outcome.warning);
+        if (expected.kind !== 'refused' && expected.warning) expect(result.warnings.join(' '), input.name).toMatch(expected.warning);
+        if (expected.kind === 'refused-or-analysed') expect(Math.abs(result.tempoBpm - expected.tempoBpm), `${input.name}: tempo ${result.tempoBpm}`).toBeLessThan(3);
       }
+      seen.push(`${input.name}: ${outcome.error instanceof AudioAnalysisError ? outcome.error.userMessage : `analysed, ${outcome.result?.durationSeconds.toFixed(1)} s, ${outcome.result?.warnings.join(' ')}`}`);
     }
+    console.info(`[reliability] bad songs under Node:\n  ${seen.join('\n  ')}`);
     // Still usable: the demo song analyses after all of the above.
     const demo = await within(analyzeFile(path.join(repoRoot, 'public/songs/groove-120.mp3')), 20_000, 'the demo song');
     expect(Math.abs(demo.tempoBpm - 120)).toBeLessThan(2);
   }, 120_000);
+
+  it("the decoders' console lines are summarised in the message, not printed one by one", async () => {
+    const printed: string[] = [];
+    const spies = (['error', 'warn', 'log', 'info'] as const).map((method) =>
+      vi.spyOn(console, method).mockImplementation((...args: unknown[]) => void printed.push(args.map(String).join(' '))),
+    );
+    try {
+      for (const name of ['sync-noise.mp3', 'damaged-fifth.mp3']) writeFileSync(path.join(dir, name), corpus.find((c) => c.name === name)!.bytes);
+      const refused = await analyzeFile(path.join(dir, 'sync-noise.mp3')).catch((e: unknown) => e);
+      expect(refused).toBeInstanceOf(AudioAnalysisError);
+      // mpg123 complained about many frames: said once, with a count, in the cause.
+      expect(String((refused as AudioAnalysisError).cause)).toMatch(/decoder: \d+ decoder messages: .*MPG123_ERR ×\d+/);
+      const partly = await analyzeFile(path.join(dir, 'damaged-fifth.mp3'));
+      expect(partly.warnings.join(' ')).toMatch(/partly damaged: about \d+% of it could not be decoded and was skipped \(\d+ decoder messages: .*MPG123_ERR/);
+    } finally {
+      for (const spy of spies) spy.mockRestore();
+    }
+    expect(printed.filter((line) => /mpg123|MPG123|sideband|decoder/i.test(line))).toEqual([]);
+    // Outside a decode, the console is the console again.
+    console.info('[reliability] console restored');
+  });
 
   it('60-minute WAV and MP3 files are refused as too long from their headers, in under 5 s', async () => {
     const wav = path.join(dir, 'hour.wav');

@@ -1,7 +1,8 @@
 // Fuzzing the whole Node audio path with real decoders: small WAV, FLAC, MP3 and Ogg
-// files with bytes overwritten and ends cut, and sample arrays of any float32 values.
-// decode + analyse either succeeds with finite features or throws AudioAnalysisError;
-// each run ends within a time bound.
+// files with bytes overwritten and ends cut, random bytes under each audio name (bare or
+// behind a real header), real songs with a damaged middle, and sample arrays of any
+// float32 values. decode + analyse either succeeds with finite features or throws
+// AudioAnalysisError; random bytes are never analysed as a song; each run ends in time.
 import fc from 'fast-check';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -11,10 +12,14 @@ import { analyzeFile } from '../../../web/audio/analyze-file.ts';
 import { analyzeSamples } from '../../../web/audio/analyze.ts';
 import { AudioAnalysisError } from '../../../web/audio/errors.ts';
 import { encodeFlac, encodeMp3, encodeOggVorbis, encodeWav, projectSong, renderSong } from '../../../scripts/songs/index.ts';
-import { within } from '../../helpers/bad-inputs.ts';
+import { MP4_FTYP, damagedMiddle, noiseBytes, within } from '../../helpers/bad-inputs.ts';
 
 let dir = '';
 const files: { ext: string; bytes: Uint8Array }[] = [];
+/** 8 s songs (long enough to keep a tempo with a fifth damaged). */
+const songs: { ext: string; bytes: Uint8Array }[] = [];
+/** A real file's header of each kind: the first bytes before any audio of its own. */
+const HEADER_BYTES: Record<string, number> = { mp3: 4, ogg: 3500, flac: 42, wav: 44, m4a: 0 };
 
 beforeAll(async () => {
   dir = mkdtempSync(path.join(tmpdir(), 'fuzz-decode-'));
@@ -23,7 +28,11 @@ beforeAll(async () => {
   files.push({ ext: 'flac', bytes: encodeFlac(song.channels, 22050) });
   files.push({ ext: 'mp3', bytes: await encodeMp3(song.channels, 22050, { bitrateKbps: 64 }) });
   files.push({ ext: 'ogg', bytes: await encodeOggVorbis(song.channels, 22050) });
-});
+  const longer = renderSong({ ...projectSong('groove-120'), durationSeconds: 8, sampleRateHz: 22050, channelCount: 1 });
+  songs.push({ ext: 'mp3', bytes: await encodeMp3(longer.channels, 22050, { bitrateKbps: 64 }) });
+  songs.push({ ext: 'ogg', bytes: await encodeOggVorbis(longer.channels, 22050) });
+  songs.push({ ext: 'flac', bytes: encodeFlac(longer.channels, 22050) });
+}, 60_000);
 afterAll(() => rmSync(dir, { recursive: true, force: true }));
 
 async function expectTypedOrFinite(run: () => Promise<{ motion: Float32Array }>, what: string): Promise<void> {
@@ -54,6 +63,63 @@ describe('the Node audio path (fuzzed)', () => {
       { numRuns: 40 },
     );
   }, 120_000);
+
+  it('random bytes under every audio name, bare or behind a real header, are refused (WAV: analysed as the PCM noise they are)', async () => {
+    let n = 0;
+    await fc.assert(
+      fc.asyncProperty(
+        fc.constantFrom('mp3', 'ogg', 'wav', 'flac', 'm4a'),
+        fc.boolean(),
+        fc.integer({ min: 1000, max: 120_000 }),
+        fc.nat(),
+        async (ext, withHeader, length, seed) => {
+          const bytes = noiseBytes(length, seed);
+          const real = files.find((f) => f.ext === ext);
+          if (withHeader) bytes.set(ext === 'm4a' ? MP4_FTYP : real!.bytes.subarray(0, HEADER_BYTES[ext]));
+          const file = path.join(dir, `noise-${n++}.${ext}`);
+          writeFileSync(file, bytes);
+          const outcome = await within(analyzeFile(file), 10_000, file).catch((e: unknown) => (e instanceof Error ? e : new Error(String(e))));
+          if (ext === 'wav' && withHeader && !(outcome instanceof Error)) {
+            expect(outcome.motion.every(Number.isFinite)).toBe(true);
+            return;
+          }
+          expect(outcome, `${file} (${length} bytes${withHeader ? ' behind a header' : ''})`).toBeInstanceOf(AudioAnalysisError);
+        },
+      ),
+      { numRuns: 30 },
+    );
+  }, 180_000);
+
+  it('real songs with a damaged middle: refused when mostly damaged, else analysed with a warning and the tempo kept', async () => {
+    let n = 0;
+    await fc.assert(
+      fc.asyncProperty(
+        fc.nat(songs.length - 1),
+        fc.double({ min: 0.05, max: 0.5, noNaN: true }),
+        fc.double({ min: 0.02, max: 0.9, noNaN: true }),
+        fc.nat(),
+        async (which, from, share, seed) => {
+          const { ext, bytes } = songs[which];
+          const to = Math.min(0.98, from + share);
+          const file = path.join(dir, `damaged-${n++}.${ext}`);
+          writeFileSync(file, damagedMiddle(bytes, from, to, seed));
+          const what = `${file}: ${ext}, ${(from * 100).toFixed(0)}–${(to * 100).toFixed(0)}% overwritten`;
+          const outcome = await within(analyzeFile(file), 15_000, what).catch((e: unknown) => (e instanceof Error ? e : new Error(String(e))));
+          if (outcome instanceof AudioAnalysisError) {
+            expect(outcome.code, what).toBe('corrupt');
+            return;
+          }
+          if (outcome instanceof Error) throw outcome;
+          expect(to - from, `${what}: mostly damaged, yet analysed`).toBeLessThan(0.6);
+          expect(outcome.motion.every(Number.isFinite), what).toBe(true);
+          if (to - from >= 0.03) expect(outcome.warnings.join(' '), what).toMatch(/partly damaged|decoder had trouble|truncated/);
+          // What is analysed is the song's own audio: mostly intact, it keeps its tempo.
+          if (to - from < 0.2 && outcome.durationSeconds >= 6) expect(Math.abs(outcome.tempoBpm - 120), `${what}: tempo`).toBeLessThan(3);
+        },
+      ),
+      { numRuns: 16 },
+    );
+  }, 240_000);
 
   it('any float32 samples (NaN, ±Infinity, huge, denormal) at any supported rate: analysed finitely or refused', async () => {
     const special = fc.constantFrom(Number.NaN, Infinity, -Infinity, 3.4e38, -3.4e38, 1e-45, 0, 1, -1);
