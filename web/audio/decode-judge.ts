@@ -58,7 +58,8 @@ export function judgeDecode(name: string, census: StreamCensus | null, decodedSe
       return { error: damagedError(name, `it decodes to ${decodedSeconds.toFixed(1)} s, but its frames hold ${implied.toFixed(1)} s`, cause), warnings: [] };
     }
   }
-  const decodedShare = implied !== null && implied > 0 ? Math.min(1, decodedSeconds / implied) : 1;
+  // A file cut inside its last frame decodes one frame short: truncation, not damage.
+  const decodedShare = implied !== null && implied > 0 ? Math.min(1, (decodedSeconds + census.lastFrameSeconds) / implied) : 1;
   const intact = Math.min(validShare, decodedShare);
   if (intact >= WARN_INTACT_SHARE && !decoderMessages) return { error: null, warnings: [] };
   const share = intact >= WARN_INTACT_SHARE ? 'a little' : `about ${percent(1 - intact)}`;

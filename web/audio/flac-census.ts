@@ -72,6 +72,7 @@ export class FlacScanner implements Scanner {
   private key = -1;
   private lastNumber = -1;
   private samples = 0;
+  private lastBlock = 0;
   private validBytes = 0;
   /** Bytes since the last accepted header (its frame's size once the next is found). */
   private sinceHeader = -1;
@@ -137,6 +138,7 @@ export class FlacScanner implements Scanner {
     this.key = header.key;
     this.lastNumber = header.number;
     this.samples += header.blockSize;
+    this.lastBlock = header.blockSize;
     this.sinceHeader = 0;
   }
 
@@ -147,6 +149,7 @@ export class FlacScanner implements Scanner {
   }
 
   result(totalBytes: number): StreamCensus {
-    return { format: 'FLAC', totalBytes, validBytes: this.validBytes, impliedSeconds: this.rateHz > 0 ? this.samples / this.rateHz : null };
+    const rate = this.rateHz;
+    return { format: 'FLAC', totalBytes, validBytes: this.validBytes, impliedSeconds: rate > 0 ? this.samples / rate : null, lastFrameSeconds: rate > 0 ? this.lastBlock / rate : 0 };
   }
 }

@@ -15,6 +15,8 @@ export interface StreamCensus {
   readonly validBytes: number;
   /** Audio the valid frames (pages) hold, seconds; null where they do not say. */
   readonly impliedSeconds: number | null;
+  /** The last frame's length: a file cut inside it loses that much to truncation, not damage. */
+  readonly lastFrameSeconds: number;
 }
 
 export interface Scanner {
@@ -116,7 +118,8 @@ class Mp3Scanner implements Scanner {
   }
 
   result(totalBytes: number): StreamCensus {
-    return { format: 'MP3', totalBytes, validBytes: this.validBytes, impliedSeconds: this.rateHz > 0 ? this.samples / this.rateHz : 0 };
+    const perFrame = this.frames > 0 && this.rateHz > 0 ? this.samples / this.frames / this.rateHz : 0;
+    return { format: 'MP3', totalBytes, validBytes: this.validBytes, impliedSeconds: this.rateHz > 0 ? this.samples / this.rateHz : 0, lastFrameSeconds: perFrame };
   }
 }
 
@@ -200,7 +203,8 @@ class OggScanner implements Scanner {
 
   result(totalBytes: number): StreamCensus {
     const implied = this.rateHz > 0 && this.lastGranule >= 0 ? Math.max(0, this.lastGranule - this.preSkip) / this.rateHz : null;
-    return { format: 'Ogg', totalBytes, validBytes: this.validBytes, impliedSeconds: implied };
+    // Only whole pages count towards the length: nothing of a cut last page is expected.
+    return { format: 'Ogg', totalBytes, validBytes: this.validBytes, impliedSeconds: implied, lastFrameSeconds: 0 };
   }
 }
 

@@ -78,7 +78,7 @@ describe('the stream census', () => {
 });
 
 describe('the decode verdict', () => {
-  const census = (validBytes: number, impliedSeconds: number | null): StreamCensus => ({ format: 'MP3', totalBytes: 1000, validBytes, impliedSeconds });
+  const census = (validBytes: number, impliedSeconds: number | null): StreamCensus => ({ format: 'MP3', totalBytes: 1000, validBytes, impliedSeconds, lastFrameSeconds: 0.026 });
 
   it('refuses a file mostly invalid, or decoding far from what its frames hold; warns when partly damaged', () => {
     expect(judgeDecode('a.mp3', census(400, 10), 10).error?.userMessage).toMatch(/"a\.mp3" looks like audio but most of it could not be decoded \(only 40% of it is valid MP3 data\)/);
