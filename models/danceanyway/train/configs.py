@@ -2,7 +2,10 @@
 
 - paper: the paper's optimizer settings and epochs, wider networks; for a GPU.
 - cpu:   narrower networks and fewer epochs, sized from measured step times to train
-         all three networks in about 2.5 hours on a 2-core machine (MODEL_CARD.md).
+         all three networks in about 2.5 hours on a 2-core machine (MODEL_CARD.md); the
+         shipped set.
+- cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
+         tempo-augmented build (an experiment, not shipped: see its docstring).
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -148,21 +151,32 @@ def cpu() -> TrainConfig:
         # BPS trains through the best of 8 noise draws per window: with one draw it ignored
         # its noise and held near the seed pose; chosen over 1/4/16 draws and 2–30 epochs
         # by FID_k on the val songs (MODEL_CARD.md "BPS: the best of several noise draws").
-        # Epochs for the tempo-augmented build (16.5k train windows, 5× the mirror-only
-        # build's): 1028 steps each, about 2/5, 1/4 and 1/3 of the steps of the set before
-        # (2525, 4242, 3030), so that all three train within one session
-        # on a 2-core machine shared with other work (MODEL_CARD.md "Training run").
-        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=2),
-        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=1),
-        # RPS: one adversarial epoch and no reconstruction-only epoch after it: on the val
-        # songs the extra epoch without λ_adv calmed the motion again (knees 0.60× → 0.48×
-        # the data's speed, FID_g 57.7 → 80.9) and 1028 adversarial steps leave no
-        # window-position bursts (MODEL_CARD.md "Training run"). Position terms (issue 16,
-        # MODEL_CARD.md "Livelier motion"): FK positions for BPS and RPS, per-joint speed and
-        # acceleration moments for RPS, contact slide and root speed for the trajectory.
+        bps_optim=OptimConfig(lr=5e-4, betas=(0.5, 0.99), batch_size=32, epochs=25),
+        rps_optim=OptimConfig(lr=3e-4, betas=(0.5, 0.99), batch_size=16, epochs=21),
+        loss=LossConfig(adv_off_epochs=1, bps_draws=8),  # RPS: 20 adversarial epochs, then one without
+        traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=30),
+    )
+
+
+def cpu_moving() -> TrainConfig:
+    """The CPU networks with issue 16's position terms, sized for the levelled, tempo-augmented
+    build (16.5k train windows, 5× the mirror-only build's): 1028 steps per network, so all
+    three train within one session on a 2-core machine shared with other work.
+
+    Measured on the val songs (MODEL_CARD.md "Livelier motion: a first run"): the legs move
+    about twice as much as the shipped set's and the root travels 40 % faster, at the same
+    FID_k, but RPS puts a burst at window frames 35–37 (up to 12× the median phase speed;
+    tests/unit/generation/shipped-motion.test.ts bounds it at 2.5×): a per-window moment
+    term can be met by a burst at one fixed frame. Not shipped; kept to reproduce and build on.
+    """
+    base = cpu()
+    return base.replace(
+        name="cpu-moving",
+        bps_optim=dataclasses.replace(base.bps_optim, epochs=2),
+        rps_optim=dataclasses.replace(base.rps_optim, epochs=1),
+        traj_optim=dataclasses.replace(base.traj_optim, epochs=2),
         loss=LossConfig(adv_off_epochs=0, bps_draws=8, fk_weight=0.1, moment_weight=0.05,
                         traj_contact_weight=0.5, traj_speed_weight=0.5),
-        traj_optim=OptimConfig(lr=3e-4, betas=(0.8, 0.99), batch_size=32, epochs=2),
     )
 
 
@@ -188,7 +202,7 @@ def tiny() -> TrainConfig:
     )
 
 
-PRESETS = {"paper": paper, "cpu": cpu, "tiny": tiny}
+PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "tiny": tiny}
 
 
 def preset(name: str) -> TrainConfig:
