@@ -75,7 +75,9 @@ describe('the Node audio path (fuzzed)', () => {
         async (ext, withHeader, length, seed) => {
           const bytes = noiseBytes(length, seed);
           const real = files.find((f) => f.ext === ext);
-          if (withHeader) bytes.set(ext === 'm4a' ? MP4_FTYP : real!.bytes.subarray(0, HEADER_BYTES[ext]));
+          // A header longer than the noise (Ogg's first pages are ~4 kB) is cut to fit.
+          const header = ext === 'm4a' ? MP4_FTYP : real!.bytes.subarray(0, HEADER_BYTES[ext]);
+          if (withHeader) bytes.set(header.subarray(0, Math.min(header.length, bytes.length)));
           const file = path.join(dir, `noise-${n++}.${ext}`);
           writeFileSync(file, bytes);
           const outcome = await within(analyzeFile(file), 10_000, file).catch((e: unknown) => (e instanceof Error ? e : new Error(String(e))));
