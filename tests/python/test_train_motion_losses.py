@@ -95,3 +95,20 @@ def test_root_speed_loss_sees_a_shrunk_root():
     std = torch.tensor([0.02, 0.01, 0.02])
     assert M.root_speed_loss(disp, disp, std) < 1e-7
     assert M.root_speed_loss(0.5 * disp, disp, std) > 0.1
+
+
+def test_segment_moments_see_a_burst_that_the_window_moments_miss():
+    """Held still for three quarters of the window, then the dance at twice its speed: the
+    window's RMS speed is about the target's (2 × √¼), so the whole-window term is nearly
+    met by the burst; matched per 1 s stretch it is not (the cpu-moving run's failure)."""
+    kin = M.Kinematics(SKELETON)
+    long, _ = _dance(140)
+    target = long[:, :68]
+    burst = torch.cat([target[:, :1].expand(-1, 51, -1, -1), long[:, 0:34:2]], dim=1)
+    assert burst.shape == target.shape
+    whole, per_second = M.moment_loss(burst, target, kin), M.moment_loss(burst, target, kin, segment=10)
+    assert per_second > 2 * whole
+    assert M.moment_loss(target, target, kin, segment=10) < 1e-6
+    # A shorter tail than the segment is dropped, and segment ≥ T is the whole window.
+    assert torch.isclose(M.moment_loss(burst, target, kin, segment=68), whole)
+    assert M._segments(torch.zeros(2, 67, 5), 10).shape == (2, 6, 10, 5)

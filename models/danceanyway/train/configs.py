@@ -6,6 +6,7 @@
          shipped set.
 - cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
          tempo-augmented build (an experiment, not shipped: see its docstring).
+- cpu-lively: cpu-moving with the moment term per 1 s stretch, stronger, RPS 2 epochs.
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -56,6 +57,7 @@ class LossConfig:
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     moment_weight: float = 0.0  # RPS: per-joint RMS speed and mean |acceleration| vs the target's
+    moment_segment: int = 0  # frames per stretch the moments are matched over; 0 = the whole window
     traj_contact_weight: float = 0.0  # trajectory: the stance foot does not slide at GT contacts
     traj_speed_weight: float = 0.0  # trajectory: mean horizontal root speed vs the target's
 
@@ -180,6 +182,20 @@ def cpu_moving() -> TrainConfig:
     )
 
 
+def cpu_lively() -> TrainConfig:
+    """`cpu-moving` with the moment term matched per 1 s stretch (`moment_segment` 10) and
+    four times stronger (0.2), RPS trained 2 epochs (2056 steps): the per-window term of
+    cpu-moving was met by a burst at fixed window frames, and at 0.05 it left the joint
+    speed at 0.58× the data's. BPS and the trajectory are cpu-moving's (same config, seed
+    and data, so the same networks). Measured in MODEL_CARD.md "Livelier motion"."""
+    base = cpu_moving()
+    return base.replace(
+        name="cpu-lively",
+        rps_optim=dataclasses.replace(base.rps_optim, epochs=2),
+        loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10),
+    )
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -202,7 +218,7 @@ def tiny() -> TrainConfig:
     )
 
 
-PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "tiny": tiny}
+PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "tiny": tiny}
 
 
 def preset(name: str) -> TrainConfig:

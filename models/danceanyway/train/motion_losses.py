@@ -2,10 +2,13 @@
 
 - `fk_position_loss`: L1 on root-relative joint positions rebuilt by forward kinematics,
   so a thigh (0.48 m, moving every joint below it) weighs more than a 12 cm hand marker.
-- `moment_loss`: per window and joint, the RMS speed and the mean absolute acceleration
-  against the target's. A per-frame L1/L2 loss has the average motion as its optimum,
-  which for uncertain steps is a dancer who barely moves; matching the moments does not
-  (kinetic FID is built from these same energies).
+- `moment_loss`: per window (or per stretch of `segment` frames) and joint, the RMS speed
+  and the mean absolute acceleration against the target's. A per-frame L1/L2 loss has the
+  average motion as its optimum, which for uncertain steps is a dancer who barely moves;
+  matching the moments does not (kinetic FID is built from these same energies). Over a
+  whole window the term can be met by one burst at a fixed frame (the cpu-moving run did
+  exactly that, MODEL_CARD.md "Livelier motion"); per 1 s stretch a burst overshoots its
+  own stretch and leaves the others short, so the energy has to be spread like the data's.
 - `contact_slide_loss` (trajectory): where the ground truth has a stance foot in contact,
   the predicted root displacement plus the foot's root-relative displacement (its world
   displacement) should be zero horizontally: the root travels the way the stepping feet
@@ -60,19 +63,32 @@ def fk_position_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tenso
     return (diff * mask).sum() / mask.sum().clamp_min(1.0)
 
 
-def _moments(positions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B, T, J, 3) → per window and joint: RMS speed (B, J) and mean |acceleration| (B, J)."""
+def _segments(x: torch.Tensor, segment: int) -> torch.Tensor:
+    """(B, T, ...) → (B, S, segment, ...): consecutive stretches (a shorter tail is dropped;
+    segment 0 or ≥ T: the whole window as one stretch)."""
+    frames = x.shape[1]
+    if segment <= 0 or segment >= frames:
+        return x.unsqueeze(1)
+    count = frames // segment
+    return x[:, :count * segment].reshape(x.shape[0], count, segment, *x.shape[2:])
+
+
+def _moments(positions: torch.Tensor, segment: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B, T, J, 3) → per window, stretch and joint: RMS speed (B, S, J) and mean
+    |acceleration| (B, S, J); velocities and accelerations are taken over the whole
+    window first, then cut into stretches."""
     vel = positions[:, 1:] - positions[:, :-1]
     acc = vel[:, 1:] - vel[:, :-1]
-    speed = (vel.square().sum(-1).mean(1) + 1e-10).sqrt()
-    return speed, acc.norm(dim=-1).mean(1)
+    speed = (_segments(vel.square().sum(-1), segment).mean(2) + 1e-10).sqrt()
+    return speed, _segments(acc.norm(dim=-1), segment).mean(2)
 
 
-def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics) -> torch.Tensor:
-    """|RMS speed − target's| + |mean |acc| − target's|, per joint and window, in units of a
-    typical joint speed; poses (B, T, bones, 3)."""
-    sp, ap = _moments(kin.positions(pred))
-    st, at = _moments(kin.positions(target))
+def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics, segment: int = 0) -> torch.Tensor:
+    """|RMS speed − target's| + |mean |acc| − target's|, per joint and window (segment 0)
+    or per stretch of `segment` frames, in units of a typical joint speed; poses
+    (B, T, bones, 3)."""
+    sp, ap = _moments(kin.positions(pred), segment)
+    st, at = _moments(kin.positions(target), segment)
     return ((sp - st).abs() + (ap - at).abs()).mean() / MOMENT_SCALE_M_PER_FRAME
 
 

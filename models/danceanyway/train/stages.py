@@ -175,7 +175,7 @@ class RpsStage(Stage):
             total = total + self._weight("fk_weight") * fk
             out["fk"] = fk.item()
         if self._weight("moment_weight"):
-            moment = M.moment_loss(pred, w.poses, self.kin)
+            moment = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "moment_segment", 0)))
             total = total + self._weight("moment_weight") * moment
             out["moment"] = moment.item()
         if adversarial:
