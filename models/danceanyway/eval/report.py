@@ -132,6 +132,7 @@ def markdown(results: dict) -> str:
                   f"({'met' if goal['diversityWithin10Percent'] else 'not met'})."]
     lines += movement_markdown(results)
     lines += floor_markdown(results)
+    lines += phase_markdown(results)
     lines += ["", "Extra tests (module doc of `eval/extras.py`):", ""]
     lines += [f"- {line}" for line in results.get("extrasSummary", [])]
     notes = [n for n in prov.get("log", []) if "not trained" not in n and " scored in " not in n]
@@ -200,6 +201,22 @@ def floor_markdown(results: dict) -> list[str]:
         lines.append(f"| {name} | {r['nearFloorShare']:.1%} | {r['worstBlockMeanM'] * 100:+.1f} cm | "
                      f"{_fmt(r['slidingMps'])} | {_fmt(r['contactSlidingMps'])} |")
     return lines
+
+
+def phase_markdown(results: dict) -> list[str]:
+    """Bursts locked to window positions (eval/phase.py), per variant."""
+    phase = results.get("windowPhase")
+    if not phase:
+        return []
+    def cell(r: dict) -> str:
+        if r["ratio"] is None:
+            return "– (songs shorter than a hop)"
+        return (f"{r['ratio']:.2f}× at frame {r['worstPhase']} ({'pass' if r['pass'] else 'fail'}); root-relative "
+                f"{_fmt(r['rootRelative']['ratio'], 2)}× at frame {r['rootRelative']['worstPhase']}")
+    bound = next(iter(phase.values()))["bound"]
+    return ["", f"Window positions (`eval/phase.py`): mean joint speed at each frame of the window hop, the fastest "
+            f"over the median (a burst locked to window frames; the shipped-motion test's bound {bound}×): "
+            + "; ".join(f"{v} {cell(r)}" for v, r in phase.items()) + "."]
 
 
 def _pairs(values: dict, percent: bool = False) -> str:

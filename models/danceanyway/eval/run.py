@@ -24,15 +24,14 @@ import os
 import subprocess
 import sys
 import time
-import wave
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from .baselines import random_training_clips, still_mean_pose, wrong_song_beats
-from .extras import ExtrasConfig, cadence_change, discontinuity, frame_jumps, seed_diversity
-from .tempo import tempo_scaling_songs
+from .extras import ExtrasConfig
+from .extras_run import cut_seconds, run_extras, silence_row
 from .figures import FigureConfig, write_figures
 from .generate import DanceModel, GenerationConfig
 from .metrics import BeatConfig
@@ -41,13 +40,13 @@ from .movement import MovementGoals, compare_models, genre_of
 from .report import (
     FIGURES, FIGURES_HEADING, figures_markdown, goal_check, markdown, write_card_section, write_json,
 )
-from .sequences import Dataset, Sequence, SongFeatures, load_feature_dir, open_dataset
+from .phase import window_phase
+from .sequences import Dataset, Sequence, open_dataset
 from .table import Reference, TableConfig, make_reference, score_row
 
 REPO = Path(__file__).resolve().parents[3]
 CACHE = Path("~/.cache/danceanyway").expanduser()
 ABLATIONS = (("no-bps", "− BPS"), ("no-rtc", "− RTC"), ("no-rand", "− rand."))
-SONG_EXTENSIONS = (".mp3", ".wav", ".ogg", ".flac", ".m4a")
 
 
 @dataclass(frozen=True)
@@ -75,14 +74,6 @@ class RunConfig:
     extras: ExtrasConfig = field(default_factory=ExtrasConfig)
     figure: FigureConfig = field(default_factory=FigureConfig)
     movement: MovementGoals = field(default_factory=MovementGoals)
-
-
-def _cut(seq: Sequence, seconds: float | None, fps: float) -> Sequence:
-    if seconds is None or seq.frames <= seconds * fps:
-        return seq
-    n = int(seconds * fps)
-    return replace(seq, poses=seq.poses[:n], root=seq.root[:n], audio=seq.audio[:n],
-                   beat_frames=seq.beat_frames[seq.beat_frames < n])
 
 
 def find_variant(exports: Path, variant: str, config: str | None) -> Path | None:
@@ -163,7 +154,7 @@ def model_rows(test: list[Sequence], beats: list[np.ndarray], reference: Referen
         row = {"name": label, "kind": "model" if variant == "full" else "ablation", "variant": variant,
                **score_row(dances[variant], beats, reference, cfg.table)}
         rows.append(row)
-        infos[variant] = model_info(model)
+        infos[variant] = {**model_info(model), "hopFrames": model.hop}
         log.append(f"{label}: {folder} scored in {time.perf_counter() - started:.1f} s")
         if variant == "full":
             full = model
@@ -203,114 +194,12 @@ def baseline_rows(test: list[Sequence], train: list[Sequence], dataset: Dataset,
     ]
 
 
-def _ts_features(audio: Path, out: Path, log: list[str], what: str) -> SongFeatures | None:
-    """Features of `audio` by the TS CLI (`npm run features`), cached in `out`."""
-    if not (out / "features.json").is_file():
-        cmd = ["npm", "run", "--silent", "features", "--", str(audio), "--out", str(out)]
-        try:
-            done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
-        except (OSError, subprocess.TimeoutExpired) as err:
-            log.append(f"{what} skipped: {' '.join(cmd)} failed ({err})")
-            return None
-        if done.returncode != 0 or not (out / "features.json").is_file():
-            log.append(f"{what} skipped: {' '.join(cmd)} exited {done.returncode}: "
-                       f"{(done.stderr or done.stdout).strip()[-300:]}")
-            return None
-    return load_feature_dir(out)
-
-
-def silence_row(cfg: RunConfig, log: list[str]) -> np.ndarray | None:
-    """The feature row of 3 s of digital silence (the TS engine's padding), or None (zeros)."""
-    folder = cfg.features_cache / "silence-3s"
-    wav = folder / "silence.wav"
-    if not wav.is_file():
-        folder.mkdir(parents=True, exist_ok=True)
-        with wave.open(str(wav), "wb") as w:
-            w.setnchannels(1)
-            w.setsampwidth(2)
-            w.setframerate(22050)
-            w.writeframes(bytes(2 * 3 * 22050))
-    feats = _ts_features(wav, folder / "features", log, "silence padding row (zeros used)")
-    return None if feats is None else feats.audio[len(feats.audio) // 2].copy()
-
-
-def tempo_jump_features(cfg: RunConfig, log: list[str]) -> tuple[SongFeatures, dict] | None:
-    beats_path = cfg.songs / "tempo-jump.beats.json"
-    audio = next((cfg.songs / f"tempo-jump{e}" for e in SONG_EXTENSIONS if (cfg.songs / f"tempo-jump{e}").is_file()),
-                 None)
-    if audio is None or not beats_path.is_file():
-        log.append(f"tempo shift skipped: no {cfg.songs}/tempo-jump.<audio> with tempo-jump.beats.json")
-        return None
-    feats = _ts_features(audio, cfg.features_cache / f"tempo-jump-{int(audio.stat().st_mtime)}", log, "tempo shift")
-    if feats is None:
-        return None
-    return feats, json.loads(beats_path.read_text())
-
-
-def run_extras(full: DanceModel, test: list[Sequence], reference: Reference, dataset: Dataset,
-               cfg: RunConfig, log: list[str]) -> tuple[dict, list[str]]:
-    ex, summary = {}, []
-    song = _cut(test[0], cfg.extras_song_seconds, cfg.table.fps)
-    scaling = tempo_scaling_songs(full, [_cut(s, cfg.extras_song_seconds, cfg.table.fps) for s in test],
-                                  dataset.root, cfg.features_cache.parent / "tempo", cfg.extras)
-    ex["tempoScaling"] = scaling
-    summary.append(f"(a) tempo scaling, {scaling['stretch']}: motion-beat rate ratio at "
-                   + "; ".join(f"{r['song']} ({r['seconds']:.0f} s) " + ", ".join(
-                       f"{x['factor']}× → {_num(x['rateRatio'])}" for x in r["rows"]) + f", exponent {_num(r['exponent'])}"
-                       for r in scaling["songs"])
-                   + f" (1 = scales with the tempo, 0 = ignores it; ≥ 0.7 on {scaling['songsAtLeast0.7']} of "
-                   f"{len(scaling['songs'])} songs)")
-    jump = tempo_jump_features(cfg, log)
-    if jump is None:
-        ex["tempoShift"] = {"skipped": log[-1]}
-        summary.append(f"(b) tempo shift: {log[-1]}")
-    else:
-        feats, beats_json = jump
-        segments = beats_json.get("bpmSegments") or beats_json.get("segments") or []
-        if len(segments) < 2:
-            ex["tempoShift"] = {"skipped": "tempo-jump.beats.json has fewer than two bpm segments"}
-        else:
-            dance = full.dance(feats.audio, feats.beat_frames, cfg.noise_seed)
-            shift = cadence_change(dance.positions, float(segments[1]["startSeconds"]),
-                                   float(segments[1]["bpm"]) / float(segments[0]["bpm"]), cfg.extras)
-            ex["tempoShift"] = {"bpm": [segments[0]["bpm"], segments[1]["bpm"]], **shift}
-            summary.append(f"(b) tempo shift {segments[0]['bpm']}→{segments[1]['bpm']} bpm at "
-                           f"{shift['jumpSeconds']:.1f} s: motion-beat rate {shift['motionBeatsPerSecondBefore']:.2f}"
-                           f"→{shift['motionBeatsPerSecondAfter']:.2f} /s, change at {_num(shift['changeSeconds'])} s "
-                           f"(delay {_num(shift['delaySeconds'])} s; {'follows' if shift['followed'] else 'does not follow'}"
-                           f" within {cfg.extras.shift_tolerance_s:.0f} s)")
-    seeds = seed_diversity(full, song.audio, song.beat_frames, reference, cfg.extras)
-    ex["seeds"] = {"song": song.name, **seeds}
-    summary.append(f"(c) {seeds['seeds']} noise seeds on {song.name}: Div_k {seeds['divK']:.3f}, Div_g "
-                   f"{seeds['divG']:.3f} across seeds; BAS {seeds['basMin']:.3f}–{seeds['basMax']:.3f} "
-                   f"(mean {seeds['basMean']:.3f})")
-    joins = discontinuity(full, [(s.audio, s.beat_frames) for s in test], cfg.extras)
-    truth_jumps = [frame_jumps(s.positions(dataset.bone_lengths_m)) for s in test]
-    joins["groundTruthPoseJumpM"] = float(np.nanmean(np.concatenate([p for p, _ in truth_jumps])))
-    joins["groundTruthVelocityJumpM"] = float(np.nanmean(np.concatenate([v for _, v in truth_jumps])))
-    ex["windowJoins"] = joins
-    parts = []
-    for label in ("withSeed", "withoutSeed"):
-        j = joins[label]
-        if j.get("joins"):
-            parts.append(f"{label}: pose jump join/inside {j['poseJumpJoinM'] * 100:.2f}/{j['poseJumpInsideM'] * 100:.2f}"
-                         f" cm (×{_num(j['poseJumpRatio'])}), velocity jump ×{_num(j['velocityJumpRatio'])}")
-    summary.append(f"(d) window joins ({joins['withSeed'].get('joins', 0)} joins): " + "; ".join(parts)
-                   + f"; ground truth pose jump {joins['groundTruthPoseJumpM'] * 100:.2f} cm/frame")
-    summary.append("(e) 2D keypoints: the 2D columns of the table")
-    return ex, summary
-
-
-def _num(v: object) -> str:
-    return "–" if v is None else f"{float(v):.2f}"
-
-
 def evaluate(cfg: RunConfig) -> dict:
     started = time.perf_counter()
     log: list[str] = []
     dataset = open_dataset(cfg.dataset)
     fps = cfg.table.fps
-    test = [_cut(s, cfg.max_song_seconds, fps) for s in dataset.load_split(cfg.split)]
+    test = [cut_seconds(s, cfg.max_song_seconds, fps) for s in dataset.load_split(cfg.split)]
     train = dataset.load_split("train")
     if not test or not train:
         raise ValueError(f"{dataset.root}: the evaluation needs {cfg.split} and train sequences "
@@ -323,6 +212,7 @@ def evaluate(cfg: RunConfig) -> dict:
     models, infos, full, dances = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
     movement, figures = movement_and_figures(test, truth, dances, cfg, log)
     floor = floor_summary(truth, dances)
+    phase = {v: window_phase(d, infos[v]["hopFrames"]) for v, d in dances.items()}
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
     extras, summary = ({}, ["skipped (no full model)" if full is None else "skipped (--no-extras)"])
     if full is not None and cfg.run_extras:
@@ -348,7 +238,8 @@ def evaluate(cfg: RunConfig) -> dict:
                    "beatSigmaFrames": BeatConfig(fps=fps).align_sigma_frames,
                    "speedSmoothingSigmaFrames": BeatConfig(fps=fps).smoothing_sigma_frames,
                    "cameraDistanceM": cfg.table.camera.distance_m, "maxSongSeconds": cfg.max_song_seconds},
-        "models": infos, "table": rows, "goal": goal_check(rows), "movement": movement, "floor": floor, "figures": figures,
+        "models": infos, "table": rows, "goal": goal_check(rows), "movement": movement, "floor": floor,
+        "windowPhase": phase, "figures": figures,
         "extras": extras, "extrasSummary": summary,
     }
     return results
