@@ -1,7 +1,9 @@
-// A long session: a 5-minute song, then 20 cycles of a new dance (with a short play and
-// pause, so audio nodes are made and dropped; every 5th cycle the song is chosen again,
-// so decoding and analysis run too). Memory must stay flat: after cycle 20 it may exceed
-// cycle 3 by a bounded amount only. Measured after forced garbage collection:
+// A long session: a 5-minute song, then 10 cycles of a new dance (with a short play and
+// pause, so audio nodes are made and dropped; every 2nd cycle the song is chosen again,
+// so decoding and analysis run too). Memory must stay flat: after cycle 10 it may exceed
+// cycle 3 by a bounded amount only. (It was 20 cycles with a new song every 5th: the
+// same 4 song loads between the compared cycles, in half the time; every measure was flat
+// from cycle 3 on, page heap +0.4 MB over 17 cycles.) Measured after forced garbage collection:
 //   - the page's JS heap (CDP HeapProfiler.collectGarbage + Performance.getMetrics),
 //     and its DOM node and listener counts;
 //   - each worker's JS heap and ArrayBuffer storage (CDP attached to the workers:
@@ -21,10 +23,12 @@ import { buildApp, serveWithCsp, type CspServer } from '../helpers/csp-server.ts
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
 import { waitForDance, waitForEngine } from './app-helpers.ts';
 
-const CYCLES = 20;
+const CYCLES = 10;
+/** Every this many cycles the song is chosen again (decoded and analysed anew). */
+const SONG_EVERY = 2;
 const SONG_SECONDS = 300;
 const MB = 1024 * 1024;
-/** The bounds: growth from cycle 3 to cycle 20. */
+/** The bounds: growth from cycle 3 to the last cycle. */
 const MAX_PAGE_HEAP_GROWTH = 20 * MB;
 const MAX_WORKER_HEAP_GROWTH = 20 * MB;
 const MAX_RSS_GROWTH = 150 * MB;
@@ -140,7 +144,7 @@ describe('a long session', () => {
     samples.push(await measure(0, 0));
     for (let cycle = 1; cycle <= CYCLES; cycle++) {
       const started = performance.now();
-      if (cycle % 5 === 0) await page.setInputFiles('#song-input', { name: 'five-minutes.mp3', mimeType: 'audio/mpeg', buffer: readFileSync(songFile) });
+      if (cycle % SONG_EVERY === 0) await page.setInputFiles('#song-input', { name: 'five-minutes.mp3', mimeType: 'audio/mpeg', buffer: readFileSync(songFile) });
       else await page.click('#new-dance');
       await waitForDance(page, 120_000);
       await page.click('#play-button');

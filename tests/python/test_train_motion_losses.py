@@ -112,3 +112,23 @@ def test_segment_moments_see_a_burst_that_the_window_moments_miss():
     # A shorter tail than the segment is dropped, and segment ≥ T is the whole window.
     assert torch.isclose(M.moment_loss(burst, target, kin, segment=68), whole)
     assert M._segments(torch.zeros(2, 67, 5), 10).shape == (2, 6, 10, 5)
+
+
+def test_beat_change_loss_sees_beat_poses_that_barely_change():
+    """Beat poses pulled halfway to their window mean (BPS's averaging) change half as much
+    from beat to beat: the term sees it; the same poses score 0; padded beats do not count."""
+    kin = M.Kinematics(SKELETON)
+    poses, _ = _dance(70)
+    beats = poses[:, ::5]  # (1, 14, bones, 3): a beat every 0.5 s
+    mean = beats.mean(dim=1, keepdim=True)
+    dull = torch.nn.functional.normalize(0.5 * beats + 0.5 * mean, dim=-1)
+    mask = torch.ones(1, beats.shape[1])
+    assert M.beat_change_loss(beats, beats, mask, kin) < 1e-6
+    still = torch.nn.functional.normalize(mean, dim=-1).expand_as(beats)
+    held, halved = M.beat_change_loss(still, beats, mask, kin), M.beat_change_loss(dull, beats, mask, kin)
+    assert held > 0.2  # the synthetic dancer's joints move ~2–5 cm from beat to beat
+    assert 0.3 < halved / held < 0.7
+    padded = torch.cat([beats, dull], dim=1)
+    real = torch.cat([mask, torch.zeros_like(mask)], dim=1)
+    assert M.beat_change_loss(padded, torch.cat([beats, beats], dim=1), real, kin) < 1e-6
+    assert M.beat_change_loss(dull, beats, mask, kin, per_sample=True).shape == (1,)

@@ -6,7 +6,8 @@
          shipped set.
 - cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
          tempo-augmented build (an experiment, not shipped: see its docstring).
-- cpu-lively: cpu-moving with the moment term per 1 s stretch, stronger, RPS 2 epochs.
+- cpu-lively: cpu-moving with the moment term per 1 s stretch, stronger, RPS 2 epochs,
+         and BPS's beat-to-beat change matched to the data's.
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -56,6 +57,7 @@ class LossConfig:
     bps_draw_select: str = "world"
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
+    beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's
     moment_weight: float = 0.0  # RPS: per-joint RMS speed and mean |acceleration| vs the target's
     moment_segment: int = 0  # frames per stretch the moments are matched over; 0 = the whole window
     traj_contact_weight: float = 0.0  # trajectory: the stance foot does not slide at GT contacts
@@ -183,16 +185,18 @@ def cpu_moving() -> TrainConfig:
 
 
 def cpu_lively() -> TrainConfig:
-    """`cpu-moving` with the moment term matched per 1 s stretch (`moment_segment` 10) and
-    four times stronger (0.2), RPS trained 2 epochs (2056 steps): the per-window term of
-    cpu-moving was met by a burst at fixed window frames, and at 0.05 it left the joint
-    speed at 0.58× the data's. BPS and the trajectory are cpu-moving's (same config, seed
-    and data, so the same networks). Measured in MODEL_CARD.md "Livelier motion"."""
+    """`cpu-moving` with two changes against dull motion (MODEL_CARD.md "Livelier motion"):
+    RPS's moment term matched per 1 s stretch (`moment_segment` 10) and four times stronger
+    (0.2), RPS trained 2 epochs (2056 steps): the per-window term of cpu-moving was met by a
+    burst at fixed window frames, and at 0.05 left the joint speed at 0.58× the data's; and
+    BPS's beat-to-beat joint change matched to the data's (`beat_change_weight` 0.1): RPS
+    given the true beat poses moves at 0.91× the data's joint speed on val, given BPS's at
+    0.59×. The trajectory network is cpu-moving's (same config, seed and data)."""
     base = cpu_moving()
     return base.replace(
         name="cpu-lively",
         rps_optim=dataclasses.replace(base.rps_optim, epochs=2),
-        loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10),
+        loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10, beat_change_weight=0.1),
     )
 
 

@@ -9,6 +9,11 @@
   whole window the term can be met by one burst at a fixed frame (the cpu-moving run did
   exactly that, MODEL_CARD.md "Livelier motion"); per 1 s stretch a burst overshoots its
   own stretch and leaves the others short, so the energy has to be spread like the data's.
+- `beat_change_loss` (BPS): per window and joint, the mean distance a joint moves from one
+  beat pose to the next, against the target's. RPS given the true beat poses moves at
+  0.91× the data's joint speed on val, given BPS's at 0.59×: BPS's poses change 0.58× as
+  much from beat to beat as the dancers' (the best-of-draws pick still averages), so the
+  dull motion starts there.
 - `contact_slide_loss` (trajectory): where the ground truth has a stance foot in contact,
   the predicted root displacement plus the foot's root-relative displacement (its world
   displacement) should be zero horizontally: the root travels the way the stepping feet
@@ -26,6 +31,9 @@ from danceanyway.nets import Skeleton
 
 # Foot speed under which a stance foot counts as in contact (EDGE's ~0.3 m/s; 10 fps frames).
 CONTACT_SPEED_M_PER_FRAME = 0.03
+# Beat-to-beat joint changes are compared in units of this (metres): about half the data's
+# mean (0.21 m on val), so the term is O(1) when the poses barely change.
+BEAT_CHANGE_SCALE_M = 0.1
 # Speeds and accelerations are compared in units of this (m/frame at 10 fps): a typical
 # joint speed in the data, so the moment terms are O(1) when the motion is far off.
 MOMENT_SCALE_M_PER_FRAME = 0.05
@@ -90,6 +98,23 @@ def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics, segme
     sp, ap = _moments(kin.positions(pred), segment)
     st, at = _moments(kin.positions(target), segment)
     return ((sp - st).abs() + (ap - at).abs()).mean() / MOMENT_SCALE_M_PER_FRAME
+
+
+def _beat_changes(positions: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """(B, K, J, 3) beat poses' joints, (B, K) real-beat mask → per window and joint the mean
+    distance between consecutive real beats (B, J)."""
+    step = (positions[:, 1:] - positions[:, :-1]).norm(dim=-1)  # (B, K−1, J)
+    pair = (mask[:, 1:] * mask[:, :-1])[..., None]
+    return (step * pair).sum(1) / pair.sum(1).clamp_min(1.0)
+
+
+def beat_change_loss(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor, kin: Kinematics,
+                     per_sample: bool = False) -> torch.Tensor:
+    """|mean beat-to-beat joint change − target's| per joint, in BEAT_CHANGE_SCALE_M units;
+    beat poses (B, K, bones, 3), mask (B, K); scalar or (B,)."""
+    gap = (_beat_changes(kin.positions(pred), mask) - _beat_changes(kin.positions(target), mask)).abs()
+    per = gap.mean(1) / BEAT_CHANGE_SCALE_M
+    return per if per_sample else per.mean()
 
 
 def stance_contacts(poses: torch.Tensor, root_disp: torch.Tensor, kin: Kinematics) -> tuple[torch.Tensor, torch.Tensor]:

@@ -96,6 +96,8 @@ class BpsStage(Stage):
         per = L.reconstruction_loss(pred, target, rep(mask), self.legs, self.cfg.loss.leg_weight, per_sample=True)
         if self._weight("fk_weight"):
             per = per + self._weight("fk_weight") * M.fk_position_loss(pred, target, rep(mask), self.kin, True)
+        if self._weight("beat_change_weight"):
+            per = per + self._weight("beat_change_weight") * M.beat_change_loss(pred, target, rep(mask), self.kin, True)
         body = None
         if body_scores:
             with torch.no_grad():
@@ -115,6 +117,8 @@ class BpsStage(Stage):
         loss = L.reconstruction_loss(pred, target, mask, self.legs, self.cfg.loss.leg_weight)
         if self._weight("fk_weight"):
             loss = loss + self._weight("fk_weight") * M.fk_position_loss(pred, target, mask, self.kin)
+        if self._weight("beat_change_weight"):
+            loss = loss + self._weight("beat_change_weight") * M.beat_change_loss(pred, target, mask, self.kin)
         return loss
 
     def _draws(self) -> int:
