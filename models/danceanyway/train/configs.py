@@ -191,12 +191,14 @@ def cpu_lively() -> TrainConfig:
     burst at fixed window frames, and at 0.05 left the joint speed at 0.58× the data's; and
     BPS's beat-to-beat joint change matched to the data's (`beat_change_weight` 0.1): RPS
     given the true beat poses moves at 0.91× the data's joint speed on val, given BPS's at
-    0.59×. The trajectory network is cpu-moving's (same config, seed and data)."""
+    0.59×; and the trajectory's root-speed term at 2.0 (cpu-moving 0.5): from the true poses
+    cpu-moving's network predicts 0.51× the data's root speed on val (0.73× its travel)."""
     base = cpu_moving()
     return base.replace(
         name="cpu-lively",
         rps_optim=dataclasses.replace(base.rps_optim, epochs=2),
-        loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10, beat_change_weight=0.1),
+        loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10, beat_change_weight=0.1,
+                                 traj_speed_weight=2.0),
     )
 
 
