@@ -6,7 +6,7 @@
          shipped set.
 - cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
          tempo-augmented build (an experiment, not shipped: see its docstring).
-- cpu-lively: cpu-moving with the moment term per 1 s stretch, stronger, RPS 2 epochs,
+- cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
          and BPS's beat-to-beat change matched to the data's.
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
@@ -187,7 +187,7 @@ def cpu_moving() -> TrainConfig:
 def cpu_lively() -> TrainConfig:
     """`cpu-moving` with two changes against dull motion (MODEL_CARD.md "Livelier motion"):
     RPS's moment term matched per 1 s stretch (`moment_segment` 10) and four times stronger
-    (0.2), RPS trained 2 epochs (2056 steps): the per-window term of cpu-moving was met by a
+    (0.2), still 1028 steps: the per-window term of cpu-moving was met by a
     burst at fixed window frames, and at 0.05 left the joint speed at 0.58× the data's; and
     BPS's beat-to-beat joint change matched to the data's (`beat_change_weight` 0.1): RPS
     given the true beat poses moves at 0.91× the data's joint speed on val, given BPS's at
@@ -196,7 +196,6 @@ def cpu_lively() -> TrainConfig:
     base = cpu_moving()
     return base.replace(
         name="cpu-lively",
-        rps_optim=dataclasses.replace(base.rps_optim, epochs=2),
         loss=dataclasses.replace(base.loss, moment_weight=0.2, moment_segment=10, beat_change_weight=0.1,
                                  traj_speed_weight=2.0),
     )
