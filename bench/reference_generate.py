@@ -133,7 +133,7 @@ def hold_stance(positions: np.ndarray, root_step_xz: np.ndarray, feet: list[int]
     step = root_step_xz.astype(np.float64)[:, None, :] + rel[1:] - rel[:-1]
     height = np.maximum(pos[:-1, feet, 1], pos[1:, feet, 1])
     weight = contact_weight(height, np.linalg.norm(step, axis=-1) * fps)
-    return -(weight[..., None] * step).sum(axis=1) / np.maximum(weight.sum(axis=1), 1.0)[:, None]
+    return -(weight[..., None] * step).sum(axis=1) / np.maximum(weight.sum(axis=1), 0.5)[:, None]
 
 
 class ReferenceEngine:

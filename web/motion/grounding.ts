@@ -67,10 +67,11 @@ export function contactWeight(heightMetres: number, speedMetresPerSecond: number
 /**
  * Feet in contact do not slide: over each step f−1 → f, the foot points that are low and
  * slow (contactWeight) would move by d_p = root step + their own step relative to the
- * root; the root's horizontal step gets c = −Σ w_p d_p / max(Σ w_p, 1), which holds a
- * single planted point still and leaves swinging feet, and travel by stepping, alone.
- * (Measured on a 3-minute song with the December 2026 networks: planted feet creep at
- * 0.09 m/s instead of 0.16, the data's 0.10; the root travels 11 % less.)
+ * root; the root's horizontal step gets c = −Σ w_p d_p / max(Σ w_p, ½), which holds a
+ * single planted point still (a half-weighted one too: a foot slowing into contact) and
+ * leaves swinging feet, and travel by stepping, alone. (Measured on a 3-minute song:
+ * with the first networks planted feet crept at 0.09 m/s instead of 0.16, the data's
+ * 0.10; with the livelier cpu-lively set and max(Σ w_p, 1) at 0.104, with ½ at 0.077.)
  * Frames [start, start + count) of `positions` (already grounded) are shifted by the
  * corrections summed from `start`; frame 0 has no step. `rootStepX/Z(f)`: the network's
  * root step into frame f. Returns the summed correction (x, z), to carry into the root path.
@@ -99,7 +100,7 @@ export function holdStance(
       cx += w * dx;
       cz += w * dz;
     }
-    const scale = -1 / Math.max(weight, 1);
+    const scale = -1 / Math.max(weight, 0.5);
     sumX += scale * cx;
     sumZ += scale * cz;
     for (let j = 0; j < jointCount; j++) {

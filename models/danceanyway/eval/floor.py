@@ -99,7 +99,7 @@ def stance_corrections(positions: np.ndarray, root_step_xz: np.ndarray, root_joi
     positions (F + 1, J, 3): grounded frames f0 − 1 … f0 + F − 1 (only their heights and
     root-relative offsets are read); root_step_xz (F, 2): the network's root step into each
     of the F frames. Returns (F, 2): the correction of each step's horizontal root motion,
-    c = −Σ w_p d_p / max(Σ w_p, 1) over the foot points' steps d_p and contact weights w_p.
+    c = −Σ w_p d_p / max(Σ w_p, ½) over the foot points' steps d_p and contact weights w_p.
     """
     pos = positions.astype(np.float64)
     feet = _foot_indices()
@@ -107,7 +107,7 @@ def stance_corrections(positions: np.ndarray, root_step_xz: np.ndarray, root_joi
     step = np.asarray(root_step_xz, dtype=np.float64)[:, None, :] + rel[1:] - rel[:-1]
     height = np.maximum(pos[:-1, feet, UP], pos[1:, feet, UP])
     weight = contact_weight(height, np.linalg.norm(step, axis=-1) * fps)  # (F, 4)
-    return -(weight[..., None] * step).sum(axis=1) / np.maximum(weight.sum(axis=1), 1.0)[:, None]
+    return -(weight[..., None] * step).sum(axis=1) / np.maximum(weight.sum(axis=1), 0.5)[:, None]
 
 
 def rolling_floor(lowest: np.ndarray, fps: float = MOTION_FPS, window_s: float = 2.0,
