@@ -1,7 +1,9 @@
-// The docs page: the options form drives both snippets (text only, via textContent) and
-// the live preview; Copy puts a snippet on the clipboard.
+// The docs page: the options form drives the snippets (script tag, npm, iframe; text
+// only, via textContent) and the live preview; Copy puts a snippet on the clipboard.
 import { defineDanceAnyway } from './element.ts';
-import { iframeSnippet, scriptSnippet, type SnippetOptions } from './snippets.ts';
+import { iframeSnippet, npmSnippets, scriptSnippet, type SnippetOptions } from './snippets.ts';
+// The one version of the app and the package (the root package.json's).
+import { version } from '../../package.json';
 
 function byId<T extends HTMLElement>(id: string, type: { new (): T }): T {
   const element = document.getElementById(id);
@@ -48,6 +50,12 @@ function render(): void {
   const options = currentOptions();
   byId('script-snippet', HTMLElement).textContent = scriptSnippet(libraryUrl, options);
   byId('iframe-snippet', HTMLElement).textContent = iframeSnippet(embedPageUrl, options);
+  const npm = npmSnippets(version, options);
+  byId('npm-install', HTMLElement).textContent = npm.install;
+  byId('npm-pack', HTMLElement).textContent = npm.pack;
+  byId('npm-install-tarball', HTMLElement).textContent = npm.installTarball;
+  byId('npm-import', HTMLElement).textContent = npm.importLine;
+  byId('npm-element', HTMLElement).textContent = npm.element;
 }
 
 function showPreview(): void {

@@ -5,6 +5,7 @@
 // progress {stage, fraction}, ready {durationSeconds, tempoBpm, seed, backend}, error
 // {message}, ended. Sized by CSS: the canvas fills the host's box and follows it
 // (ResizeObserver in the view). Every widget on a page shares one model runtime (runtime.ts).
+import type { ModelFileUrls } from '../generation/model-store.ts';
 import { SongPlayer } from '../playback/song-player.ts';
 import { describeError, isAbortError } from '../ui/alert.ts';
 import type { DrawnPose } from '../render/dance-view.ts';
@@ -31,8 +32,38 @@ export interface DanceErrorDetail {
 }
 export type DanceReadyState = 'idle' | 'loading' | 'ready' | 'error';
 
-/** Relative to this module, so the library and the app both find ../models/ beside them. */
-const DEFAULT_MODELS_PATH = '../models/';
+/** The element's events (and the ones every element has), for addEventListener's types. */
+export interface DanceAnywayEventMap extends Omit<HTMLElementEventMap, 'progress' | 'error' | 'ended'> {
+  progress: CustomEvent<DanceProgressDetail>;
+  ready: CustomEvent<DanceReadyDetail>;
+  error: CustomEvent<DanceErrorDetail>;
+  ended: CustomEvent<null>;
+}
+
+/**
+ * Neither a literal path nor import.meta.url itself inside new URL(): the npm package's
+ * users' bundlers resolve (and webpack warns about) every `new URL(…, import.meta.url)`,
+ * and this folder is not in the package.
+ */
+const LIBRARY_MODELS_PATH = '../models/';
+const MODULE_URL = import.meta.url;
+/**
+ * The models used where no models attribute is set. The script-tag library and the app
+ * find them in ../models/ beside this module; the npm package's entry points this at the
+ * files it ships (useBundledModels), so a site's bundler emits them with the rest.
+ */
+let defaultModels: { readonly url: string; readonly files?: ModelFileUrls } = { url: new URL(LIBRARY_MODELS_PATH, MODULE_URL).href };
+
+/**
+ * Makes the default model set these per-file URLs (file name as spec.json names it →
+ * URL). Call before the element is defined. The set is named by the folder seeds.json
+ * ended up in (a bundler may inline the small spec.json as a data: URL, never seeds.json).
+ */
+export function useBundledModels(files: ModelFileUrls): void {
+  const seeds = files['seeds.json'];
+  if (seeds === undefined) throw new Error('useBundledModels: the model files must include seeds.json');
+  defaultModels = { url: new URL('./', seeds).href, files };
+}
 const STAGE_TEXT: Readonly<Record<WidgetStage, string>> = Object.freeze({
   models: 'Loading the dance models…',
   fetching: 'Loading the song…',
@@ -170,7 +201,7 @@ export class DanceAnywayElement extends HTMLElement {
   private update(): void {
     let options: WidgetOptions;
     try {
-      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, new URL(DEFAULT_MODELS_PATH, import.meta.url).href);
+      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, defaultModels.url);
     } catch (error) {
       this.fail(describeError(error));
       return;
@@ -181,7 +212,7 @@ export class DanceAnywayElement extends HTMLElement {
     // A runtime whose models failed to load is dropped: setting src again retries it.
     if (!this.lease || previous?.modelsUrl !== options.modelsUrl || (this.lease.stale() && this.state === 'error')) {
       this.lease?.release();
-      this.lease = leaseRuntime(options.modelsUrl);
+      this.lease = leaseRuntime(options.modelsUrl, options.modelsUrl === defaultModels.url ? defaultModels.files : undefined);
       this.songSrc = null;
     }
     this.applyCharacter(options.character);
@@ -390,6 +421,22 @@ export class DanceAnywayElement extends HTMLElement {
 /** Registers the element once, even if the script is loaded twice. */
 export function defineDanceAnyway(name = 'dance-anyway'): void {
   if (!customElements.get(name)) customElements.define(name, DanceAnywayElement);
+}
+
+// Merged into the class: typed listeners for the widget's own events.
+export interface DanceAnywayElement {
+  addEventListener<K extends keyof DanceAnywayEventMap>(
+    type: K,
+    listener: (this: DanceAnywayElement, event: DanceAnywayEventMap[K]) => unknown,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
+  removeEventListener<K extends keyof DanceAnywayEventMap>(
+    type: K,
+    listener: (this: DanceAnywayElement, event: DanceAnywayEventMap[K]) => unknown,
+    options?: boolean | EventListenerOptions,
+  ): void;
+  removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
 }
 
 declare global {

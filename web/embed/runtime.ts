@@ -3,6 +3,7 @@
 // all widgets. Widgets lease it; the last lease returned frees it.
 import { WorkerSongAnalyzer } from '../ui/audio-service.ts';
 import { WorkerGenerationService } from '../ui/generation-service.ts';
+import type { ModelFileUrls } from '../generation/model-store.ts';
 import type { BackendInfo, DanceGenerationService, SongAnalyzer } from '../ui/services.ts';
 
 export interface RuntimeLease {
@@ -37,11 +38,14 @@ function later(task: () => void): void {
   setTimeout(task, 0);
 }
 
-/** Leases the runtime for models served from `modelsUrl` (absolute URL of a folder). */
-export function leaseRuntime(modelsUrl: string): RuntimeLease {
+/**
+ * Leases the runtime for models served from `modelsUrl` (absolute URL of a folder), or,
+ * with `modelFiles`, from those per-file URLs (modelsUrl then only names the set).
+ */
+export function leaseRuntime(modelsUrl: string, modelFiles?: ModelFileUrls): RuntimeLease {
   let entry = generators.get(modelsUrl);
   if (!entry) {
-    entry = { service: new WorkerGenerationService(modelsUrl), prepared: null, leases: 0 };
+    entry = { service: new WorkerGenerationService(modelsUrl, modelFiles), prepared: null, leases: 0 };
     generators.set(modelsUrl, entry);
   }
   const current = entry;

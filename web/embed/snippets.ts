@@ -26,16 +26,43 @@ function valueAttributes(options: SnippetOptions): Array<[string, string]> {
   return out;
 }
 
-/** `<script type="module" src=…>` + `<dance-anyway …>`. */
-export function scriptSnippet(libraryUrl: string, options: SnippetOptions): string {
+/** `<dance-anyway …>` with the chosen attributes and size. */
+export function elementSnippet(options: SnippetOptions): string {
   const attributes = valueAttributes(options).map(([name, value]) => ` ${name}="${escapeAttribute(value)}"`);
   if (options.autoplay) attributes.push(' autoplay');
   if (options.controls) attributes.push(' controls');
   const style = ` style="width: ${Math.round(options.widthPx)}px; height: ${Math.round(options.heightPx)}px"`;
-  return [
-    `<script type="module" src="${escapeAttribute(libraryUrl)}"></script>`,
-    `<dance-anyway${attributes.join('')}${style}></dance-anyway>`,
-  ].join('\n');
+  return `<dance-anyway${attributes.join('')}${style}></dance-anyway>`;
+}
+
+/** `<script type="module" src=…>` + `<dance-anyway …>`. */
+export function scriptSnippet(libraryUrl: string, options: SnippetOptions): string {
+  return [`<script type="module" src="${escapeAttribute(libraryUrl)}"></script>`, elementSnippet(options)].join('\n');
+}
+
+/** The npm package's name (packages/dance-anyway/package.template.json). */
+export const PACKAGE_NAME = 'dance-anyway';
+
+/** The npm tab: install, import once, then the element (tests/browser/package-bundlers.test.ts uses these). */
+export interface NpmSnippets {
+  /** From the registry. */
+  readonly install: string;
+  /** From this repository: build the package and pack it into a tarball, then install that. */
+  readonly pack: string;
+  readonly installTarball: string;
+  /** One line in the site's code; it defines the element. */
+  readonly importLine: string;
+  readonly element: string;
+}
+
+export function npmSnippets(version: string, options: SnippetOptions): NpmSnippets {
+  return {
+    install: `npm install ${PACKAGE_NAME}`,
+    pack: 'npm run build:package && npm pack ./dist/package',
+    installTarball: `npm install ./${PACKAGE_NAME}-${version}.tgz`,
+    importLine: `import '${PACKAGE_NAME}';`,
+    element: elementSnippet(options),
+  };
 }
 
 /** The embed page's URL for these options (query parameters of the same names). */

@@ -10,11 +10,13 @@ import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import type { BackendName, BackendReport } from './onnx.ts';
 import type { SongFeatures, WindowTimings } from './engine.ts';
 import type { FromWorker, OpenedInfo, ToWorker } from './protocol.ts';
-import type { ModelOrigin } from './model-store.ts';
+import type { ModelFileUrls, ModelOrigin } from './model-store.ts';
 
 export interface DanceGeneratorOptions {
   /** Folder with spec.json, seeds.json and the networks; default the app's '/models/'. */
   readonly modelsUrl?: string;
+  /** Per-file URLs (file name → URL) where the set is not one folder: the npm package's. */
+  readonly modelFiles?: ModelFileUrls;
   /** Backends in order of preference; default WebGPU, then WASM. */
   readonly backends?: readonly BackendName[];
   /** Cache Storage bucket for the networks; null disables caching. */
@@ -112,7 +114,7 @@ export class DanceGenerator {
           else if (m.type === 'error') reject(new Error(m.message));
         };
         worker.onerror = (event) => reject(new Error(`generation worker failed to start: ${event.message || 'script error'}`));
-        const open: ToWorker = { type: 'open', modelsUrl, backends: options.backends, allowSoftwareWebGPU: options.allowSoftwareWebGPU, cacheName: options.cacheName };
+        const open: ToWorker = { type: 'open', modelsUrl, modelFiles: options.modelFiles, backends: options.backends, allowSoftwareWebGPU: options.allowSoftwareWebGPU, cacheName: options.cacheName };
         worker.postMessage(open);
       });
       return new DanceGenerator(worker, info);

@@ -34,7 +34,7 @@ const messageOf = (error: unknown): string => (error instanceof Error ? error.me
 async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void> {
   const t0 = performance.now();
   silence = silenceFeatures();
-  const models = await loadModelSet(httpModelSource(message.modelsUrl), { cacheName: message.cacheName });
+  const models = await loadModelSet(httpModelSource(message.modelsUrl, message.modelFiles), { cacheName: message.cacheName });
   engine = GenerationEngine.create(models, { backends: message.backends, allowSoftwareWebGPU: message.allowSoftwareWebGPU });
   const e = await engine;
   post({

@@ -39,18 +39,50 @@ function parseJson(text: string, file: string): unknown {
   }
 }
 
-/** Fetches files relative to a base URL; HTTP errors name the URL and status. */
-export function httpModelSource(baseUrl: string): ModelSource {
+/**
+ * Where each file of a model set lives when they are not in one folder: file name (as
+ * spec.json names it) → absolute URL. The npm package's entry makes one with a
+ * `new URL('./models/…', import.meta.url)` per file, so the site's bundler emits each.
+ */
+export type ModelFileUrls = Readonly<Record<string, string>>;
+
+/**
+ * A data: URL's bytes, read in place: a bundler may inline a small file (spec.json) as
+ * one, and a strict `connect-src 'self'` would refuse to fetch it.
+ */
+export function readDataUrl(url: string): Uint8Array {
+  const comma = url.indexOf(',');
+  if (!url.startsWith('data:') || comma < 0) throw new Error(`Not a data: URL: ${url.slice(0, 40)}…`);
+  const header = url.slice(5, comma);
+  const payload = url.slice(comma + 1);
+  if (header.split(';').includes('base64')) return Uint8Array.from(atob(payload), (c) => c.charCodeAt(0));
+  return new TextEncoder().encode(decodeURIComponent(payload));
+}
+
+/**
+ * Fetches files relative to a base URL, or from `fileUrls` where given; HTTP errors name
+ * the URL and status.
+ */
+export function httpModelSource(baseUrl: string, fileUrls?: ModelFileUrls): ModelSource {
   const base = new URL(baseUrl.endsWith('/') ? baseUrl : `${baseUrl}/`, globalThis.location?.href);
+  const locate = (file: string): string => {
+    if (!fileUrls) return new URL(file, base).href;
+    const url = fileUrls[file];
+    if (url === undefined) {
+      throw new Error(`The bundled model set has no file "${file}" (it has ${Object.keys(fileUrls).join(', ')}). Set the models attribute to a folder that holds it.`);
+    }
+    return url;
+  };
   const get = async (file: string): Promise<Response> => {
-    const url = new URL(file, base);
+    const url = locate(file);
+    if (url.startsWith('data:')) return new Response(readDataUrl(url).slice().buffer);
     let response: Response;
     try {
       response = await fetch(url);
     } catch (error) {
-      throw new Error(`Could not fetch ${url.href}: ${error instanceof Error ? error.message : String(error)}`);
+      throw new Error(`Could not fetch ${url}: ${error instanceof Error ? error.message : String(error)}`);
     }
-    if (!response.ok) throw new Error(`Could not fetch ${url.href}: HTTP ${response.status}`);
+    if (!response.ok) throw new Error(`Could not fetch ${url}: HTTP ${response.status}`);
     return response;
   };
   return {

@@ -4,6 +4,7 @@
 // resolves to onnxruntime-web's Node build of the WASM backend.
 import * as ort from 'onnxruntime-web';
 import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
+import { ORT_WASM_URL } from './wasm-location.ts';
 
 export type BackendName = 'webgpu' | 'wasm';
 export const BACKEND_NAMES: readonly BackendName[] = Object.freeze(['webgpu', 'wasm']);
@@ -163,6 +164,7 @@ export class OnnxRuntime {
       if (!BACKEND_NAMES.includes(b)) throw new Error(`Unsupported backend: ${String(b)}. Should be one of: ${BACKEND_NAMES.join(', ')}`);
     }
     ort.env.wasm.numThreads = options.wasmThreads ?? 1;
+    if (ORT_WASM_URL) ort.env.wasm.wasmPaths = { wasm: ORT_WASM_URL };
     ort.env.logLevel = 'error';
     const fallbacks: { backend: BackendName; reason: string }[] = [];
     for (const backend of order) {

@@ -1,6 +1,6 @@
 // Messages between the app (client.ts) and the generation worker (generation.worker.ts).
 import type { BackendName, BackendReport } from './onnx.ts';
-import type { ModelOrigin } from './model-store.ts';
+import type { ModelFileUrls, ModelOrigin } from './model-store.ts';
 import type { SkeletonDefinition } from '../motion/types.ts';
 import type { WindowResult } from './engine.ts';
 
@@ -8,6 +8,8 @@ export type ToWorker =
   | {
       readonly type: 'open';
       readonly modelsUrl: string;
+      /** Per-file URLs of a bundled model set (modelsUrl then only names it). */
+      readonly modelFiles?: ModelFileUrls;
       readonly backends?: readonly BackendName[];
       readonly allowSoftwareWebGPU?: boolean;
       readonly cacheName?: string | null;

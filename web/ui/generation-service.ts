@@ -1,16 +1,21 @@
 // The page's generation service over web/generation's worker client: the models load
 // and the backend opens at page load (prepare), so a song later needs no request.
 import { DanceGenerator } from '../generation/client.ts';
+import type { ModelFileUrls } from '../generation/model-store.ts';
 import type { BackendInfo, DanceGenerationService, GenerationProgress, SongAnalysis } from './services.ts';
 import type { DanceMotion } from '../motion/types.ts';
 
 export class WorkerGenerationService implements DanceGenerationService {
   private generator: Promise<DanceGenerator> | null = null;
 
-  constructor(private readonly modelsUrl: string) {}
+  constructor(
+    private readonly modelsUrl: string,
+    /** Per-file URLs of a bundled model set; modelsUrl then only names it. */
+    private readonly modelFiles?: ModelFileUrls,
+  ) {}
 
   async prepare(): Promise<BackendInfo> {
-    this.generator ??= DanceGenerator.create({ modelsUrl: this.modelsUrl });
+    this.generator ??= DanceGenerator.create({ modelsUrl: this.modelsUrl, modelFiles: this.modelFiles });
     const generator = await this.generator;
     const webgpu = generator.backend.fallbacks.find((f) => f.backend === 'webgpu');
     return generator.backend.backend === 'webgpu'

@@ -1,0 +1,149 @@
+// The npm package as a site developer gets it: `npm pack` (scripts/build-package.ts's
+// output), the tarball installed into a scratch site, the site built by Vite and by
+// webpack with no config for the widget, each build served under the app's strict CSP
+// (tests/helpers/csp-server.ts). Real Chromium sees the widget get ready and dance, with
+// no console error, no CSP violation and no request off the site's origin: the workers,
+// onnxruntime's .wasm and the models all came out of the site's own build.
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { mkdtemp, readFile, readdir, rm } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import ts from 'typescript';
+import type { Browser } from 'playwright-core';
+import { launchChromium, repoRoot, watchPage } from '../helpers/browser.ts';
+import { serveWithCsp, watchPolicy } from '../helpers/csp-server.ts';
+import { buildWithVite, buildWithWebpack, makeSite, packPackage, type PackedTarball } from '../helpers/package-site.ts';
+import { largestJointMoveMetres, waitForWidgetPose } from './embed-page-probes.ts';
+
+let workDir = '';
+let siteDir = '';
+let packed: PackedTarball;
+let browser: Browser;
+
+beforeAll(async () => {
+  workDir = await mkdtemp(path.join(tmpdir(), 'package-bundlers-'));
+  packed = await packPackage(workDir);
+  siteDir = path.join(workDir, 'site');
+  await makeSite(siteDir, packed.tarball);
+  browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
+}, 240_000);
+
+afterAll(async () => {
+  await browser?.close();
+  if (workDir) await rm(workDir, { recursive: true, force: true });
+});
+
+describe('the npm package', () => {
+  it('npm pack holds the entry, its types, the workers, the .wasm, each model once, README, licences and changelog; nothing else', async () => {
+    const root = JSON.parse(await readFile(path.join(repoRoot, 'package.json'), 'utf8')) as { version: string };
+    const spec = JSON.parse(await readFile(path.join(repoRoot, 'public/models/spec.json'), 'utf8')) as { models: Record<string, { file: string; bytes: number }> };
+    expect(packed.version).toBe(root.version);
+    const networks = Object.values(spec.models).map((m) => `models/${m.file}`);
+    expect(packed.files.map((f) => f.path).sort()).toEqual(
+      [
+        'CHANGELOG.md',
+        'LICENSE',
+        'README.md',
+        'THIRD_PARTY_LICENSES.md',
+        'analysis.worker.js',
+        'dance-anyway.d.ts',
+        'dance-anyway.js',
+        'generation.worker.js',
+        'models/seeds.json',
+        'models/spec.json',
+        'ort-wasm-simd-threaded.jsep.wasm',
+        'package.json',
+        ...networks,
+      ].sort(),
+    );
+    // The networks are the shipped ones, byte for byte (spec.json's sizes), once each.
+    for (const m of Object.values(spec.models)) expect(packed.files.find((f) => f.path === `models/${m.file}`)?.size).toBe(m.bytes);
+    const installed = JSON.parse(await readFile(path.join(siteDir, 'node_modules/dance-anyway/package.json'), 'utf8')) as Record<string, unknown>;
+    expect(installed).toMatchObject({ name: 'dance-anyway', type: 'module', types: './dance-anyway.d.ts', exports: { '.': { types: './dance-anyway.d.ts', default: './dance-anyway.js' } } });
+    expect(installed.dependencies).toBeUndefined();
+    console.log(`dance-anyway ${packed.version}: tarball ${(packed.sizeBytes / 2 ** 20).toFixed(1)} MiB, unpacked ${(packed.unpackedBytes / 2 ** 20).toFixed(1)} MiB, ${packed.files.length} files`);
+    expect(packed.sizeBytes).toBeLessThan(20 * 2 ** 20);
+  });
+
+  it("its declarations type a site's code (tag name map, attributes, event details) and reject misuse", () => {
+    const check = (code: string): string[] => {
+      const file = path.join(siteDir, 'src/check.ts');
+      const options: ts.CompilerOptions = { strict: true, noEmit: true, target: ts.ScriptTarget.ES2022, module: ts.ModuleKind.ESNext, moduleResolution: ts.ModuleResolutionKind.Bundler, lib: ['lib.es2022.d.ts', 'lib.dom.d.ts'], types: [] };
+      const host = ts.createCompilerHost(options);
+      const readFile = host.readFile.bind(host);
+      const fileExists = host.fileExists.bind(host);
+      host.readFile = (name) => (path.resolve(name) === file ? code : readFile(name));
+      host.fileExists = (name) => path.resolve(name) === file || fileExists(name);
+      const program = ts.createProgram([file], options, host);
+      return ts.getPreEmitDiagnostics(program).map((d) => ts.flattenDiagnosticMessageText(d.messageText, '\n'));
+    };
+    const good = `import { DanceAnywayElement, type DanceAnywayAttributes } from 'dance-anyway';
+const el = document.querySelector('dance-anyway');
+const same: DanceAnywayElement | null = el;
+el?.addEventListener('ready', (e) => console.log(e.detail.tempoBpm.toFixed(1), e.detail.backend));
+el?.addEventListener('progress', (e) => console.log(e.detail.stage, e.detail.fraction));
+const made = document.createElement('dance-anyway');
+made.currentTime = 3;
+void made.play();
+const attrs: DanceAnywayAttributes = { src: 'song.mp3', character: 'stick', seed: 3, controls: true };
+export { same, attrs };`;
+    expect(check(good)).toEqual([]);
+    const bad = check(`import 'dance-anyway';
+const el = document.createElement('dance-anyway');
+el.addEventListener('ready', (e) => console.log(e.detail.tempo));
+el.currentTime = 'soon';`);
+    expect(bad.some((m) => /Property 'tempo' does not exist/.test(m))).toBe(true);
+    expect(bad.some((m) => /'string' is not assignable to type 'number'/.test(m))).toBe(true);
+  });
+
+  for (const bundler of ['vite', 'webpack'] as const) {
+    it(`a site built by ${bundler} from the tarball gets ready and dances under the strict CSP, everything from its own origin`, async () => {
+      const outDir = path.join(workDir, `dist-${bundler}`);
+      const warnings = bundler === 'vite' ? await buildWithVite(siteDir, outDir) : await buildWithWebpack(siteDir, outDir);
+      expect(warnings).toEqual([]);
+      // The bundler emitted the workers, the .wasm and the networks into the site's build.
+      const emitted = await readdir(outDir, { recursive: true });
+      expect(emitted.filter((f) => f.endsWith('.wasm'))).toHaveLength(1);
+      expect(emitted.filter((f) => f.endsWith('.onnx'))).toHaveLength(3);
+
+      const server = await serveWithCsp(outDir);
+      const context = await browser.newContext();
+      try {
+        const policy = await watchPolicy(context);
+        const page = await context.newPage();
+        const problems = watchPage(page);
+        await page.goto(server.url);
+        const events = (): Promise<{ type: string; detail: unknown }[]> => page.evaluate(() => (window as unknown as { __events: { type: string; detail: unknown }[] }).__events);
+        await page.waitForFunction(() => (window as unknown as { __events?: { type: string }[] }).__events?.some((e) => e.type === 'ready' || e.type === 'error'), undefined, { timeout: 150_000, polling: 250 });
+        expect((await events()).filter((e) => e.type === 'error')).toEqual([]);
+        expect((await events()).find((e) => e.type === 'ready')?.detail).toMatchObject({ durationSeconds: 8, seed: 5, backend: expect.stringMatching(/^(wasm|webgpu)$/) });
+
+        // It dances: a joint moves while the song plays (the element's pose, as drawn).
+        await page.evaluate(async () => {
+          const widget = document.getElementById('w') as HTMLElement & { pause(): void; play(): Promise<void>; currentTime: number };
+          widget.pause();
+          widget.currentTime = 0;
+          await widget.play();
+        });
+        const first = await waitForWidgetPose(page, 'w', 0.3);
+        const later = await waitForWidgetPose(page, 'w', first.timeSeconds + 1);
+        expect(first.jointNames).toContain('left_wrist');
+        expect(first.positionsMetres.every(Number.isFinite)).toBe(true);
+        expect(largestJointMoveMetres(first, later), `a joint moved from ${first.timeSeconds} s to ${later.timeSeconds} s`).toBeGreaterThan(0.05);
+
+        const origin = server.url.replace(/\/$/, '');
+        expect(policy.violations).toEqual([]);
+        expect(problems.list).toEqual([]);
+        expect(server.notFound).toEqual([]);
+        expect(policy.thirdParty(origin)).toEqual([]);
+        // The networks and the .wasm were fetched from the build's own files.
+        const fetched = policy.requests.map((url) => new URL(url).pathname);
+        expect(fetched.filter((p) => p.endsWith('.onnx'))).toHaveLength(3);
+        expect(fetched.filter((p) => p.endsWith('.wasm'))).toHaveLength(1);
+      } finally {
+        await context.close();
+        await server.close();
+      }
+    }, 300_000);
+  }
+});
