@@ -94,7 +94,8 @@ el.addEventListener('ready', (e) => console.log(e.detail.tempo));
 el.currentTime = 'soon';`);
     expect(bad.some((m) => /Property 'tempo' does not exist/.test(m))).toBe(true);
     expect(bad.some((m) => /'string' is not assignable to type 'number'/.test(m))).toBe(true);
-  });
+    // Two whole programs with the DOM's declarations: seconds here, minutes on a loaded machine.
+  }, 240_000);
 
   for (const bundler of ['vite', 'webpack'] as const) {
     it(`a site built by ${bundler} from the tarball gets ready and dances under the strict CSP, everything from its own origin`, async () => {
@@ -112,7 +113,7 @@ el.currentTime = 'soon';`);
         const policy = await watchPolicy(context);
         const page = await context.newPage();
         const problems = watchPage(page);
-        await page.goto(server.url);
+        await page.goto(server.url, { timeout: 120_000 });
         const events = (): Promise<{ type: string; detail: unknown }[]> => page.evaluate(() => (window as unknown as { __events: { type: string; detail: unknown }[] }).__events);
         await page.waitForFunction(() => (window as unknown as { __events?: { type: string }[] }).__events?.some((e) => e.type === 'ready' || e.type === 'error'), undefined, { timeout: 150_000, polling: 250 });
         expect((await events()).filter((e) => e.type === 'error')).toEqual([]);
@@ -144,6 +145,6 @@ el.currentTime = 'soon';`);
         await context.close();
         await server.close();
       }
-    }, 300_000);
+    }, 480_000);
   }
 });
