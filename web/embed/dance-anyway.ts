@@ -3,6 +3,6 @@
 import { defineDanceAnyway } from './element.ts';
 
 export { DanceAnywayElement, defineDanceAnyway } from './element.ts';
-export type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './element.ts';
+export type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './events.ts';
 
 defineDanceAnyway();

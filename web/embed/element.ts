@@ -5,7 +5,6 @@
 // progress {stage, fraction}, ready {durationSeconds, tempoBpm, seed, backend}, error
 // {message}, ended. Sized by CSS: the canvas fills the host's box and follows it
 // (ResizeObserver in the view). Every widget on a page shares one model runtime (runtime.ts).
-import type { ModelFileUrls } from '../generation/model-store.ts';
 import { SongPlayer } from '../playback/song-player.ts';
 import { describeError, isAbortError } from '../ui/alert.ts';
 import type { DrawnPose } from '../render/dance-view.ts';
@@ -15,55 +14,9 @@ import { fetchBytes } from './fetch-bytes.ts';
 import { parseWidgetOptions, WIDGET_ATTRIBUTES, type CharacterOption, type WidgetAttribute, type WidgetOptions } from './options.ts';
 import { leaseRuntime, type RuntimeLease } from './runtime.ts';
 import { ShadowView } from './shadow-view.ts';
+import { defaultModels } from './default-models.ts';
+import type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './events.ts';
 
-export interface DanceProgressDetail {
-  readonly stage: WidgetStage;
-  /** How far this stage is, 0..1. */
-  readonly fraction: number;
-}
-export interface DanceReadyDetail {
-  readonly durationSeconds: number;
-  readonly tempoBpm: number;
-  readonly seed: number;
-  readonly backend: 'webgpu' | 'wasm';
-}
-export interface DanceErrorDetail {
-  readonly message: string;
-}
-export type DanceReadyState = 'idle' | 'loading' | 'ready' | 'error';
-
-/** The element's events (and the ones every element has), for addEventListener's types. */
-export interface DanceAnywayEventMap extends Omit<HTMLElementEventMap, 'progress' | 'error' | 'ended'> {
-  progress: CustomEvent<DanceProgressDetail>;
-  ready: CustomEvent<DanceReadyDetail>;
-  error: CustomEvent<DanceErrorDetail>;
-  ended: CustomEvent<null>;
-}
-
-/**
- * Neither a literal path nor import.meta.url itself inside new URL(): the npm package's
- * users' bundlers resolve (and webpack warns about) every `new URL(…, import.meta.url)`,
- * and this folder is not in the package.
- */
-const LIBRARY_MODELS_PATH = '../models/';
-const MODULE_URL = import.meta.url;
-/**
- * The models used where no models attribute is set. The script-tag library and the app
- * find them in ../models/ beside this module; the npm package's entry points this at the
- * files it ships (useBundledModels), so a site's bundler emits them with the rest.
- */
-let defaultModels: { readonly url: string; readonly files?: ModelFileUrls } = { url: new URL(LIBRARY_MODELS_PATH, MODULE_URL).href };
-
-/**
- * Makes the default model set these per-file URLs (file name as spec.json names it →
- * URL). Call before the element is defined. The set is named by the folder seeds.json
- * ended up in (a bundler may inline the small spec.json as a data: URL, never seeds.json).
- */
-export function useBundledModels(files: ModelFileUrls): void {
-  const seeds = files['seeds.json'];
-  if (seeds === undefined) throw new Error('useBundledModels: the model files must include seeds.json');
-  defaultModels = { url: new URL('./', seeds).href, files };
-}
 const STAGE_TEXT: Readonly<Record<WidgetStage, string>> = Object.freeze({
   models: 'Loading the dance models…',
   fetching: 'Loading the song…',
@@ -201,7 +154,7 @@ export class DanceAnywayElement extends HTMLElement {
   private update(): void {
     let options: WidgetOptions;
     try {
-      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, defaultModels.url);
+      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, defaultModels().url);
     } catch (error) {
       this.fail(describeError(error));
       return;
@@ -212,7 +165,8 @@ export class DanceAnywayElement extends HTMLElement {
     // A runtime whose models failed to load is dropped: setting src again retries it.
     if (!this.lease || previous?.modelsUrl !== options.modelsUrl || (this.lease.stale() && this.state === 'error')) {
       this.lease?.release();
-      this.lease = leaseRuntime(options.modelsUrl, options.modelsUrl === defaultModels.url ? defaultModels.files : undefined);
+      const defaults = defaultModels();
+      this.lease = leaseRuntime(options.modelsUrl, options.modelsUrl === defaults.url ? defaults.files : undefined);
       this.songSrc = null;
     }
     this.applyCharacter(options.character);

@@ -4,10 +4,11 @@
 // and onnxruntime's .wasm (inside the generation worker), so a site's bundler (Vite,
 // webpack, Rollup, Parcel) finds and emits every one. scripts/build-package.ts builds it
 // with esbuild, which leaves those URLs as written, and checks this list against spec.json.
-import { defineDanceAnyway, useBundledModels } from './element.ts';
+import { useBundledModels } from './default-models.ts';
+import { defineDanceAnyway } from './element.ts';
 
 export { DanceAnywayElement, defineDanceAnyway } from './element.ts';
-export type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './element.ts';
+export type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './events.ts';
 export type { WidgetStage } from './dance-loader.ts';
 export type { DrawnPose } from '../render/dance-view.ts';
 export type { WidgetAttribute } from './options.ts';
