@@ -43,23 +43,32 @@ export function scriptSnippet(libraryUrl: string, options: SnippetOptions): stri
 /** The npm package's name (packages/dance-anyway/package.template.json). */
 export const PACKAGE_NAME = 'dance-anyway';
 
-/** The npm tab: install, import once, then the element (tests/browser/package-bundlers.test.ts uses these). */
+/**
+ * The npm section's commands. The package is made from this repository (the tarball is
+ * named by the one version, the root package.json's) and installed into the site from
+ * that file; `install` is the same once the package is on the registry.
+ */
 export interface NpmSnippets {
-  /** From the registry. */
-  readonly install: string;
-  /** From this repository: build the package and pack it into a tarball, then install that. */
+  /** In a clone of this repository: build the package and pack it into a tarball there. */
   readonly pack: string;
+  /** In the site's folder: install that tarball (the repository's path is the site's to fill in). */
   readonly installTarball: string;
+  /** From the registry, once the package is published there. */
+  readonly install: string;
   /** One line in the site's code; it defines the element. */
   readonly importLine: string;
   readonly element: string;
 }
 
+export function tarballName(version: string): string {
+  return `${PACKAGE_NAME}-${version}.tgz`;
+}
+
 export function npmSnippets(version: string, options: SnippetOptions): NpmSnippets {
   return {
+    pack: 'npm install && npm run build:package && npm pack ./dist/package',
+    installTarball: `npm install <path-to-the-repository>/${tarballName(version)}`,
     install: `npm install ${PACKAGE_NAME}`,
-    pack: 'npm run build:package && npm pack ./dist/package',
-    installTarball: `npm install ./${PACKAGE_NAME}-${version}.tgz`,
     importLine: `import '${PACKAGE_NAME}';`,
     element: elementSnippet(options),
   };

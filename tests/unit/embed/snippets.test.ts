@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { elementSnippet, embedUrl, escapeAttribute, iframeSnippet, npmSnippets, scriptSnippet, type SnippetOptions } from '../../../web/embed/snippets.ts';
+import { elementSnippet, embedUrl, escapeAttribute, iframeSnippet, npmSnippets, scriptSnippet, tarballName, type SnippetOptions } from '../../../web/embed/snippets.ts';
 import { parseWidgetOptions } from '../../../web/embed/options.ts';
 
 const OPTIONS: SnippetOptions = {
@@ -46,11 +46,12 @@ describe('embed snippets', () => {
 });
 
 describe('the npm snippets', () => {
-  it('install, pack from the repository, import once, then the same element as the script snippet without its script tag', () => {
+  it('pack in the repository, install the tarball of this version, import once, then the same element as the script snippet without its script tag', () => {
     const npm = npmSnippets('1.2.3', OPTIONS);
+    expect(npm.pack).toBe('npm install && npm run build:package && npm pack ./dist/package');
+    expect(npm.installTarball).toBe('npm install <path-to-the-repository>/dance-anyway-1.2.3.tgz');
+    expect(tarballName('1.2.3')).toBe('dance-anyway-1.2.3.tgz');
     expect(npm.install).toBe('npm install dance-anyway');
-    expect(npm.pack).toBe('npm run build:package && npm pack ./dist/package');
-    expect(npm.installTarball).toBe('npm install ./dance-anyway-1.2.3.tgz');
     expect(npm.importLine).toBe("import 'dance-anyway';");
     expect(npm.element).toBe(elementSnippet(OPTIONS));
     expect(scriptSnippet('https://dance.example/lib/dance-anyway.js', OPTIONS).split('\n')[1]).toBe(npm.element);
