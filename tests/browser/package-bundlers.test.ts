@@ -12,8 +12,17 @@ import ts from 'typescript';
 import type { Browser } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage } from '../helpers/browser.ts';
 import { serveWithCsp, watchPolicy } from '../helpers/csp-server.ts';
-import { buildWithVite, buildWithWebpack, makeSite, packPackage, type PackedTarball } from '../helpers/package-site.ts';
+import { buildWithVite, buildWithWebpack, makeSite, packPackage, SITE_MAIN_TS, type PackedTarball } from '../helpers/package-site.ts';
+import { tarballName } from '../../web/embed/snippets.ts';
 import { largestJointMoveMetres, waitForWidgetPose } from './embed-page-probes.ts';
+
+/**
+ * Ceiling for the widget to get ready (or fail): the models stage (onnxruntime's 27 MiB
+ * .wasm compiled, three sessions made) is nearly all of it. Measured at 110-130 s with a
+ * two-thread training job on this 2-core machine (and main's dist/lib CSP test failing at
+ * its 110 s there too). A ceiling, not a wait: an idle machine is ready far sooner.
+ */
+const READY_TIMEOUT_MS = 240_000;
 
 let workDir = '';
 let siteDir = '';
@@ -22,11 +31,13 @@ let browser: Browser;
 
 beforeAll(async () => {
   workDir = await mkdtemp(path.join(tmpdir(), 'package-bundlers-'));
+  const started = performance.now();
   packed = await packPackage(workDir);
   siteDir = path.join(workDir, 'site');
   await makeSite(siteDir, packed.tarball);
+  console.log(`package built, packed and installed into the site in ${((performance.now() - started) / 1000).toFixed(1)} s`);
   browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
-}, 240_000);
+}, 180_000);
 
 afterAll(async () => {
   await browser?.close();
@@ -38,6 +49,8 @@ describe('the npm package', () => {
     const root = JSON.parse(await readFile(path.join(repoRoot, 'package.json'), 'utf8')) as { version: string };
     const spec = JSON.parse(await readFile(path.join(repoRoot, 'public/models/spec.json'), 'utf8')) as { models: Record<string, { file: string; bytes: number }> };
     expect(packed.version).toBe(root.version);
+    // The file the docs page's npm section tells a site to install.
+    expect(path.basename(packed.tarball)).toBe(tarballName(root.version));
     const networks = Object.values(spec.models).map((m) => `models/${m.file}`);
     expect(packed.files.map((f) => f.path).sort()).toEqual(
       [
@@ -65,19 +78,12 @@ describe('the npm package', () => {
     expect(packed.sizeBytes).toBeLessThan(20 * 2 ** 20);
   });
 
-  it("its declarations type a site's code (tag name map, attributes, event details) and reject misuse", () => {
-    const check = (code: string): string[] => {
-      const file = path.join(siteDir, 'src/check.ts');
-      const options: ts.CompilerOptions = { strict: true, noEmit: true, target: ts.ScriptTarget.ES2022, module: ts.ModuleKind.ESNext, moduleResolution: ts.ModuleResolutionKind.Bundler, lib: ['lib.es2022.d.ts', 'lib.dom.d.ts'], types: [] };
-      const host = ts.createCompilerHost(options);
-      const readFile = host.readFile.bind(host);
-      const fileExists = host.fileExists.bind(host);
-      host.readFile = (name) => (path.resolve(name) === file ? code : readFile(name));
-      host.fileExists = (name) => path.resolve(name) === file || fileExists(name);
-      const program = ts.createProgram([file], options, host);
-      return ts.getPreEmitDiagnostics(program).map((d) => ts.flattenDiagnosticMessageText(d.messageText, '\n'));
-    };
-    const good = `import { DanceAnywayElement, type DanceAnywayAttributes } from 'dance-anyway';
+  it("its declarations type a site's code (tag name map, attributes, event details, pose) and reject misuse", () => {
+    // Scratch files in the site, compiled together in one program (the DOM's declarations
+    // are the slow part; once is enough): the site's real main.ts, good code, bad code.
+    const sources: Record<string, string> = {
+      [path.join(siteDir, 'src/main.ts')]: SITE_MAIN_TS,
+      [path.join(siteDir, 'src/good.ts')]: `import { DanceAnywayElement, type DanceAnywayAttributes, type DrawnPose } from 'dance-anyway';
 const el = document.querySelector('dance-anyway');
 const same: DanceAnywayElement | null = el;
 el?.addEventListener('ready', (e) => console.log(e.detail.tempoBpm.toFixed(1), e.detail.backend));
@@ -85,22 +91,40 @@ el?.addEventListener('progress', (e) => console.log(e.detail.stage, e.detail.fra
 const made = document.createElement('dance-anyway');
 made.currentTime = 3;
 void made.play();
+const pose: DrawnPose | null = made.pose;
+const wrist = pose ? pose.jointNames.indexOf('left_wrist') : -1;
+console.log(pose?.timeSeconds, pose?.positionsMetres[wrist * 3 + 1]);
 const attrs: DanceAnywayAttributes = { src: 'song.mp3', character: 'stick', seed: 3, controls: true };
-export { same, attrs };`;
-    expect(check(good)).toEqual([]);
-    const bad = check(`import 'dance-anyway';
+export { same, attrs };`,
+      [path.join(siteDir, 'src/bad.ts')]: `import 'dance-anyway';
 const el = document.createElement('dance-anyway');
 el.addEventListener('ready', (e) => console.log(e.detail.tempo));
-el.currentTime = 'soon';`);
+el.currentTime = 'soon';
+el.pose = null;`,
+    };
+    const options: ts.CompilerOptions = { strict: true, noEmit: true, target: ts.ScriptTarget.ES2022, module: ts.ModuleKind.ESNext, moduleResolution: ts.ModuleResolutionKind.Bundler, lib: ['lib.es2022.d.ts', 'lib.dom.d.ts'], types: [] };
+    const host = ts.createCompilerHost(options);
+    const readFile = host.readFile.bind(host);
+    const fileExists = host.fileExists.bind(host);
+    host.readFile = (name) => sources[path.resolve(name)] ?? readFile(name);
+    host.fileExists = (name) => path.resolve(name) in sources || fileExists(name);
+    const program = ts.createProgram(Object.keys(sources), options, host);
+    const messages = (name: string): string[] =>
+      ts.getPreEmitDiagnostics(program, program.getSourceFile(path.join(siteDir, 'src', name))).map((d) => ts.flattenDiagnosticMessageText(d.messageText, '\n'));
+    expect(messages('main.ts')).toEqual([]);
+    expect(messages('good.ts')).toEqual([]);
+    const bad = messages('bad.ts');
     expect(bad.some((m) => /Property 'tempo' does not exist/.test(m))).toBe(true);
     expect(bad.some((m) => /'string' is not assignable to type 'number'/.test(m))).toBe(true);
-    // Two whole programs with the DOM's declarations: seconds here, minutes on a loaded machine.
-  }, 240_000);
+    expect(bad.some((m) => /Cannot assign to 'pose' because it is a read-only property/.test(m))).toBe(true);
+  }, 120_000);
 
   for (const bundler of ['vite', 'webpack'] as const) {
     it(`a site built by ${bundler} from the tarball gets ready and dances under the strict CSP, everything from its own origin`, async () => {
       const outDir = path.join(workDir, `dist-${bundler}`);
+      const buildStarted = performance.now();
       const warnings = bundler === 'vite' ? await buildWithVite(siteDir, outDir) : await buildWithWebpack(siteDir, outDir);
+      console.log(`${bundler} build: ${((performance.now() - buildStarted) / 1000).toFixed(1)} s`);
       expect(warnings).toEqual([]);
       // The bundler emitted the workers, the .wasm and the networks into the site's build.
       const emitted = await readdir(outDir, { recursive: true });
@@ -113,9 +137,15 @@ el.currentTime = 'soon';`);
         const policy = await watchPolicy(context);
         const page = await context.newPage();
         const problems = watchPage(page);
-        await page.goto(server.url, { timeout: 120_000 });
-        const events = (): Promise<{ type: string; detail: unknown }[]> => page.evaluate(() => (window as unknown as { __events: { type: string; detail: unknown }[] }).__events);
-        await page.waitForFunction(() => (window as unknown as { __events?: { type: string }[] }).__events?.some((e) => e.type === 'ready' || e.type === 'error'), undefined, { timeout: 150_000, polling: 250 });
+        await page.goto(server.url, { timeout: 60_000 });
+        type SiteEvent = { type: string; detail: unknown; atMs: number };
+        const events = (): Promise<SiteEvent[]> => page.evaluate(() => (window as unknown as { __events: SiteEvent[] }).__events);
+        await page
+          .waitForFunction(() => (window as unknown as { __events?: { type: string }[] }).__events?.some((e) => e.type === 'ready' || e.type === 'error'), undefined, { timeout: READY_TIMEOUT_MS, polling: 250 })
+          .catch(async (error: unknown) => {
+            throw new Error(`the ${bundler} site's widget was neither ready nor failed; its events so far: ${JSON.stringify(await events())}: ${String(error)}`);
+          });
+        console.log(`${bundler} site: ${(await events()).map((e) => `${e.type === 'progress' ? String(e.detail) : e.type} ${e.atMs} ms`).join(', ')}`);
         expect((await events()).filter((e) => e.type === 'error')).toEqual([]);
         expect((await events()).find((e) => e.type === 'ready')?.detail).toMatchObject({ durationSeconds: 8, seed: 5, backend: expect.stringMatching(/^(wasm|webgpu)$/) });
 
@@ -145,6 +175,6 @@ el.currentTime = 'soon';`);
         await context.close();
         await server.close();
       }
-    }, 480_000);
+    }, READY_TIMEOUT_MS + 120_000);
   }
 });

@@ -35,16 +35,22 @@ export async function packPackage(workDir: string): Promise<PackedTarball> {
 export const SITE_MAIN_TS = `import 'dance-anyway';
 import type { DanceReadyDetail } from 'dance-anyway';
 
-const events: { type: string; detail: unknown }[] = [];
+// Each event with the page's clock, milliseconds: a timeout then says which stage was slow.
+const events: { type: string; detail: unknown; atMs: number }[] = [];
+const record = (type: string, detail: unknown): void => void events.push({ type, detail, atMs: Math.round(performance.now()) });
 (window as unknown as { __events: typeof events }).__events = events;
 const widget = document.querySelector('dance-anyway');
 if (!widget) throw new Error('no <dance-anyway> on the page');
 widget.addEventListener('ready', (event) => {
   const detail: DanceReadyDetail = event.detail;
-  events.push({ type: 'ready', detail });
+  record('ready', detail);
 });
-widget.addEventListener('error', (event) => events.push({ type: 'error', detail: { message: event.detail.message } }));
-widget.addEventListener('progress', (event) => events.push({ type: 'progress', detail: event.detail.stage }));
+widget.addEventListener('error', (event) => record('error', { message: event.detail.message }));
+widget.addEventListener('progress', (event) => {
+  const last = events[events.length - 1];
+  // One entry per stage: its first report.
+  if (last?.type !== 'progress' || last.detail !== event.detail.stage) record('progress', event.detail.stage);
+});
 `;
 
 const SITE_CSS = 'dance-anyway { display: block; width: 320px; height: 240px; }\n';
