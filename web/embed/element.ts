@@ -14,25 +14,9 @@ import { fetchBytes } from './fetch-bytes.ts';
 import { parseWidgetOptions, WIDGET_ATTRIBUTES, type CharacterOption, type WidgetAttribute, type WidgetOptions } from './options.ts';
 import { leaseRuntime, type RuntimeLease } from './runtime.ts';
 import { ShadowView } from './shadow-view.ts';
+import { defaultModels } from './default-models.ts';
+import type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './events.ts';
 
-export interface DanceProgressDetail {
-  readonly stage: WidgetStage;
-  /** How far this stage is, 0..1. */
-  readonly fraction: number;
-}
-export interface DanceReadyDetail {
-  readonly durationSeconds: number;
-  readonly tempoBpm: number;
-  readonly seed: number;
-  readonly backend: 'webgpu' | 'wasm';
-}
-export interface DanceErrorDetail {
-  readonly message: string;
-}
-export type DanceReadyState = 'idle' | 'loading' | 'ready' | 'error';
-
-/** Relative to this module, so the library and the app both find ../models/ beside them. */
-const DEFAULT_MODELS_PATH = '../models/';
 const STAGE_TEXT: Readonly<Record<WidgetStage, string>> = Object.freeze({
   models: 'Loading the dance models…',
   fetching: 'Loading the song…',
@@ -170,7 +154,7 @@ export class DanceAnywayElement extends HTMLElement {
   private update(): void {
     let options: WidgetOptions;
     try {
-      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, new URL(DEFAULT_MODELS_PATH, import.meta.url).href);
+      options = parseWidgetOptions((name) => this.getAttribute(name), document.baseURI, defaultModels().url);
     } catch (error) {
       this.fail(describeError(error));
       return;
@@ -181,7 +165,8 @@ export class DanceAnywayElement extends HTMLElement {
     // A runtime whose models failed to load is dropped: setting src again retries it.
     if (!this.lease || previous?.modelsUrl !== options.modelsUrl || (this.lease.stale() && this.state === 'error')) {
       this.lease?.release();
-      this.lease = leaseRuntime(options.modelsUrl);
+      const defaults = defaultModels();
+      this.lease = leaseRuntime(options.modelsUrl, options.modelsUrl === defaults.url ? defaults.files : undefined);
       this.songSrc = null;
     }
     this.applyCharacter(options.character);
@@ -390,6 +375,22 @@ export class DanceAnywayElement extends HTMLElement {
 /** Registers the element once, even if the script is loaded twice. */
 export function defineDanceAnyway(name = 'dance-anyway'): void {
   if (!customElements.get(name)) customElements.define(name, DanceAnywayElement);
+}
+
+// Merged into the class: typed listeners for the widget's own events.
+export interface DanceAnywayElement {
+  addEventListener<K extends keyof DanceAnywayEventMap>(
+    type: K,
+    listener: (this: DanceAnywayElement, event: DanceAnywayEventMap[K]) => unknown,
+    options?: boolean | AddEventListenerOptions,
+  ): void;
+  addEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | AddEventListenerOptions): void;
+  removeEventListener<K extends keyof DanceAnywayEventMap>(
+    type: K,
+    listener: (this: DanceAnywayElement, event: DanceAnywayEventMap[K]) => unknown,
+    options?: boolean | EventListenerOptions,
+  ): void;
+  removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
 }
 
 declare global {

@@ -26,16 +26,52 @@ function valueAttributes(options: SnippetOptions): Array<[string, string]> {
   return out;
 }
 
-/** `<script type="module" src=…>` + `<dance-anyway …>`. */
-export function scriptSnippet(libraryUrl: string, options: SnippetOptions): string {
+/** `<dance-anyway …>` with the chosen attributes and size. */
+export function elementSnippet(options: SnippetOptions): string {
   const attributes = valueAttributes(options).map(([name, value]) => ` ${name}="${escapeAttribute(value)}"`);
   if (options.autoplay) attributes.push(' autoplay');
   if (options.controls) attributes.push(' controls');
   const style = ` style="width: ${Math.round(options.widthPx)}px; height: ${Math.round(options.heightPx)}px"`;
-  return [
-    `<script type="module" src="${escapeAttribute(libraryUrl)}"></script>`,
-    `<dance-anyway${attributes.join('')}${style}></dance-anyway>`,
-  ].join('\n');
+  return `<dance-anyway${attributes.join('')}${style}></dance-anyway>`;
+}
+
+/** `<script type="module" src=…>` + `<dance-anyway …>`. */
+export function scriptSnippet(libraryUrl: string, options: SnippetOptions): string {
+  return [`<script type="module" src="${escapeAttribute(libraryUrl)}"></script>`, elementSnippet(options)].join('\n');
+}
+
+/** The npm package's name (packages/dance-anyway/package.template.json). */
+export const PACKAGE_NAME = 'dance-anyway';
+
+/**
+ * The npm section's commands. The package is made from this repository (the tarball is
+ * named by the one version, the root package.json's) and installed into the site from
+ * that file; `install` is the same once the package is on the registry.
+ */
+export interface NpmSnippets {
+  /** In a clone of this repository: build the package and pack it into a tarball there. */
+  readonly pack: string;
+  /** In the site's folder: install that tarball (the repository's path is the site's to fill in). */
+  readonly installTarball: string;
+  /** From the registry, once the package is published there. */
+  readonly install: string;
+  /** One line in the site's code; it defines the element. */
+  readonly importLine: string;
+  readonly element: string;
+}
+
+export function tarballName(version: string): string {
+  return `${PACKAGE_NAME}-${version}.tgz`;
+}
+
+export function npmSnippets(version: string, options: SnippetOptions): NpmSnippets {
+  return {
+    pack: 'npm install && npm run build:package && npm pack ./dist/package',
+    installTarball: `npm install <path-to-the-repository>/${tarballName(version)}`,
+    install: `npm install ${PACKAGE_NAME}`,
+    importLine: `import '${PACKAGE_NAME}';`,
+    element: elementSnippet(options),
+  };
 }
 
 /** The embed page's URL for these options (query parameters of the same names). */

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { embedUrl, escapeAttribute, iframeSnippet, scriptSnippet, type SnippetOptions } from '../../../web/embed/snippets.ts';
+import { elementSnippet, embedUrl, escapeAttribute, iframeSnippet, npmSnippets, scriptSnippet, tarballName, type SnippetOptions } from '../../../web/embed/snippets.ts';
 import { parseWidgetOptions } from '../../../web/embed/options.ts';
 
 const OPTIONS: SnippetOptions = {
@@ -42,5 +42,18 @@ describe('embed snippets', () => {
       modelsUrl: 'https://dance.example/models/',
     });
     expect(iframeSnippet('https://dance.example/embed.html', OPTIONS)).toMatch(/^<iframe src="https:\/\/dance\.example\/embed\.html\?src=[^"]+" width="480" height="360" title="[^"]+" allow="autoplay"/);
+  });
+});
+
+describe('the npm snippets', () => {
+  it('pack in the repository, install the tarball of this version, import once, then the same element as the script snippet without its script tag', () => {
+    const npm = npmSnippets('1.2.3', OPTIONS);
+    expect(npm.pack).toBe('npm install && npm run build:package && npm pack ./dist/package');
+    expect(npm.installTarball).toBe('npm install <path-to-the-repository>/dance-anyway-1.2.3.tgz');
+    expect(tarballName('1.2.3')).toBe('dance-anyway-1.2.3.tgz');
+    expect(npm.install).toBe('npm install dance-anyway');
+    expect(npm.importLine).toBe("import 'dance-anyway';");
+    expect(npm.element).toBe(elementSnippet(OPTIONS));
+    expect(scriptSnippet('https://dance.example/lib/dance-anyway.js', OPTIONS).split('\n')[1]).toBe(npm.element);
   });
 });
