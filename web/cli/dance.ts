@@ -1,12 +1,14 @@
-// npm run dance -- <audio file> --out <file> [--seed N] [--format json|bvh] [--models DIR]
+// npm run dance -- <audio file> --out <file> [--seed N] [--edits FILE] [--format json|bvh] [--models DIR]
 // The browser's generation engine under Node: decode + analyse the song (web/audio), run
-// the shipped networks with onnxruntime-web's WASM backend, write JSON or BVH.
+// the shipped networks with onnxruntime-web's WASM backend, write JSON or BVH. `--edits`
+// applies the beat edits the app saved ("Save edits"), so the same edited dance comes out.
 import { existsSync } from 'node:fs';
-import { writeFile } from 'node:fs/promises';
+import { readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { analyzeFile } from '../audio/analyze-file.ts';
 import { isAudioAnalysisError } from '../audio/errors.ts';
+import { isEditsError, parseEditsFile } from '../generation/edits.ts';
 import { GenerationEngine } from '../generation/engine.ts';
 import { loadModelSet } from '../generation/model-store.ts';
 import { folderModelSource } from '../generation/node-source.ts';
@@ -15,7 +17,7 @@ import { SpecError } from '../generation/spec.ts';
 import { writeBvh } from '../motion/bvh.ts';
 import { writeDanceJson } from '../motion/export-json.ts';
 
-const USAGE = 'usage: npm run dance -- <audio file> --out <file> [--seed N] [--format json|bvh] [--models DIR]';
+const USAGE = 'usage: npm run dance -- <audio file> --out <file> [--seed N] [--edits FILE] [--format json|bvh] [--models DIR]';
 const DEFAULT_MODELS = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../public/models');
 
 export interface DanceArgs {
@@ -24,6 +26,8 @@ export interface DanceArgs {
   readonly seed: number;
   readonly format: 'json' | 'bvh';
   readonly models: string;
+  /** The app's saved edits file, or null. */
+  readonly edits: string | null;
 }
 
 /** Parses the command line; throws an Error whose message says what is wrong and the usage. */
@@ -34,7 +38,7 @@ export function parseDanceArgs(argv: readonly string[]): DanceArgs {
     const a = argv[i];
     if (a.startsWith('--')) {
       const [key, inline] = a.slice(2).split('=', 2);
-      if (!['out', 'seed', 'format', 'models'].includes(key)) throw new Error(`unknown option --${key}\n${USAGE}`);
+      if (!['out', 'seed', 'format', 'models', 'edits'].includes(key)) throw new Error(`unknown option --${key}\n${USAGE}`);
       const value = inline ?? argv[++i];
       if (value === undefined) throw new Error(`--${key} needs a value\n${USAGE}`);
       flags[key] = value;
@@ -46,7 +50,15 @@ export function parseDanceArgs(argv: readonly string[]): DanceArgs {
   if (!Number.isInteger(seed) || seed < 0 || seed > 0xffffffff) throw new Error(`--seed must be an integer in 0..4294967295, got "${flags.seed}"`);
   const format = flags.format ?? (flags.out.toLowerCase().endsWith('.bvh') ? 'bvh' : 'json');
   if (format !== 'json' && format !== 'bvh') throw new Error(`unsupported --format "${format}". Should be one of: json, bvh`);
-  return { audio: positional[0], out: flags.out, seed, format, models: flags.models ?? DEFAULT_MODELS };
+  return { audio: positional[0], out: flags.out, seed, format, models: flags.models ?? DEFAULT_MODELS, edits: flags.edits ?? null };
+}
+
+/** Reads the app's edits file; its seed must be the one asked for (edits belong to a dance). */
+async function readEdits(file: string, seed: number): Promise<{ frameCount: number; edits: unknown }> {
+  if (!existsSync(file)) throw new Error(`edits file "${file}" does not exist. Save it from the app with "Save edits".`);
+  const parsed = parseEditsFile(await readFile(file, 'utf8'), file);
+  if (parsed.seed !== seed) throw new Error(`${file} holds edits of the dance with seed ${parsed.seed}; run with --seed ${parsed.seed}`);
+  return parsed;
 }
 
 async function main(argv: string[]): Promise<number> {
@@ -63,6 +75,7 @@ async function main(argv: string[]): Promise<number> {
     return 1;
   }
   try {
+    const editsFile = args.edits === null ? null : await readEdits(args.edits, args.seed);
     const t0 = performance.now();
     const [features, models, silence] = await Promise.all([
       analyzeFile(args.audio),
@@ -77,21 +90,30 @@ async function main(argv: string[]): Promise<number> {
       log(`backend ${engine.backend.backend}${why ? ` (not used: ${why})` : ''}`);
       const t2 = performance.now();
       const motion = engine.createMotion(features);
+      if (editsFile && editsFile.frameCount !== motion.positions.length / (motion.skeleton.parents.length * 3)) {
+        throw new Error(`${args.edits} was made on a song of ${editsFile.frameCount} frames (${(editsFile.frameCount / 10).toFixed(1)} s); ${args.audio} has ${features.durationSeconds.toFixed(1)} s. Give the song the edits were made on.`);
+      }
       let firstMs = 0;
       let windows = 0;
-      for await (const w of engine.windows(features, motion, { seed: args.seed, silenceFeatures: silence })) {
+      const edits = editsFile?.edits ?? [];
+      for await (const w of engine.windows(features, motion, { seed: args.seed, silenceFeatures: silence, edits })) {
         if (w.index === 0) firstMs = performance.now() - t2;
         windows = w.windowCount;
       }
       const totalMs = performance.now() - t2;
       log(`generated ${motion.frameCount} frames in ${windows} windows: first window ${firstMs.toFixed(0)} ms, all ${totalMs.toFixed(0)} ms`);
       await writeFile(args.out, args.format === 'bvh' ? writeBvh(motion) : writeDanceJson(motion));
+      if (editsFile) log(`applied ${(editsFile.edits as unknown[]).length} beat edits from ${args.edits}`);
       log(`wrote ${args.format.toUpperCase()} to ${args.out}`);
     } finally {
       await engine.dispose();
     }
     return 0;
   } catch (error) {
+    if (isEditsError(error)) {
+      process.stderr.write(`error: ${error.message}\n`);
+      return 1;
+    }
     if (isAudioAnalysisError(error)) {
       process.stderr.write(`error: ${error.userMessage}\n`);
       return 1;

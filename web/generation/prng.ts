@@ -12,6 +12,16 @@ export class Mulberry32 {
     this.state = seed >>> 0;
   }
 
+  /** The 32-bit state: `new Mulberry32(0).resume(s)` continues this stream exactly. */
+  get position(): number {
+    return this.state;
+  }
+
+  resume(state: number): this {
+    this.state = state >>> 0;
+    return this;
+  }
+
   nextUniform(): number {
     this.state = (this.state + 0x6d2b79f5) >>> 0;
     let t = this.state;
@@ -19,6 +29,12 @@ export class Mulberry32 {
     t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
     return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
   }
+}
+
+export interface NoiseSnapshot {
+  readonly state: number;
+  readonly spare: number;
+  readonly hasSpare: boolean;
 }
 
 /**
@@ -32,6 +48,19 @@ export class GaussianNoise {
 
   constructor(seed: number) {
     this.uniform = new Mulberry32(seed);
+  }
+
+  /** Where the stream is, to replay a window's noise later without keeping it. */
+  snapshot(): NoiseSnapshot {
+    return { state: this.uniform.position, spare: this.spare, hasSpare: this.hasSpare };
+  }
+
+  static resume(at: NoiseSnapshot): GaussianNoise {
+    const noise = new GaussianNoise(0);
+    noise.uniform.resume(at.state);
+    noise.spare = at.spare;
+    noise.hasSpare = at.hasSpare;
+    return noise;
   }
 
   next(): number {

@@ -11,6 +11,7 @@ import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { silenceFeatures } from '../../../web/generation/silence.ts';
 import { repoRoot } from '../../helpers/browser.ts';
+import { jointSpeeds } from './motion-stats.ts';
 
 const SONGS = ['groove-120', 'waltz-90', 'tempo-jump'];
 const SEEDS = [0, 1, 2, 3];
@@ -35,21 +36,6 @@ afterAll(async () => {
   await engine?.dispose();
 });
 
-/** Mean joint speed between frames t−1 and t (metres per frame), for t ≥ 1. */
-function jointSpeeds(positions: Float32Array, frames: number): Float64Array {
-  const speeds = new Float64Array(frames);
-  for (let t = 1; t < frames; t++) {
-    let sum = 0;
-    for (let j = 0; j < joints; j++) {
-      const a = ((t - 1) * joints + j) * 3;
-      const b = (t * joints + j) * 3;
-      sum += Math.hypot(positions[b] - positions[a], positions[b + 1] - positions[a + 1], positions[b + 2] - positions[a + 2]);
-    }
-    speeds[t] = sum / joints;
-  }
-  return speeds;
-}
-
 const median = (values: readonly number[]): number => {
   const sorted = [...values].sort((a, b) => a - b);
   const mid = sorted.length >> 1;
@@ -66,7 +52,7 @@ describe('the shipped models on the project songs', () => {
       for (const seed of SEEDS) {
         const dance = await engine.generate(song, { seed, silenceFeatures: silence });
         expect(dance.complete).toBe(true);
-        const speeds = jointSpeeds(dance.positions, dance.frameCount);
+        const speeds = jointSpeeds(dance.positions, dance.frameCount, joints);
         for (let t = hop; t < dance.frameCount; t++) {
           expect(Number.isFinite(speeds[t])).toBe(true);
           sums[t % hop] += speeds[t];

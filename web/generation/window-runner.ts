@@ -1,0 +1,222 @@
+// One generation window, BPS → RPS → trajectory, with the inputs built from the song
+// (window.ts), then put on the floor (motion/grounding.ts). The engine runs it once per
+// window for the dance; an edit runs it again on the windows the edit touches
+// (edited-dance.ts), with some beat poses replaced and, on the window after an edit, the
+// last seed-length of frames held to the old dance.
+import type { HostTensor, ModelSession } from './onnx.ts';
+import type { GenerationSpec, ModelName } from './spec.ts';
+import type { SongFeatures, WindowTimings } from './engine.ts';
+import type { ForwardKinematics } from '../motion/fk.ts';
+import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
+import { GaussianNoise, type NoiseSnapshot } from './prng.ts';
+import { beatsInWindow, fillBeatTokens, fillRepletionInput, fillWindowAudio, normalizeBones, type WindowGeometry } from './window.ts';
+
+/** What a window produced: the poses it kept and the frames the dance shows. */
+export interface WindowState {
+  /** (T × bones × 3) normalized RPS output. */
+  readonly poses: Float32Array;
+  /**
+   * (kept × joints × 3) world positions of the frames the window keeps (window 0 all,
+   * later windows those after their seed), grounded and with planted feet held.
+   */
+  readonly positions: Float32Array;
+  /** (3) root at the window's last frame on the same footing: the next window continues it. */
+  readonly lastRoot: Float32Array;
+}
+
+/** Where a window starts: the seed poses it continues and the frame before its first. */
+export interface WindowStart {
+  /** (T_S × bones × 3) the previous window's last frames (or the seed bank's). */
+  readonly seedPoses: Float32Array;
+  /** (3) root position at the frame before the window's first kept frame. */
+  readonly lastRoot: Float32Array;
+  /** (joints × 3) that frame as the dance shows it; none for window 0. */
+  readonly lastFrame?: Float32Array;
+}
+
+/** Replaces beat token poses (K × bones × 3, in place) after BPS ran on the window. */
+export type BeatPoseEdit = (beatPoses: Float32Array, beats: readonly number[], start: WindowStart) => Promise<void>;
+
+export interface RunOptions {
+  readonly editBeats?: BeatPoseEdit;
+  /**
+   * Hold frames T − T_S … T − 1 to this state (the old dance there): RPS is given them as
+   * known poses and they are kept exactly, and the frames before bend smoothly to meet them.
+   * The next window's start is then exactly what it was, so it need not change.
+   */
+  readonly holdTail?: WindowState;
+}
+
+const smoothstep = (x: number): number => x * x * (3 - 2 * x);
+
+export class WindowRunner {
+  readonly g: WindowGeometry;
+  readonly boneCount: number;
+  readonly totalFrames: number;
+  private readonly D: number;
+  private readonly audio: Float32Array;
+  private readonly beatTokenFrames: BigInt64Array;
+  private readonly beatMask: Float32Array;
+  private readonly seedBeatMask: Float32Array;
+  private readonly X: Float32Array;
+  private readonly mask: Float32Array;
+  private readonly fallback: Float32Array;
+  private readonly feet: number[];
+
+  constructor(
+    readonly spec: GenerationSpec,
+    private readonly sessions: Readonly<Record<ModelName, ModelSession>>,
+    private readonly fk: ForwardKinematics,
+    private readonly features: SongFeatures,
+    private readonly beatFrames: Int32Array,
+    private readonly silence: Float32Array,
+  ) {
+    this.g = spec;
+    this.D = silence.length;
+    this.boneCount = spec.boneChildren.length;
+    this.totalFrames = features.motion.length / this.D;
+    const T = spec.windowFrames;
+    const K = spec.maxBeats;
+    this.audio = new Float32Array(T * this.D);
+    this.beatTokenFrames = new BigInt64Array(K);
+    this.beatMask = new Float32Array(K);
+    this.seedBeatMask = new Float32Array(K);
+    this.X = new Float32Array(T * this.boneCount * 3);
+    this.mask = new Float32Array(T);
+    this.fallback = new Float32Array(this.boneCount * 3);
+    this.feet = footPointIndices({ jointNames: spec.joints });
+  }
+
+  /** Beat frames inside window k (0..T−1), the BPS tokens in order. */
+  beats(k: number): number[] {
+    return beatsInWindow(this.beatFrames, k * this.g.hopFrames, this.g);
+  }
+
+  /** Draws window k's noise (BPS's, then RPS's) from the dance's stream position `at`. */
+  noiseAt(at: NoiseSnapshot): { bps: Float32Array; rps: Float32Array } {
+    const noise = GaussianNoise.resume(at);
+    const bps = noise.fill(new Float32Array(this.spec.maxBeats * this.spec.noise.bps));
+    const rps = noise.fill(new Float32Array(this.spec.windowFrames * this.spec.noise.rps));
+    return { bps, rps };
+  }
+
+  /** BPS on window k: normalized beat poses (K × bones × 3), a fresh array. */
+  async beatPoses(k: number, seedPoses: Float32Array, bpsNoise: Float32Array): Promise<Float32Array> {
+    const s = this.spec;
+    const T = s.windowFrames;
+    const K = s.maxBeats;
+    const P = this.boneCount * 3;
+    fillWindowAudio(this.features.motion, this.totalFrames, k * s.hopFrames, this.silence, this.g, this.audio);
+    fillBeatTokens(this.beats(k), this.g, this.beatTokenFrames, this.beatMask, this.seedBeatMask);
+    const { beat_poses: beatPoses } = await this.sessions.bps.run({
+      audio: { data: this.audio, dims: [1, T, this.D] },
+      beat_frames: { data: this.beatTokenFrames, dims: [1, K] },
+      beat_mask: { data: this.beatMask, dims: [1, K] },
+      seed_poses: { data: seedPoses, dims: [1, s.seedFrames, this.boneCount, 3] },
+      seed_beat_mask: { data: this.seedBeatMask, dims: [1, K] },
+      noise: { data: bpsNoise, dims: [1, K, s.noise.bps] },
+    });
+    normalizeBones(beatPoses, seedPoses.subarray((s.seedFrames - 1) * P));
+    return beatPoses;
+  }
+
+  /** Runs window k from `start` with its noise; returns what it kept and the timings. */
+  async run(k: number, start: WindowStart, noise: { bps: Float32Array; rps: Float32Array }, options: RunOptions = {}): Promise<{ state: WindowState; timings: WindowTimings }> {
+    const s = this.spec;
+    const T = s.windowFrames;
+    const Ts = s.seedFrames;
+    const P = this.boneCount * 3;
+    const beats = this.beats(k);
+    const t0 = performance.now();
+    const beatPoses = await this.beatPoses(k, start.seedPoses, noise.bps);
+    if (options.editBeats) await options.editBeats(beatPoses, beats, start);
+    // beatPoses() filled the audio for window k; the edit's own BPS runs did the same.
+    fillWindowAudio(this.features.motion, this.totalFrames, k * s.hopFrames, this.silence, this.g, this.audio);
+    fillRepletionInput(start.seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask);
+    const hold = options.holdTail;
+    const holdFrom = T - Ts;
+    if (hold) {
+      this.X.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
+      this.mask.fill(1, holdFrom);
+    }
+    const t1 = performance.now();
+    const { poses_out: poses } = await this.sessions.rps.run({
+      audio: { data: this.audio, dims: [1, T, this.D] },
+      poses: { data: this.X, dims: [1, T, this.boneCount, 3] },
+      pose_mask: { data: this.mask, dims: [1, T] },
+      noise: { data: noise.rps, dims: [1, T, s.noise.rps] },
+    });
+    this.fallback.set(start.seedPoses.subarray((Ts - 1) * P));
+    normalizeBones(poses, this.fallback);
+    if (hold) poses.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
+    const t2 = performance.now();
+    const { root_disp: rootDisp } = await this.sessions.traj.run({ poses: { data: poses, dims: [1, T, this.boneCount, 3] } });
+    const t3 = performance.now();
+
+    // Window 0 keeps all its frames; later windows keep those after their seed.
+    const root = new Float32Array(T * 3);
+    const first = k === 0 ? 0 : Ts;
+    root.set(start.lastRoot, (first === 0 ? 0 : first - 1) * 3);
+    for (let t = Math.max(first, 1); t < T; t++) {
+      for (let a = 0; a < 3; a++) root[t * 3 + a] = root[(t - 1) * 3 + a] + rootDisp[t * 3 + a];
+    }
+    const kept = Math.min(T - first, this.totalFrames - (k * s.hopFrames + first));
+    const positions = this.placeOnFloor(k, start, poses, root, rootDisp, kept);
+    if (hold) this.meetHeldTail(positions, hold, first, holdFrom);
+    return {
+      state: { poses, positions, lastRoot: hold ? hold.lastRoot : root.subarray((T - 1) * 3) },
+      timings: { bpsMs: t1 - t0, rpsMs: t2 - t1, trajMs: t3 - t2 },
+    };
+  }
+
+  /**
+   * Forward kinematics of the kept frames, each stood on the floor (eased in after a
+   * join) and with planted feet held (motion/grounding.ts); `root` (T × 3) is moved to
+   * the same footing at its last frame, where the next window continues.
+   */
+  private placeOnFloor(k: number, start: WindowStart, poses: Float32Array, root: Float32Array, rootDisp: Float32Array, kept: number): Float32Array {
+    const s = this.spec;
+    const T = s.windowFrames;
+    const J = s.joints.length;
+    const P = this.boneCount * 3;
+    const first = k === 0 ? 0 : s.seedFrames;
+    // Holding planted feet steps from the frame before; a window after the first gets
+    // it as a lead frame, so the frame indices work as in the whole dance.
+    const lead = start.lastFrame ? 1 : 0;
+    const frames = new Float32Array((lead + kept) * J * 3);
+    if (start.lastFrame) frames.set(start.lastFrame);
+    this.fk.apply(poses.subarray(first * P), root.subarray(first * 3), kept, frames, lead);
+    // Height from the feet, not from the summed vertical displacements (they drift).
+    const lastShift = groundFrames(frames, lead, kept, J, this.feet, k > 0);
+    root[(T - 1) * 3 + 1] += lastShift;
+    const [holdX, holdZ] = holdStance(
+      frames, lead, kept, J, this.fk.rootJoint, this.feet,
+      (f) => rootDisp[(f - lead + first) * 3], (f) => rootDisp[(f - lead + first) * 3 + 2], s.fps,
+    );
+    root[(T - 1) * 3] += holdX;
+    root[(T - 1) * 3 + 2] += holdZ;
+    return frames.subarray(lead * J * 3);
+  }
+
+  /**
+   * Frames holdFrom … T − 1 become the held state's exactly; the frames before are moved
+   * horizontally by a smoothstep ramp of the gap at holdFrom, so the path arrives there
+   * (heights need no bend: each frame's own feet set it).
+   */
+  private meetHeldTail(positions: Float32Array, hold: WindowState, first: number, holdFrom: number): void {
+    const J3 = this.spec.joints.length * 3;
+    if (positions.length !== hold.positions.length) throw new Error('holdTail: the held window keeps a different number of frames');
+    const at = (holdFrom - first) * J3 + this.fk.rootJoint * 3;
+    const missX = hold.positions[at] - positions[at];
+    const missZ = hold.positions[at + 2] - positions[at + 2];
+    const span = holdFrom - first + 1;
+    for (let t = 0; t < holdFrom - first; t++) {
+      const w = smoothstep((t + 1) / span);
+      for (let i = t * J3; i < (t + 1) * J3; i += 3) {
+        positions[i] += missX * w;
+        positions[i + 2] += missZ * w;
+      }
+    }
+    positions.set(hold.positions.subarray((holdFrom - first) * J3), (holdFrom - first) * J3);
+  }
+}
