@@ -1,6 +1,7 @@
 // One widget's "song → dance": fetch the song, decode and analyse it (shared analysis
 // worker), then generate the dance on the shared model runtime. Each stage reports
 // progress; everything stops when `signal` aborts. No DOM here besides Web Audio.
+import { editsFromUrl } from '../generation/edits.ts';
 import type { DanceMotion } from '../motion/types.ts';
 import type { SongAnalysis } from '../ui/services.ts';
 import { fetchBytes } from './fetch-bytes.ts';
@@ -19,6 +20,8 @@ export interface LoadedSong {
 
 export interface StartedDance {
   readonly seed: number;
+  /** The edits attribute the dance was made with (link form), or null. */
+  readonly edits: string | null;
   /** Playable (at least one window), still growing until `finished` settles. */
   readonly motion: DanceMotion;
   readonly finished: Promise<void>;
@@ -46,7 +49,7 @@ export async function loadSong(lease: RuntimeLease, src: string, signal: AbortSi
 }
 
 /** Waits for the shared models, then starts generating; resolves at the first window. */
-export async function startDance(lease: RuntimeLease, song: LoadedSong, seed: number, signal: AbortSignal, onProgress: ProgressListener): Promise<StartedDance> {
+export async function startDance(lease: RuntimeLease, song: LoadedSong, seed: number, edits: string | null, signal: AbortSignal, onProgress: ProgressListener): Promise<StartedDance> {
   onProgress('models', 0);
   try {
     await lease.prepared;
@@ -57,9 +60,11 @@ export async function startDance(lease: RuntimeLease, song: LoadedSong, seed: nu
   signal.throwIfAborted();
   onProgress('models', 1);
   onProgress('generating', 0);
-  const { motion, finished } = await lease.generator.start(song.analysis, seed, signal, (p) =>
+  const { motion, finished, editing } = await lease.generator.start(song.analysis, seed, signal, (p) =>
     onProgress('generating', p.windowCount > 0 ? p.windowsDone / p.windowCount : 0),
-  );
+  { edits: edits === null ? undefined : editsFromUrl(edits) ?? undefined });
   signal.throwIfAborted();
-  return { seed, motion, finished };
+  // Edits that do not fit this song are dropped; say so rather than show another dance silently.
+  if (editing.editsError) console.warn(`<dance-anyway>: ${editing.editsError}`);
+  return { seed, edits, motion, finished };
 }

@@ -194,7 +194,7 @@ export class DanceAnywayElement extends HTMLElement {
     }
     if (this.songSrc !== options.src) this.loadSongAndDance(options.src);
     // While the song still loads, its dance will use the seed current then.
-    else if (this.song && this.dance?.seed !== options.seed) this.generate(this.song, options.seed);
+    else if (this.song && (this.dance?.seed !== options.seed || this.dance?.edits !== options.edits)) this.generate(this.song, options.seed);
   }
 
   private loadSongAndDance(src: string): void {
@@ -230,7 +230,7 @@ export class DanceAnywayElement extends HTMLElement {
     this.danceWork = work;
     this.state = 'loading';
     const onProgress = this.progress(work.signal);
-    startDance(lease, song, seed, work.signal, onProgress).then(
+    startDance(lease, song, seed, this.options?.edits ?? null, work.signal, onProgress).then(
       async (dance) => {
         if (work.signal.aborted || !this.stage) return;
         this.dance = dance;

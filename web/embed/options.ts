@@ -1,8 +1,9 @@
 // The widget's options, read from its attributes (or the iframe page's query string):
 // one parser for both, so <dance-anyway> and embed.html accept exactly the same values.
 // Pure (no DOM): unit-tested under Node.
+import { editsFromUrl } from '../generation/edits.ts';
 
-export const WIDGET_ATTRIBUTES = Object.freeze(['src', 'character', 'seed', 'autoplay', 'controls', 'models'] as const);
+export const WIDGET_ATTRIBUTES = Object.freeze(['src', 'character', 'seed', 'edits', 'autoplay', 'controls', 'models'] as const);
 export type WidgetAttribute = (typeof WIDGET_ATTRIBUTES)[number];
 
 /** Largest seed accepted: a non-negative 31-bit integer, as the app's share links. */
@@ -22,6 +23,8 @@ export interface WidgetOptions {
   readonly src: string | null;
   readonly character: CharacterOption;
   readonly seed: number;
+  /** Beat edits in the app link's `edits=` form (web/generation/edits.ts), or null. */
+  readonly edits: string | null;
   readonly autoplay: boolean;
   readonly controls: boolean;
   /** Absolute URL of the folder holding spec.json, seeds.json and the networks (ends in /). */
@@ -83,6 +86,15 @@ export function parseCharacter(value: string | null, baseUrl: string): Character
   return { kind: 'url', url: url.href, fileName };
 }
 
+/** The app link's `edits=` value, checked for form here and against the song when it is known. */
+function parseEdits(value: string | null): string | null {
+  if (value === null || value.trim() === '') return null;
+  if (editsFromUrl(value.trim()) === null) {
+    throw new WidgetOptionError('edits', `The edits attribute must be the edits= value of an app link (like "120d4567.130m"), got "${value}".`);
+  }
+  return value.trim();
+}
+
 /**
  * Reads every option through `get` (an attribute or query-parameter lookup); relative
  * URLs resolve against `baseUrl` (the page), the default models folder is `defaultModelsUrl`.
@@ -96,6 +108,7 @@ export function parseWidgetOptions(get: (name: WidgetAttribute) => string | null
     src: src === null || src.trim() === '' ? null : httpOnly(absoluteUrl(src, baseUrl, 'src'), 'src', src).href,
     character: parseCharacter(get('character'), baseUrl),
     seed: parseSeed(get('seed')),
+    edits: parseEdits(get('edits')),
     autoplay: readFlag(get('autoplay')),
     controls: readFlag(get('controls')),
     modelsUrl: modelsUrl.href,

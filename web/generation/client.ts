@@ -9,7 +9,8 @@
 import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import type { BackendName, BackendReport } from './onnx.ts';
 import type { SongFeatures, WindowTimings } from './engine.ts';
-import type { FromWorker, OpenedInfo, ToWorker } from './protocol.ts';
+import type { AlternativesInfo, DanceOpenedInfo, FromWorker, OpenedInfo, ToWorker } from './protocol.ts';
+import type { DanceEdits } from './edits.ts';
 import type { ModelOrigin } from './model-store.ts';
 
 export interface DanceGeneratorOptions {
@@ -30,6 +31,10 @@ export interface DanceJobOptions {
   readonly seedIndex?: number;
   /** Called after each window's frames are in `motion`. */
   readonly onWindow?: (window: WindowInfo, motion: DanceMotion) => void;
+  /** Beat edits to generate with (a link's: checked by the worker, see `DanceJob.opened`). */
+  readonly edits?: unknown;
+  /** Keep the dance in the worker once done, for `edit` and `alternatives`; `cancel` frees it. */
+  readonly editable?: boolean;
 }
 
 export interface WindowInfo {
@@ -47,13 +52,23 @@ export interface DanceJob {
   readonly firstWindow: Promise<DanceMotion>;
   /** Resolves when the whole dance is in `motion`. */
   readonly done: Promise<DanceMotion>;
-  /** Stops generating; `done` and `firstWindow` (if pending) reject with an AbortError. */
+  /** The dance's editable beats and the edits applied; resolves before `firstWindow`. */
+  readonly opened: Promise<DanceOpenedInfo>;
+  /**
+   * Stops generating (`done` and `firstWindow`, if pending, reject with an AbortError),
+   * or frees a finished editable dance.
+   */
   cancel(): void;
+  /** Applies a whole edit list to the finished dance; the rewritten frames land in `motion`. */
+  edit(edits: DanceEdits): Promise<readonly { startFrame: number; frameCount: number }[]>;
+  /** The current pose at a beat and the alternatives offered (joint positions). */
+  alternatives(beatFrame: number, drawSeeds: readonly number[]): Promise<AlternativesInfo>;
 }
 
 interface PendingJob {
   readonly motion: DanceMotion;
   readonly options: DanceJobOptions;
+  readonly resolveOpened: (info: DanceOpenedInfo) => void;
   readonly resolveFirst: (m: DanceMotion) => void;
   readonly resolveDone: (m: DanceMotion) => void;
   readonly reject: (e: Error) => void;
@@ -73,7 +88,7 @@ function deferred<T>(): { promise: Promise<T>; resolve: (v: T) => void; reject: 
 
 export class DanceGenerator {
   private readonly jobs = new Map<number, PendingJob>();
-  private readonly requests = new Map<number, { resolve: (v: Record<string, number>) => void; reject: (e: Error) => void }>();
+  private readonly requests = new Map<number, { resolve: (m: FromWorker) => void; reject: (e: Error) => void }>();
   private nextId = 1;
   private disposed = false;
 
@@ -140,12 +155,15 @@ export class DanceGenerator {
     };
     const first = deferred<DanceMotion>();
     const done = deferred<DanceMotion>();
+    const opened = deferred<DanceOpenedInfo>();
     this.jobs.set(jobId, {
       motion,
       options,
+      resolveOpened: opened.resolve,
       resolveFirst: first.resolve,
       resolveDone: done.resolve,
       reject: (e) => {
+        opened.reject(e);
         first.reject(e);
         done.reject(e);
       },
@@ -159,29 +177,49 @@ export class DanceGenerator {
       motion: features.motion.slice(),
       seed: options.seed ?? 0,
       seedIndex: options.seedIndex,
+      edits: options.edits,
+      editable: options.editable,
     };
     this.worker.postMessage(message, [message.motion.buffer, message.beatTimesSeconds.buffer]);
+    let freed = false;
     return {
       motion,
       firstWindow: first.promise,
       done: done.promise,
+      opened: opened.promise,
       cancel: () => {
+        if (freed || this.disposed) return;
+        freed = true;
         const job = this.jobs.get(jobId);
-        if (!job) return;
-        this.jobs.delete(jobId);
-        this.worker.postMessage({ type: 'cancel', jobId } satisfies ToWorker);
-        job.reject(new DOMException('Dance generation cancelled', 'AbortError'));
+        if (job) this.jobs.delete(jobId);
+        // A running job stops; a finished editable dance is freed in the worker.
+        if (job || options.editable) this.worker.postMessage({ type: 'cancel', jobId } satisfies ToWorker);
+        job?.reject(new DOMException('Dance generation cancelled', 'AbortError'));
       },
+      edit: async (edits) => {
+        const m = await this.request<'edited'>((requestId) => ({ type: 'edit', jobId, requestId, edits }));
+        const J3 = this.skeleton.parents.length * 3;
+        return m.ranges.map((r) => {
+          motion.positions.set(r.positions, r.startFrame * J3);
+          return { startFrame: r.startFrame, frameCount: r.positions.length / J3 };
+        });
+      },
+      alternatives: (beatFrame, drawSeeds) => this.request<'alternatives'>((requestId) => ({ type: 'alternatives', jobId, requestId, beatFrame, drawSeeds })),
     };
   }
 
-  /** Runs each network on the export's fixture; largest |difference| per output. */
-  checkFixture(url = new URL('fixture.json', new URL('/models/', location.href)).href): Promise<Record<string, number>> {
+  private request<T extends FromWorker['type']>(message: (requestId: number) => ToWorker): Promise<Extract<FromWorker, { type: T }>> {
+    if (this.disposed) return Promise.reject(new Error('DanceGenerator: already disposed'));
     const requestId = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.requests.set(requestId, { resolve, reject });
-      this.worker.postMessage({ type: 'check-fixture', requestId, url } satisfies ToWorker);
+      this.requests.set(requestId, { resolve: (m) => resolve(m as Extract<FromWorker, { type: T }>), reject });
+      this.worker.postMessage(message(requestId));
     });
+  }
+
+  /** Runs each network on the export's fixture; largest |difference| per output. */
+  async checkFixture(url = new URL('fixture.json', new URL('/models/', location.href)).href): Promise<Record<string, number>> {
+    return (await this.request<'fixture'>((requestId) => ({ type: 'check-fixture', requestId, url }))).differences;
   }
 
   private receive(m: FromWorker): void {
@@ -192,7 +230,8 @@ export class DanceGenerator {
       job.motion.positions.set(m.positions, m.startFrame * J3);
       job.motion.frameCount = m.startFrame + m.frameCount;
       job.motion.complete = m.index === m.windowCount - 1;
-      if (m.index === 0) job.resolveFirst(job.motion);
+      // With edits, the first message may carry several windows at once.
+      job.resolveFirst(job.motion);
       job.options.onWindow?.(m, job.motion);
     } else if (m.type === 'done') {
       const job = this.jobs.get(m.jobId);
@@ -201,8 +240,10 @@ export class DanceGenerator {
         job.resolveFirst(job.motion);
         job.resolveDone(job.motion);
       }
-    } else if (m.type === 'fixture') {
-      this.requests.get(m.requestId)?.resolve(m.differences);
+    } else if (m.type === 'dance-opened') {
+      this.jobs.get(m.jobId)?.resolveOpened(m);
+    } else if (m.type === 'fixture' || m.type === 'edited' || m.type === 'alternatives') {
+      this.requests.get(m.requestId)?.resolve(m);
       this.requests.delete(m.requestId);
     } else if (m.type === 'error') {
       const error = new Error(m.message);

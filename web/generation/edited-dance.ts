@@ -32,6 +32,8 @@ export interface BeatAlternatives {
   readonly window: number;
   /** What the dance shows at the beat now. */
   readonly current: Float32Array;
+  /** BPS's own pose (the dance's noise draw): the pose with no edit at this beat. */
+  readonly generated: Float32Array;
   /** BPS with each of `drawSeeds`' noise draws, in order. */
   readonly draws: readonly Float32Array[];
   readonly mirror: Float32Array;
@@ -164,6 +166,7 @@ export class EditableDance {
       beatFrame,
       window: k,
       current: state.poses.slice(rel * P, (rel + 1) * P),
+      generated: pick(own),
       draws,
       mirror: mirrorPose(pick(own), { ...this.runner.spec, jointNames: this.runner.spec.joints }, this.mirrorMap),
       rootHeightMetres: state.positions[kept + this.runner.spec.parents.indexOf(-1) * 3 + 1],

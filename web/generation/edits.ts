@@ -66,12 +66,12 @@ export function withoutEdit(edits: DanceEdits, beatFrame: number): DanceEdits {
   return edits.filter((e) => e.beatFrame !== beatFrame);
 }
 
-/** The noise draws offered as alternatives at a beat: fixed by seed, window and slot. */
-export function alternativeDrawSeeds(seed: number, window: number, count: number): number[] {
+/** The noise draws offered as alternatives at a beat: fixed by seed, beat frame and slot. */
+export function alternativeDrawSeeds(seed: number, beatFrame: number, count: number): number[] {
   const seeds: number[] = [];
   for (let slot = 1; slot <= count; slot++) {
     // A 32-bit integer hash (murmur3's finaliser) of the three numbers.
-    let h = (Math.imul(seed >>> 0, 0x9e3779b1) ^ Math.imul(window + 1, 0x85ebca6b) ^ Math.imul(slot, 0xc2b2ae35)) >>> 0;
+    let h = (Math.imul(seed >>> 0, 0x9e3779b1) ^ Math.imul(beatFrame + 1, 0x85ebca6b) ^ Math.imul(slot, 0xc2b2ae35)) >>> 0;
     h = Math.imul(h ^ (h >>> 16), 0x85ebca6b);
     h = Math.imul(h ^ (h >>> 13), 0xc2b2ae35);
     seeds.push((h ^ (h >>> 16)) >>> 0);

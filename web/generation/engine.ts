@@ -172,6 +172,13 @@ export class GenerationEngine {
     return motion;
   }
 
+  /** One pose (bones × 3 unit vectors) as joint positions (joints × 3), the root at (0, height, 0). */
+  poseAt(bones: Float32Array, rootHeightMetres: number): Float32Array {
+    const out = new Float32Array(this.spec.joints.length * 3);
+    this.fk.apply(bones, new Float32Array([0, rootHeightMetres, 0]), 1, out);
+    return out;
+  }
+
   /** Runs one network directly (parity checks against the exported fixture). */
   async runNetwork(name: ModelName, feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>> {
     if (this.disposed) throw new Error('GenerationEngine: already disposed');

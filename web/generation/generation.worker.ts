@@ -7,6 +7,8 @@ import { fixtureDifferences, parseFixture } from './fixture.ts';
 import { httpModelSource, loadModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
+import type { EditableDance } from './edited-dance.ts';
+import { isEditsError, type DanceEdits } from './edits.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -14,6 +16,8 @@ declare const self: DedicatedWorkerGlobalScope;
 let engine: Promise<GenerationEngine> | null = null;
 let silence: Promise<Float32Array> | null = null;
 const jobs = new Map<number, AbortController>();
+/** Finished dances kept for editing, by job id, until the page cancels (frees) them. */
+const dances = new Map<number, EditableDance>();
 /** Jobs cancelled while still waiting in the queue. */
 const cancelledEarly = new Set<number>();
 // Network runs of one session must not interleave: jobs and checks run one after another.
@@ -59,15 +63,60 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
     const features = { durationSeconds: message.durationSeconds, beatTimesSeconds: message.beatTimesSeconds, motion: message.motion };
     const motion = e.createMotion(features);
     const options = { seed: message.seed, seedIndex: message.seedIndex, silenceFeatures: await silence, signal: controller.signal };
-    for await (const w of e.windows(features, motion, options)) {
+    const dance = e.openDance(features, motion, options);
+    let edits: DanceEdits = [];
+    let editsError: string | null = null;
+    try {
+      edits = message.edits === undefined ? [] : dance.check(message.edits);
+    } catch (error) {
+      if (!isEditsError(error)) throw error;
+      editsError = `The link's beat edits do not fit this song, so the dance is shown without them (${error.message}).`;
+    }
+    post({ type: 'dance-opened', jobId: message.jobId, editableBeatFrames: Int32Array.from(dance.editableBeatFrames), edits, editsError });
+    for await (const w of dance.generate(edits, controller.signal)) {
       const positions = w.positions.slice();
       post({ type: 'window', jobId: message.jobId, index: w.index, windowCount: w.windowCount, startFrame: w.startFrame, frameCount: w.frameCount, positions, timings: w.timings }, [positions.buffer]);
       await yieldToMessages();
     }
+    if (message.editable) dances.set(message.jobId, dance);
     post({ type: 'done', jobId: message.jobId });
   } finally {
     jobs.delete(message.jobId);
   }
+}
+
+function danceOf(jobId: number): EditableDance {
+  const dance = dances.get(jobId);
+  if (!dance) throw new Error('This dance is no longer open for editing (a newer one replaced it). Make the edit again.');
+  return dance;
+}
+
+async function edit(message: Extract<ToWorker, { type: 'edit' }>): Promise<void> {
+  const dance = danceOf(message.jobId);
+  const J3 = dance.motion.skeleton.parents.length * 3;
+  const ranges = (await dance.setEdits(dance.check(message.edits))).map((r) => ({
+    startFrame: r.startFrame,
+    positions: dance.motion.positions.slice(r.startFrame * J3, (r.startFrame + r.frameCount) * J3),
+  }));
+  post({ type: 'edited', requestId: message.requestId, ranges }, ranges.map((r) => r.positions.buffer));
+}
+
+async function alternatives(message: Extract<ToWorker, { type: 'alternatives' }>): Promise<void> {
+  const dance = danceOf(message.jobId);
+  const alt = await dance.alternatives(message.beatFrame, message.drawSeeds);
+  const e = await engine!;
+  const pose = (bones: Float32Array): Float32Array => e.poseAt(bones, alt.rootHeightMetres);
+  post({
+    type: 'alternatives',
+    requestId: message.requestId,
+    beatFrame: alt.beatFrame,
+    window: alt.window,
+    current: pose(alt.current),
+    generated: pose(alt.generated),
+    draws: alt.draws.map(pose),
+    mirror: pose(alt.mirror),
+    currentBones: alt.current,
+  });
 }
 
 async function checkFixture(message: Extract<ToWorker, { type: 'check-fixture' }>): Promise<void> {
@@ -83,7 +132,8 @@ async function checkFixture(message: Extract<ToWorker, { type: 'check-fixture' }
 self.onmessage = (event: MessageEvent<ToWorker>): void => {
   const message = event.data;
   const fail = (error: unknown): void => {
-    const ids = message.type === 'generate' ? { jobId: message.jobId } : message.type === 'check-fixture' ? { requestId: message.requestId } : {};
+    const ids = message.type === 'generate' ? { jobId: message.jobId }
+      : message.type === 'check-fixture' || message.type === 'edit' || message.type === 'alternatives' ? { requestId: message.requestId } : {};
     post({ type: 'error', ...ids, message: messageOf(error) });
   };
   switch (message.type) {
@@ -96,14 +146,21 @@ self.onmessage = (event: MessageEvent<ToWorker>): void => {
     case 'cancel': {
       const job = jobs.get(message.jobId);
       if (job) job.abort();
-      else cancelledEarly.add(message.jobId);
+      else if (!dances.delete(message.jobId)) cancelledEarly.add(message.jobId);
       break;
     }
+    case 'edit':
+      enqueue(() => edit(message), fail);
+      break;
+    case 'alternatives':
+      enqueue(() => alternatives(message), fail);
+      break;
     case 'check-fixture':
       enqueue(() => checkFixture(message), fail);
       break;
     case 'close':
       for (const job of jobs.values()) job.abort();
+      dances.clear();
       // After the running job stops: release the sessions, then say so.
       enqueue(async () => {
         await (await engine)?.dispose();

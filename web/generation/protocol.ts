@@ -3,6 +3,7 @@ import type { BackendName, BackendReport } from './onnx.ts';
 import type { ModelOrigin } from './model-store.ts';
 import type { SkeletonDefinition } from '../motion/types.ts';
 import type { WindowResult } from './engine.ts';
+import type { DanceEdits } from './edits.ts';
 
 export type ToWorker =
   | {
@@ -21,8 +22,15 @@ export type ToWorker =
       readonly motion: Float32Array;
       readonly seed: number;
       readonly seedIndex?: number;
+      /** Beat edits to apply (unchecked: a link's); the worker checks them against the song. */
+      readonly edits?: unknown;
+      /** Keep the dance after it is done, for `edit` and `alternatives` (until `cancel`). */
+      readonly editable?: boolean;
     }
+  /** Stops a job, or frees a finished editable dance. */
   | { readonly type: 'cancel'; readonly jobId: number }
+  | { readonly type: 'edit'; readonly jobId: number; readonly requestId: number; readonly edits: DanceEdits }
+  | { readonly type: 'alternatives'; readonly jobId: number; readonly requestId: number; readonly beatFrame: number; readonly drawSeeds: readonly number[] }
   | { readonly type: 'check-fixture'; readonly requestId: number; readonly url: string }
   | { readonly type: 'close' };
 
@@ -37,8 +45,41 @@ export interface OpenedInfo {
   readonly loadMs: number;
 }
 
+/** A job's dance as the worker opened it, posted before its first window. */
+export interface DanceOpenedInfo {
+  readonly jobId: number;
+  /** Frames of the beats an edit may change. */
+  readonly editableBeatFrames: Int32Array;
+  /** The edits applied (checked), or none when they did not fit the song. */
+  readonly edits: DanceEdits;
+  /** Why the given edits were not applied, in words for the user; null when they were. */
+  readonly editsError: string | null;
+}
+
+/** Positions (frames × joints × 3) of frames [startFrame, …) an edit rewrote. */
+export interface EditedRange {
+  readonly startFrame: number;
+  readonly positions: Float32Array;
+}
+
+export interface AlternativesInfo {
+  readonly beatFrame: number;
+  readonly window: number;
+  /** Each pose as joint positions (joints × 3), root at (0, rootHeightMetres, 0). */
+  readonly current: Float32Array;
+  /** BPS's own pose: what the beat shows with no edit. */
+  readonly generated: Float32Array;
+  readonly draws: readonly Float32Array[];
+  readonly mirror: Float32Array;
+  /** The same poses as bone vectors (bones × 3): what a locked edit keeps. */
+  readonly currentBones: Float32Array;
+}
+
 export type FromWorker =
   | ({ readonly type: 'opened' } & OpenedInfo)
+  | ({ readonly type: 'dance-opened' } & DanceOpenedInfo)
+  | { readonly type: 'edited'; readonly requestId: number; readonly ranges: readonly EditedRange[] }
+  | ({ readonly type: 'alternatives'; readonly requestId: number } & AlternativesInfo)
   | ({ readonly type: 'window'; readonly jobId: number } & WindowResult)
   | { readonly type: 'done'; readonly jobId: number }
   | { readonly type: 'closed' }

@@ -4,6 +4,7 @@
 import type { DanceMotion } from '../motion/types.ts';
 import { SongPlayer } from '../playback/song-player.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
+import { BeatEditor, pendingFromUrl } from './beat-editor.ts';
 import { installPageDrop } from './drop.ts';
 import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
@@ -52,6 +53,7 @@ export class App {
   private readonly timeline: Timeline;
   private readonly exports: ExportPanel;
   private readonly view: ViewPanel;
+  private readonly editor: BeatEditor;
   private readonly playButton = byId('play-button', HTMLButtonElement);
   private readonly clockLabel = byId('clock', HTMLSpanElement);
   private readonly newDanceButton = byId('new-dance', HTMLButtonElement);
@@ -77,6 +79,17 @@ export class App {
     this.seed = share.seed ?? randomSeed();
     this.timeline = new Timeline((t) => this.seek(t));
     byId('timeline-slot', HTMLDivElement).append(this.timeline.element);
+    this.editor = new BeatEditor({
+      stage: services.stage,
+      timeline: this.timeline,
+      pause: () => this.pause(),
+      seek: (t) => this.seek(t),
+      timeSeconds: () => this.timeSeconds,
+      motionChanged: () => { this.services.stage.setMotion(this.song?.motion ?? null); this.needsRender = true; },
+      editsChanged: () => this.updateUrl(),
+      showError: (message) => this.alert.show(message),
+    });
+    this.editor.setPending(pendingFromUrl(share.edits));
     byId('viewport', HTMLDivElement).append(services.stage.canvas);
     this.exports = new ExportPanel({
       stage: services.stage,
@@ -141,6 +154,8 @@ export class App {
   async newDance(seed: number = randomSeed()): Promise<void> {
     const song = this.song;
     if (!song?.analysis) return;
+    // Locked edits go on into the new dance as the poses they hold (read before the abort frees them).
+    this.editor.setPending(await this.editor.lockedForNewDance());
     song.dance?.abort();
     this.seed = seed;
     this.showSeed();
@@ -162,6 +177,7 @@ export class App {
     song.controller.abort();
     song.dance?.abort();
     this.song = null;
+    this.editor.detach();
     this.disposePlayer();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
@@ -214,6 +230,7 @@ export class App {
   dispose(): void {
     this.cancel(false);
     cancelAnimationFrame(this.frameRequest);
+    this.editor.dispose();
     for (const cleanup of this.cleanups) cleanup();
     this.timeline.dispose();
     void this.audioContext?.close();
@@ -230,15 +247,16 @@ export class App {
     // Either a new song (song.controller) or a new dance (dance) stops this generation.
     const signal = AbortSignal.any([song.controller.signal, dance.signal]);
     this.exports.setAvailable(false);
+    this.editor.detach();
     this.progress.update('generating', 0);
     const seed = this.seed;
-    const { motion, finished } = await this.services.generator.start(analysis, seed, signal, (p) => {
+    const { motion, finished, editing } = await this.services.generator.start(analysis, seed, signal, (p) => {
       if (signal.aborted) return;
       const fraction = p.windowCount > 0 ? p.windowsDone / p.windowCount : 0;
       this.progress.update('generating', fraction);
       if (song.motion) this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
       this.needsRender = true;
-    });
+    }, { edits: this.editor.takePending(), editable: true });
     signal.throwIfAborted();
     song.motion = motion;
     this.services.stage.setMotion(motion);
@@ -254,6 +272,7 @@ export class App {
     this.needsRender = true;
     this.progress.hide();
     this.exports.setAvailable(true);
+    this.editor.attach({ motion, editing, seed, songName: song.name });
     this.exports.announce(`Dance ready: seed ${seed}. Press Play, or export it below.`);
   }
 
@@ -297,6 +316,7 @@ export class App {
     this.disposePlayer();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
+    this.editor.detach();
     this.exports.setAvailable(false);
     this.exports.announce('');
     this.setPlayable(false);
@@ -330,7 +350,7 @@ export class App {
   }
 
   private updateUrl(): void {
-    const search = writeShareState(location.search, { seed: this.seed, demoSong: this.song?.isDemo ?? false });
+    const search = writeShareState(location.search, { seed: this.seed, demoSong: this.song?.isDemo ?? false, edits: this.editor.urlValue });
     history.replaceState(history.state, '', `${location.pathname}${search}${location.hash}`);
   }
 

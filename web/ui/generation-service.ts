@@ -1,7 +1,7 @@
 // The page's generation service over web/generation's worker client: the models load
 // and the backend opens at page load (prepare), so a song later needs no request.
 import { DanceGenerator } from '../generation/client.ts';
-import type { BackendInfo, DanceGenerationService, GenerationProgress, SongAnalysis } from './services.ts';
+import type { BackendInfo, DanceEditing, DanceGenerationService, DanceStartOptions, GenerationProgress, SongAnalysis } from './services.ts';
 import type { DanceMotion } from '../motion/types.ts';
 
 export class WorkerGenerationService implements DanceGenerationService {
@@ -23,24 +23,32 @@ export class WorkerGenerationService implements DanceGenerationService {
     seed: number,
     signal: AbortSignal,
     onProgress: (progress: GenerationProgress) => void,
-  ): Promise<{ motion: DanceMotion; finished: Promise<void> }> {
+    options: DanceStartOptions = {},
+  ): Promise<{ motion: DanceMotion; finished: Promise<void>; editing: DanceEditing }> {
     await this.prepare();
     const generator = await this.generator!;
     signal.throwIfAborted();
     const job = generator.generate(analysis.features, {
       seed,
       onWindow: (window) => onProgress({ windowsDone: window.index + 1, windowCount: window.windowCount }),
+      edits: options.edits,
+      editable: options.editable,
     });
-    const onAbort = (): void => job.cancel();
-    signal.addEventListener('abort', onAbort, { once: true });
-    const finished = job.done.then(
-      () => { signal.removeEventListener('abort', onAbort); },
-      (error: unknown) => { signal.removeEventListener('abort', onAbort); throw error; },
-    );
+    // The abort stops the job, or later frees the finished dance the worker keeps for edits.
+    signal.addEventListener('abort', () => job.cancel(), { once: true });
+    const finished = job.done.then(() => undefined);
     // `finished` may reject before anyone awaits it (a cancel during the first window).
     finished.catch(() => undefined);
+    const opened = await job.opened;
     await job.firstWindow;
-    return { motion: job.motion, finished };
+    const editing: DanceEditing = {
+      editableBeatFrames: opened.editableBeatFrames,
+      edits: opened.edits,
+      editsError: opened.editsError,
+      edit: (list) => job.edit(list),
+      alternatives: (beatFrame, drawSeeds) => job.alternatives(beatFrame, drawSeeds),
+    };
+    return { motion: job.motion, finished, editing };
   }
 
   dispose(): void {

@@ -6,6 +6,8 @@ import type { DanceMotion } from '../motion/types.ts';
 import type { KeypointCamera } from '../export/keypoints.ts';
 import type { Object3D } from 'three';
 import type { SongFeatures } from '../generation/engine.ts';
+import type { DanceEdits } from '../generation/edits.ts';
+import type { AlternativesInfo } from '../generation/protocol.ts';
 
 export interface SongAnalysis {
   readonly durationSeconds: number;
@@ -38,16 +40,36 @@ export interface GenerationProgress {
   readonly windowCount: number;
 }
 
+/** A finished dance's editing side (web/generation edited-dance.ts, in the worker). */
+export interface DanceEditing {
+  /** Frames of the beats an edit may change. */
+  readonly editableBeatFrames: Int32Array;
+  /** The edits the dance was generated with (checked against the song). */
+  readonly edits: DanceEdits;
+  /** Why the requested edits were dropped (they do not fit the song), or null. */
+  readonly editsError: string | null;
+  /** Applies a whole edit list; resolves with the rewritten frame ranges, already in `motion`. */
+  edit(edits: DanceEdits): Promise<readonly { startFrame: number; frameCount: number }[]>;
+  alternatives(beatFrame: number, drawSeeds: readonly number[]): Promise<AlternativesInfo>;
+}
+
+export interface DanceStartOptions {
+  readonly edits?: unknown;
+  readonly editable?: boolean;
+}
+
 export interface DanceGenerationService {
   /** Loads the models and starts the runtime; the page calls it at load, so a song needs no request. */
   prepare(): Promise<BackendInfo>;
   /**
    * Generates the dance for `analysis` with `seed`, streaming: `motion` is returned as
    * soon as its first window exists and keeps growing; `onProgress` follows each window;
-   * `finished` settles when the whole song is done (or fails, or is aborted).
+   * `finished` settles when the whole song is done (or fails, or is aborted). With
+   * `options.edits` (a list, or a link's raw ones) the dance is generated with them; with
+   * `options.editable` it stays editable through `editing` until `signal` aborts.
    */
-  start(analysis: SongAnalysis, seed: number, signal: AbortSignal, onProgress: (progress: GenerationProgress) => void):
-    Promise<{ motion: DanceMotion; finished: Promise<void> }>;
+  start(analysis: SongAnalysis, seed: number, signal: AbortSignal, onProgress: (progress: GenerationProgress) => void, options?: DanceStartOptions):
+    Promise<{ motion: DanceMotion; finished: Promise<void>; editing: DanceEditing }>;
   dispose(): void;
 }
 
@@ -93,5 +115,7 @@ export interface DanceStage {
    * space into the world the camera sees (the character's scale and floor), in place.
    */
   keypointView(): Promise<KeypointView>;
+  /** Draws the character on screen (a copy of it) in each pose (joints × 3) onto its canvas. */
+  drawPoses(poses: readonly Float32Array[], canvases: readonly HTMLCanvasElement[]): Promise<void>;
   dispose(): void;
 }

@@ -15,7 +15,8 @@ export interface ShortcutActions {
 
 export const SEEK_STEP_SECONDS = 5;
 
-function ownsKey(target: EventTarget | null, key: string): boolean {
+/** True when the focused control uses `key` itself (so a page shortcut must not). */
+export function ownsKey(target: EventTarget | null, key: string): boolean {
   if (!(target instanceof HTMLElement)) return false;
   if (target.isContentEditable) return true;
   if (target instanceof HTMLTextAreaElement || target instanceof HTMLSelectElement) return true;

@@ -9,6 +9,7 @@ import { loadCharacterFile } from '../character/load.ts';
 import type { KeypointCamera } from '../export/keypoints.ts';
 import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import { DanceView, type DrawnPose } from '../render/dance-view.ts';
+import { PoseThumbnails } from '../render/pose-thumbnails.ts';
 import type { CameraMode, CharacterChoice, DanceStage, ExportRig, KeypointView } from './services.ts';
 
 const viewProjection = new Matrix4();
@@ -27,6 +28,9 @@ export class DanceViewStage implements DanceStage {
   private lastWallMs: number | null = null;
   private readonly lastCameraPosition = new Vector3();
   private onChange: () => void = () => undefined;
+  private readonly thumbnails = new PoseThumbnails();
+  /** The copy of the character the thumbnails pose, and what it is a copy of. */
+  private thumbnailCharacter: { character: Character; of: File | SkeletonDefinition } | null = null;
 
   constructor() {
     this.canvas = document.createElement('canvas');
@@ -137,6 +141,19 @@ export class DanceViewStage implements DanceStage {
     };
   }
 
+  async drawPoses(poses: readonly Float32Array[], canvases: readonly HTMLCanvasElement[]): Promise<void> {
+    const skeleton = this.motion?.skeleton;
+    if (!skeleton) return;
+    const of = this.choice === 'rig' && this.userRigFile ? this.userRigFile : skeleton;
+    if (this.thumbnailCharacter?.of !== of) {
+      this.thumbnailCharacter?.character.dispose();
+      this.thumbnailCharacter = null;
+      const character = of instanceof File ? await loadCharacterFile(of) : createDefaultCharacter(skeleton);
+      this.thumbnailCharacter = { character, of };
+    }
+    this.thumbnails.draw(this.thumbnailCharacter.character, skeleton, poses, canvases);
+  }
+
   /**
    * A fresh copy of the character on screen, with its own animator: a retargeter takes
    * the rig's pose at construction as its rest pose, so it must never be built on the
@@ -153,6 +170,8 @@ export class DanceViewStage implements DanceStage {
   }
 
   dispose(): void {
+    this.thumbnails.dispose();
+    this.thumbnailCharacter?.character.dispose();
     this.view.dispose();
     this.defaultCharacter.dispose();
     this.userRig?.dispose();

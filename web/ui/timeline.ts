@@ -17,6 +17,15 @@ export interface TimelineData {
 }
 
 export const TIMELINE_PEAK_BINS = PEAK_BINS;
+/** A press this close (CSS px) to an editable beat's mark picks the beat instead of seeking. */
+const BEAT_PICK_PX = 5;
+
+/** The beats the editor can change: their times, which are edited, which is selected. */
+export interface BeatMarks {
+  readonly timesSeconds: readonly number[];
+  readonly edited: ReadonlySet<number>;
+  readonly selected: number | null;
+}
 
 export class Timeline {
   readonly element: HTMLDivElement;
@@ -30,6 +39,9 @@ export class Timeline {
   private drawnKey = '';
   private readonly resizeObserver: ResizeObserver;
   private dragging = false;
+  private marks: BeatMarks | null = null;
+  /** Called when a press lands on an editable beat's mark (index into `marks`). */
+  onPickBeat: ((index: number) => void) | null = null;
 
   constructor(private readonly onSeek: (timeSeconds: number) => void) {
     this.canvas = h('canvas', { class: 'timeline-canvas', 'aria-hidden': 'true' });
@@ -80,6 +92,13 @@ export class Timeline {
     if (key === this.drawnKey) return;
     this.drawnKey = key;
     this.updateAria();
+    this.draw();
+  }
+
+  /** Shows the editor's beats (null: none): edited ones filled, the selected one ringed. */
+  setBeatMarks(marks: BeatMarks | null): void {
+    this.marks = marks;
+    this.drawnKey = '';
     this.draw();
   }
 
@@ -162,8 +181,47 @@ export class Timeline {
       g.fillStyle = 'rgba(21, 23, 28, 0.6)';
       g.fillRect(genX, 0, width - genX, height);
     }
+    if (this.marks) this.drawMarks(g, duration, ratio);
     g.fillStyle = '#ffffff';
     g.fillRect(Math.round(playX - ratio), 0, Math.max(2, Math.round(2 * ratio)), height);
+  }
+
+  private drawMarks(g: CanvasRenderingContext2D, duration: number, ratio: number): void {
+    const { width, height } = this.canvas;
+    const marks = this.marks!;
+    const r = Math.max(2, Math.round(2.5 * ratio));
+    marks.timesSeconds.forEach((t, i) => {
+      const x = (t / duration) * width;
+      const edited = marks.edited.has(i);
+      if (!edited && i !== marks.selected) return;
+      g.fillStyle = edited ? '#7bdff2' : 'rgba(255, 255, 255, 0.35)';
+      g.fillRect(Math.round(x - ratio / 2), r * 2, Math.max(1, Math.round(ratio)), height - r * 4);
+      g.beginPath();
+      g.arc(x, height / 2, i === marks.selected ? r * 1.8 : r, 0, 2 * Math.PI);
+      g.fill();
+      if (i === marks.selected) {
+        g.strokeStyle = '#ffffff';
+        g.lineWidth = Math.max(1, ratio);
+        g.stroke();
+      }
+    });
+  }
+
+  /** The editable beat whose mark is within BEAT_PICK_PX of `clientX`, or null. */
+  private beatAtClientX(clientX: number): number | null {
+    const duration = this.data?.durationSeconds ?? 0;
+    if (!this.marks || !this.onPickBeat || duration <= 0) return null;
+    const rect = this.element.getBoundingClientRect();
+    let best: number | null = null;
+    let bestPx = BEAT_PICK_PX;
+    this.marks.timesSeconds.forEach((t, i) => {
+      const px = Math.abs(rect.left + (t / duration) * rect.width - clientX);
+      if (px <= bestPx) {
+        bestPx = px;
+        best = i;
+      }
+    });
+    return best;
   }
 
   private timeAtClientX(clientX: number): number {
@@ -179,6 +237,11 @@ export class Timeline {
 
   private readonly handlePointerDown = (event: PointerEvent): void => {
     if (!this.data) return;
+    const beat = this.beatAtClientX(event.clientX);
+    if (beat !== null) {
+      this.onPickBeat?.(beat);
+      return;
+    }
     this.dragging = true;
     this.element.setPointerCapture(event.pointerId);
     this.seekTo(this.timeAtClientX(event.clientX));

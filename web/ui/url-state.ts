@@ -1,5 +1,5 @@
-// What the address bar carries: the dance's seed, and `song=demo` when the bundled demo
-// song plays. A user's own song is never put in the URL (it never leaves the device).
+// What the address bar carries: the dance's seed, its beat edits (`edits=`, the form of
+// web/generation/edits.ts `editsToUrl`), and `song=demo` when the bundled demo song plays. A user's own song is never put in the URL (it never leaves the device).
 
 /** Largest seed we hand out and accept: a non-negative 31-bit integer. */
 export const MAX_SEED = 0x7fffffff;
@@ -9,6 +9,8 @@ export interface ShareState {
   readonly seed: number | null;
   /** True when the URL asks for the bundled demo song. */
   readonly demoSong: boolean;
+  /** The beat edits' URL form, or null for none (checked against the song when it is known). */
+  readonly edits?: string | null;
 }
 
 /** Reads `?seed=N&song=demo`; anything malformed is ignored rather than trusted. */
@@ -20,7 +22,8 @@ export function readShareState(search: string): ShareState {
     const value = Number(rawSeed);
     if (value <= MAX_SEED) seed = value;
   }
-  return { seed, demoSong: params.get('song') === 'demo' };
+  const edits = params.get('edits');
+  return { seed, demoSong: params.get('song') === 'demo', edits: edits && /^[A-Za-z0-9_.-]{1,20000}$/.test(edits) ? edits : null };
 }
 
 /**
@@ -31,6 +34,8 @@ export function writeShareState(currentSearch: string, state: ShareState): strin
   const params = new URLSearchParams(currentSearch);
   if (state.seed === null) params.delete('seed');
   else params.set('seed', String(state.seed));
+  if (state.edits) params.set('edits', state.edits);
+  else params.delete('edits');
   if (state.demoSong) params.set('song', 'demo');
   else params.delete('song');
   const query = params.toString();

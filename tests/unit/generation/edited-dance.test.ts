@@ -92,7 +92,7 @@ describe('beat edits on the shipped models', () => {
     const g = engine.spec;
     const beat = [...dance.editableBeatFrames].find((f) => ownerWindow(f, g) === 2)!;
     // The most different of the four draws the app offers.
-    const seeds = alternativeDrawSeeds(SEED, 2, 4);
+    const seeds = alternativeDrawSeeds(SEED, beat, 4);
     const four = await dance.alternatives(beat, seeds);
     const far = four.draws.map((d) => meanBoneAngle(four.current, d));
     const drawSeed = seeds[far.indexOf(Math.max(...far))];
@@ -120,7 +120,7 @@ describe('beat edits on the shipped models', () => {
     let edits: DanceEdits = [];
     for (const [i, f] of picks.entries()) {
       const w = ownerWindow(f, g);
-      edits = withEdit(edits, { window: w, beatFrame: f, choice: i % 2 ? 'mirror' : { drawSeed: alternativeDrawSeeds(SEED, w, 2)[1] }, locked: i === 0 });
+      edits = withEdit(edits, { window: w, beatFrame: f, choice: i % 2 ? 'mirror' : { drawSeed: alternativeDrawSeeds(SEED, f, 2)[1] }, locked: i === 0 });
       await dance.setEdits(edits);
     }
     const fresh = await openDance(edits);
@@ -139,7 +139,7 @@ describe('beat edits on the shipped models', () => {
     const edits: BeatEdit[] = [];
     for (let w = 0; w < dance.windowCount; w += 2) {
       const f = [...dance.editableBeatFrames].find((b) => ownerWindow(b, g) === w);
-      if (f !== undefined) edits.push({ window: w, beatFrame: f, choice: w % 4 ? 'mirror' : { drawSeed: alternativeDrawSeeds(SEED, w, 1)[0] }, locked: false });
+      if (f !== undefined) edits.push({ window: w, beatFrame: f, choice: w % 4 ? 'mirror' : { drawSeed: alternativeDrawSeeds(SEED, f, 1)[0] }, locked: false });
     }
     await dance.setEdits(edits);
     const speeds = jointSpeeds(motion.positions, motion.frameCount, joints);
@@ -175,7 +175,7 @@ describe('beat edits on the shipped models', () => {
     const { dance } = base;
     const g = engine.spec;
     const beat = [...dance.editableBeatFrames].find((f) => ownerWindow(f, g) === 1)!;
-    const offered = await dance.alternatives(beat, alternativeDrawSeeds(SEED, 1, 1));
+    const offered = await dance.alternatives(beat, alternativeDrawSeeds(SEED, beat, 1));
     const pose = quantizePose(offered.mirror);
     await dance.setEdits([{ window: 1, beatFrame: beat, choice: { pose }, locked: true }]);
     expect(meanBoneAngle((await dance.alternatives(beat, [])).current, offered.mirror)).toBeLessThan(0.15);

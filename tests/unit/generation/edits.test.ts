@@ -85,10 +85,10 @@ describe('edits', () => {
     expect(withoutEdit(c, 25)).toEqual([c[1]]);
   });
 
-  test('alternative draws are fixed by seed, window and slot, and differ between them', () => {
+  test('alternative draws are fixed by seed, beat and slot, and differ between them', () => {
     const a = alternativeDrawSeeds(3, 2, 4);
     expect(alternativeDrawSeeds(3, 2, 4)).toEqual(a);
-    expect(new Set([...a, ...alternativeDrawSeeds(3, 1, 4), ...alternativeDrawSeeds(4, 2, 4)]).size).toBe(12);
+    expect(new Set([...a, ...alternativeDrawSeeds(3, 3, 4), ...alternativeDrawSeeds(4, 2, 4)]).size).toBe(12);
     expect(a.every((d) => Number.isInteger(d) && d >= 0 && d <= 0xffffffff)).toBe(true);
   });
 
