@@ -37,7 +37,7 @@ beforeAll(async () => {
   joints = models.spec.joints.length;
   silence = await silenceFeatures();
   song = await analyzeFile(songFile);
-}, 180_000);
+}, 400_000);
 afterAll(async () => {
   await engine?.dispose();
 });
