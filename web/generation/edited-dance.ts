@@ -37,8 +37,6 @@ export interface BeatAlternatives {
   /** BPS with each of `drawSeeds`' noise draws, in order. */
   readonly draws: readonly Float32Array[];
   readonly mirror: Float32Array;
-  /** Root height at the beat, metres (to stand the thumbnails on the floor). */
-  readonly rootHeightMetres: number;
 }
 
 interface Run {
@@ -160,8 +158,6 @@ export class EditableDance {
     for (const d of drawSeeds) draws.push(pick(await this.runner.beatPoses(k, start.seedPoses, this.drawNoise(d))));
     const state = this.stateOf(k);
     const rel = beatFrame - k * g.hopFrames;
-    const J3 = this.runner.spec.joints.length * 3;
-    const kept = (beatFrame - this.keptRange(k).startFrame) * J3;
     return {
       beatFrame,
       window: k,
@@ -169,7 +165,6 @@ export class EditableDance {
       generated: pick(own),
       draws,
       mirror: mirrorPose(pick(own), { ...this.runner.spec, jointNames: this.runner.spec.joints }, this.mirrorMap),
-      rootHeightMetres: state.positions[kept + this.runner.spec.parents.indexOf(-1) * 3 + 1],
     };
   }
 

@@ -5,6 +5,7 @@
 // Same engine in the generation worker and under Node (CLI, bench).
 import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import { ForwardKinematics } from '../motion/fk.ts';
+import { footPointIndices, groundFrames } from '../motion/grounding.ts';
 import { OnnxRuntime, type BackendReport, type HostTensor, type ModelSession, type RuntimeOptions } from './onnx.ts';
 import { checkTensorList, featureDim, MODEL_NAMES, type GenerationSpec, type ModelName } from './spec.ts';
 import type { LoadedModelSet } from './model-store.ts';
@@ -172,10 +173,15 @@ export class GenerationEngine {
     return motion;
   }
 
-  /** One pose (bones × 3 unit vectors) as joint positions (joints × 3), the root at (0, height, 0). */
-  poseAt(bones: Float32Array, rootHeightMetres: number): Float32Array {
-    const out = new Float32Array(this.spec.joints.length * 3);
-    this.fk.apply(bones, new Float32Array([0, rootHeightMetres, 0]), 1, out);
+  /**
+   * One pose (bones × 3 unit vectors) as joint positions (joints × 3), standing on the
+   * floor as the dance's frames do: root above the origin, lowest foot point at y = 0.
+   */
+  standingPose(bones: Float32Array): Float32Array {
+    const J = this.spec.joints.length;
+    const out = new Float32Array(J * 3);
+    this.fk.apply(bones, new Float32Array(3), 1, out);
+    groundFrames(out, 0, 1, J, footPointIndices(this.skeleton), false);
     return out;
   }
 

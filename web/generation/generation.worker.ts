@@ -105,7 +105,7 @@ async function alternatives(message: Extract<ToWorker, { type: 'alternatives' }>
   const dance = danceOf(message.jobId);
   const alt = await dance.alternatives(message.beatFrame, message.drawSeeds);
   const e = await engine!;
-  const pose = (bones: Float32Array): Float32Array => e.poseAt(bones, alt.rootHeightMetres);
+  const pose = (bones: Float32Array): Float32Array => e.standingPose(bones);
   post({
     type: 'alternatives',
     requestId: message.requestId,

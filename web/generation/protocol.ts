@@ -65,7 +65,7 @@ export interface EditedRange {
 export interface AlternativesInfo {
   readonly beatFrame: number;
   readonly window: number;
-  /** Each pose as joint positions (joints × 3), root at (0, rootHeightMetres, 0). */
+  /** Each pose as joint positions (joints × 3), standing on y = 0 above the origin. */
   readonly current: Float32Array;
   /** BPS's own pose: what the beat shows with no edit. */
   readonly generated: Float32Array;

@@ -38,7 +38,7 @@ export class PoseThumbnails {
     const positions = new Float32Array(poses.length * J3);
     poses.forEach((p, i) => positions.set(p, i * J3));
     const fps = 1;
-    const motion: DanceMotion = { skeleton, fps, positions, frameCount: poses.length, complete: true, beatTimesSeconds: new Float32Array(0), durationSeconds: poses.length };
+    const motion: DanceMotion = { skeleton, fps, positions, frameCount: poses.length, complete: true, beatTimesSeconds: new Float32Array(0), durationSeconds: poses.length, floorY: 0 };
     const animator = new CharacterAnimator(character, motion, { footLock: false });
     const renderer = this.ensureRenderer(canvases[0]);
     const hips = [skeleton.jointNames.indexOf('left_hip'), skeleton.jointNames.indexOf('right_hip')];

@@ -16,6 +16,7 @@ import { alternativeDrawSeeds, ownerWindow, quantizePose, withEdit, writeEditsFi
 import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { silenceFeatures } from '../../../web/generation/silence.ts';
+import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import type { DanceMotion } from '../../../web/motion/types.ts';
 import type { DanceJson } from '../../../web/motion/export-json.ts';
 import { repoRoot } from '../../helpers/browser.ts';
@@ -168,6 +169,25 @@ describe('beat edits on the shipped models', () => {
     }
     expect(edge / old).toBeLessThan(1.25);
     expect(median(speeds)).toBeGreaterThan(0.005); // still dancing
+    // The floor test's join bound (floor.test.ts): the root steps at an edit's edges no
+    // further than its largest step anywhere else, and the feet are on the floor there.
+    const root = engine.spec.parents.indexOf(-1);
+    const J3 = joints * 3;
+    const step = (f: number): number => {
+      const a = (f - 1) * J3 + root * 3;
+      const b = f * J3 + root * 3;
+      return Math.hypot(motion.positions[b] - motion.positions[a], motion.positions[b + 1] - motion.positions[a + 1], motion.positions[b + 2] - motion.positions[a + 2]);
+    };
+    const edges = new Set(edits.flatMap((e) => [e.window * hop + g.seedFrames, (e.window + 1) * hop + g.windowFrames - g.seedFrames]).filter((f) => f > 0 && f < motion.frameCount));
+    const elsewhere = Array.from({ length: motion.frameCount - 1 }, (_, i) => i + 1).filter((f) => !edges.has(f)).map(step);
+    const atEdges = [...edges].map(step);
+    console.log(`edited in every other window: phase ratio ${(Math.max(...profile) / median(profile)).toFixed(2)} (bound ${MAX_PHASE_RATIO}); ` +
+      `joint speed at the edges ${(edge / old).toFixed(3)}× the unedited dance's (bound 1.25); root step at edges max ${Math.max(...atEdges).toFixed(4)} m, elsewhere max ${Math.max(...elsewhere).toFixed(4)} m`);
+    expect(Math.max(...atEdges)).toBeLessThanOrEqual(Math.max(...elsewhere));
+    const feet = ['left_heel', 'left_toe', 'right_heel', 'right_toe'].map((n) => engine.spec.joints.indexOf(n));
+    for (const f of edges) {
+      if (f + JOIN_EASE_FRAMES < motion.frameCount) expect(Math.min(...feet.map((j) => motion.positions[(f + JOIN_EASE_FRAMES) * J3 + j * 3 + 1]))).toBeCloseTo(0, 6);
+    }
     await dance.setEdits([]);
   }, 300_000);
 
