@@ -2,9 +2,8 @@
 // progress and cancellable; playback follows the audio clock; the seed lives in the URL.
 // It composes the services (services.ts) and the page's static elements (index.html).
 import type { DanceMotion } from '../motion/types.ts';
-import { SongPlayer } from '../playback/song-player.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
-import { BeatEditor, pendingFromUrl } from './beat-editor.ts';
+import { BeatEditor } from './beat-editor.ts';
 import { installPageDrop } from './drop.ts';
 import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
@@ -15,6 +14,7 @@ import { installShortcuts } from './shortcuts.ts';
 import { startEngine } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
 import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
+import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { computePeaks, mixToMono } from './waveform.ts';
 
@@ -63,10 +63,11 @@ export class App {
   private readonly songInput = byId('song-input', HTMLInputElement);
   private readonly helpDialog = byId('help-dialog', HTMLDialogElement);
   private song: SongState | null = null;
-  private audioContext: AudioContext | null = null;
-  private player: SongPlayer | null = null;
-  /** Song time while no player exists yet (before the first Play). */
-  private pausedTimeSeconds = 0;
+  private readonly transport = new Transport(this.playButton, {
+    buffer: () => this.song?.buffer ?? null,
+    invalidate: () => { this.needsRender = true; },
+    showError: (message) => this.alert.show(message),
+  });
   private seed: number;
   private needsRender = true;
   private recording = false;
@@ -89,7 +90,7 @@ export class App {
       editsChanged: () => this.updateUrl(),
       showError: (message) => this.alert.show(message),
     });
-    this.editor.setPending(pendingFromUrl(share.edits));
+    this.editor.setPendingFromUrl(share.edits);
     byId('viewport', HTMLDivElement).append(services.stage.canvas);
     this.exports = new ExportPanel({
       stage: services.stage,
@@ -178,7 +179,7 @@ export class App {
     song.dance?.abort();
     this.song = null;
     this.editor.detach();
-    this.disposePlayer();
+    this.transport.reset();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
     this.progress.hide();
@@ -194,37 +195,19 @@ export class App {
 
   async togglePlay(): Promise<void> {
     if (!this.song?.motion || !this.song.buffer) return;
-    if (this.player?.playing) {
-      this.pause();
-      return;
-    }
-    const player = this.ensurePlayer();
-    if (!player) return;
-    try {
-      await player.play();
-    } catch (error) {
-      this.alert.show(`The browser would not play the song (${describeError(error)}). Click Play again.`);
-    }
-    this.showPlaying();
+    await this.transport.toggle();
   }
 
   pause(): void {
-    this.player?.pause();
-    this.showPlaying();
-    this.needsRender = true;
+    this.transport.pause();
   }
 
   seek(timeSeconds: number): void {
-    const duration = this.song?.buffer?.duration ?? 0;
-    if (duration <= 0) return;
-    const t = Math.min(duration, Math.max(0, timeSeconds));
-    if (this.player) this.player.seek(t);
-    else this.pausedTimeSeconds = t;
-    this.needsRender = true;
+    this.transport.seek(timeSeconds);
   }
 
   get timeSeconds(): number {
-    return this.player ? this.player.clock.timeSeconds : this.pausedTimeSeconds;
+    return this.transport.timeSeconds;
   }
 
   dispose(): void {
@@ -233,7 +216,7 @@ export class App {
     this.editor.dispose();
     for (const cleanup of this.cleanups) cleanup();
     this.timeline.dispose();
-    void this.audioContext?.close();
+    this.transport.dispose();
     this.services.stage.dispose();
     this.services.generator.dispose();
     this.services.analyzer.dispose();
@@ -294,26 +277,8 @@ export class App {
     return response.arrayBuffer();
   }
 
-  private ensurePlayer(): SongPlayer | null {
-    const buffer = this.song?.buffer;
-    if (!buffer) return null;
-    if (!this.player) {
-      this.audioContext ??= new AudioContext();
-      this.player = new SongPlayer(this.audioContext, buffer);
-      this.player.seek(this.pausedTimeSeconds);
-    }
-    return this.player;
-  }
-
-  private disposePlayer(): void {
-    this.player?.dispose();
-    this.player = null;
-    this.pausedTimeSeconds = 0;
-    this.showPlaying();
-  }
-
   private resetView(name: string): void {
-    this.disposePlayer();
+    this.transport.reset();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
     this.editor.detach();
@@ -331,12 +296,6 @@ export class App {
     this.playButton.disabled = !playable;
     this.newDanceButton.disabled = !playable;
     this.copyLinkButton.disabled = !playable;
-  }
-
-  private showPlaying(): void {
-    const playing = this.player?.playing ?? false;
-    this.playButton.setAttribute('aria-pressed', String(playing));
-    this.playButton.setAttribute('aria-label', playing ? 'Pause' : 'Play');
   }
 
   private showFacts(durationSeconds: number | null, analysis: SongAnalysis | null): void {
@@ -363,7 +322,7 @@ export class App {
   private readonly frame = (): void => {
     this.frameRequest = requestAnimationFrame(this.frame);
     if (this.recording) return;
-    const playing = this.player?.playing ?? false;
+    const playing = this.transport.playing;
     const t = this.timeSeconds;
     const motion = this.song?.motion;
     if (playing || this.needsRender) {
@@ -378,7 +337,7 @@ export class App {
       this.lastClockText = text;
       this.clockLabel.textContent = text;
     }
-    if (!playing && this.playButton.getAttribute('aria-pressed') === 'true') this.showPlaying();
+    this.transport.followEnd();
   };
 
   private wireControls(): void {

@@ -72,6 +72,8 @@ export class BeatEditor {
   private busy = false;
   /** Edits for the next dance generated (a link's raw list, or locked ones carried over). */
   private pending: unknown = undefined;
+  /** Why a link's `edits=` could not be read, said once the dance is there. */
+  private linkError: string | null = null;
   private readonly removeKeys: () => void;
 
   constructor(private readonly host: BeatEditorHost) {
@@ -103,6 +105,15 @@ export class BeatEditor {
     this.pending = edits;
   }
 
+  /** The link's `edits=` value (raw: the worker checks it against the song), if any. */
+  setPendingFromUrl(value: string | null | undefined): void {
+    const edits = value ? editsFromUrl(value) : undefined;
+    this.linkError = edits === null
+      ? "This link's beat edits (edits=…) are cut or garbled, so the dance is shown without them. Copy the whole link again."
+      : null;
+    this.pending = edits ?? undefined;
+  }
+
   takePending(): unknown {
     const edits = this.pending;
     this.pending = undefined;
@@ -127,7 +138,9 @@ export class BeatEditor {
     this.history.reset(dance.editing.edits);
     this.selected = null;
     this.alternatives = null;
-    if (dance.editing.editsError) this.host.showError(dance.editing.editsError);
+    const error = dance.editing.editsError ?? this.linkError;
+    this.linkError = null;
+    if (error) this.host.showError(error);
     // Only a changed address is written: a new URL makes the browser ask for the page icon.
     if (new URLSearchParams(location.search).get('edits') !== this.urlValue) this.host.editsChanged();
     this.refresh();
@@ -328,10 +341,4 @@ export class BeatEditor {
       selected: this.selected,
     } : null);
   }
-}
-
-/** A link's `edits=` value as raw edits for the worker to check, or undefined when absent or malformed. */
-export function pendingFromUrl(value: string | null | undefined): unknown {
-  if (!value) return undefined;
-  return editsFromUrl(value) ?? undefined;
 }
