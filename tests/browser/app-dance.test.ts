@@ -123,7 +123,7 @@ describe('a song of the user\'s own, start to finish', () => {
     const { page } = session;
     const unnamed = (await interactiveNames(page)).filter((c) => c.name === '');
     expect(unnamed).toEqual([]);
-    const wanted = ['help-button', 'play-button', 'timeline', 'change-song', 'new-dance', 'copy-link', 'character', 'pick-rig', 'camera', 'video-length', 'export-bvh', 'export-glb', 'export-json', 'export-keypoints', 'export-video'];
+    const wanted = ['help-button', 'play-button', 'timeline', 'change-song', 'new-dance', 'copy-link', 'beat-prev', 'beat-next', 'character', 'pick-rig', 'camera', 'video-length', 'export-bvh', 'export-glb', 'export-json', 'export-keypoints', 'export-video'];
     await page.evaluate(() => (document.activeElement as HTMLElement | null)?.blur());
     const reached = new Set<string>();
     for (let i = 0; i < 40; i++) {

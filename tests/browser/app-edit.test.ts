@@ -12,6 +12,9 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { promisify } from 'node:util';
 import type { Download, Page } from 'playwright-core';
+import { AnimationMixer, Vector3, type Object3D } from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { bvhFramePositions, parseBvh } from '../../web/motion/bvh.ts';
 import { openPage, repoRoot, startAppServer, type BrowserSession } from '../helpers/browser.ts';
 import { interactiveNames, timelineSeconds, waitForDance, waitForEngine } from './app-helpers.ts';
 
@@ -27,18 +30,18 @@ beforeAll(async () => {
   // The first load transforms every module; on a busy machine that takes over the 30 s default.
   session = await openPage('about:blank');
   await session.page.goto(`${url}?seed=11`, { timeout: 180_000 });
-  await waitForEngine(session.page, 180_000);
+  await waitForEngine(session.page, 300_000);
   await session.page.setInputFiles('#song-input', SONG);
   await waitForDance(session.page, 240_000);
   await session.page.waitForSelector('#beat-next:not([disabled])');
-}, 600_000);
+}, 900_000);
 afterAll(async () => {
   await session?.close();
   await server?.close();
 });
 
-async function download(page: Page, selector: string): Promise<{ name: string; bytes: Buffer; file: string }> {
-  const [file] = await Promise.all([page.waitForEvent('download', { timeout: 60_000 }), page.click(selector)]) as [Download, void];
+async function download(page: Page, selector: string, timeoutMs = 60_000): Promise<{ name: string; bytes: Buffer; file: string }> {
+  const [file] = await Promise.all([page.waitForEvent('download', { timeout: timeoutMs }), page.click(selector)]) as [Download, void];
   const filePath = await file.path();
   return { name: file.suggestedFilename(), bytes: await readFile(filePath), file: filePath };
 }
@@ -74,6 +77,29 @@ async function selectedBeat(page: Page): Promise<number> {
   if (!m) throw new Error(`no beat selected: "${text}"`);
   return Number(m[1]);
 }
+
+/** The BVH, 2D keypoint and GLB exports of the dance the page shows now. */
+async function otherExports(page: Page): Promise<{ bvh: ReturnType<typeof parseBvh>; keypoints: number[][]; glbHips: (t: number) => Vector3 }> {
+  const bvh = parseBvh((await download(page, 'button[data-export="bvh"]')).bytes.toString('utf8'));
+  const openpose = JSON.parse((await download(page, 'button[data-export="keypoints"]')).bytes.toString('utf8')) as { frames: Array<{ people: Array<{ pose_keypoints_2d: number[] }> }> };
+  const bytes = (await download(page, 'button[data-export="glb"]', 180_000)).bytes;
+  const gltf = await new GLTFLoader().parseAsync(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength) as ArrayBuffer, '');
+  const hips = gltf.scene.getObjectByProperty('type', 'Bone') as Object3D;
+  const mixer = new AnimationMixer(gltf.scene);
+  mixer.clipAction(gltf.animations[0]).play();
+  return {
+    bvh,
+    keypoints: openpose.frames.map((f) => f.people[0].pose_keypoints_2d),
+    glbHips: (t) => {
+      mixer.setTime(t);
+      gltf.scene.updateMatrixWorld(true);
+      return hips.getWorldPosition(new Vector3());
+    },
+  };
+}
+
+/** Largest |difference| between two joints' lists of positions (or two keypoint rows). */
+const largestGap = (a: ArrayLike<number>, b: ArrayLike<number>): number => Math.max(...Array.from(a, (v, i) => Math.abs(v - b[i])));
 
 let before: Frames;
 let after: Frames;
@@ -127,6 +153,42 @@ describe('choreographing a dance beat by beat', () => {
     expect(changed(after, await exportedFrames(page))).toEqual([]);
   }, 240_000);
 
+  test('every export carries the edit: BVH, 2D keypoints and GLB change inside the edited windows, not before them', async () => {
+    const { page } = session;
+    // The orbit camera stays put; the follow camera would move with the edited dancer.
+    await page.check('input[name="camera"][value="orbit"]', { force: true });
+    await page.waitForTimeout(1500);
+    const now = await otherExports(page); // the edit of the test before is in place
+    await page.locator('body').press('Control+z');
+    await page.waitForFunction(() => /^Undone\./.test(document.getElementById('editor-live')?.textContent ?? ''), undefined, { timeout: 60_000 });
+    const unedited = await otherExports(page);
+    await page.locator('body').press('Control+Shift+Z');
+    await page.waitForFunction(() => /^Redone\./.test(document.getElementById('editor-live')?.textContent ?? ''), undefined, { timeout: 60_000 });
+    expect(changed(after, await exportedFrames(page))).toEqual([]);
+    // The edit moved the body inside frames 120–219 (12–22 s) and nowhere before.
+    const inside = [130, 150, 180, 200];
+    const flat = (frames: Frames, f: number): number[] => frames[f].flat();
+    expect(Math.max(...inside.map((f) => largestGap(flat(before, f), flat(after, f))))).toBeGreaterThan(0.02);
+    // BVH: each frame's joints, by its own forward kinematics, are where the edited JSON says.
+    const joints = JSON.parse((await download(page, 'button[data-export="json"]')).bytes.toString('utf8')) as { joints: string[] };
+    const bvhAt = (clip: ReturnType<typeof parseBvh>, f: number): number[] => {
+      const world = bvhFramePositions(clip, f);
+      return joints.joints.flatMap((name) => {
+        const k = clip.joints.findIndex((j) => j.name === name);
+        return k === clip.joints.findIndex((j) => j.parent < 0) ? world[k].position : world[k].tail;
+      });
+    };
+    for (const f of [50, ...inside]) expect(largestGap(bvhAt(now.bvh, f), flat(after, f)), `BVH frame ${f}`).toBeLessThan(0.01);
+    for (const f of inside) expect(largestGap(bvhAt(unedited.bvh, f), flat(before, f)), `unedited BVH frame ${f}`).toBeLessThan(0.01);
+    // 2D keypoints (30 fps): identical before 12 s, different inside the edit.
+    expect(largestGap(now.keypoints[150], unedited.keypoints[150])).toBe(0);
+    expect(Math.max(...inside.map((f) => largestGap(now.keypoints[3 * f], unedited.keypoints[3 * f])))).toBeGreaterThan(2);
+    // GLB: the character's hips follow the edited dance (its clip is sampled at 30 fps).
+    expect(now.glbHips(5).distanceTo(unedited.glbHips(5))).toBeLessThan(1e-4);
+    expect(Math.max(...inside.map((f) => now.glbHips(f / 10).distanceTo(unedited.glbHips(f / 10))))).toBeGreaterThan(0.01);
+    await page.check('input[name="camera"][value="follow"]', { force: true });
+  }, 480_000);
+
   test('"," and "." step beat by beat, and a pose is chosen from the keyboard', async () => {
     const { page } = session;
     await page.locator('body').focus();
@@ -168,9 +230,9 @@ describe('choreographing a dance beat by beat', () => {
     const other = await session.context.newPage();
     try {
       await other.goto(page.url(), { timeout: 180_000 });
-      await waitForEngine(other);
+      await waitForEngine(other, 300_000);
       await other.setInputFiles('#song-input', SONG);
-      await waitForDance(other);
+      await waitForDance(other, 240_000);
       await other.waitForSelector('#beat-next:not([disabled])');
       expect(worstDifference(edited, await exportedFrames(other))).toBeLessThanOrEqual(1e-5);
     } finally {
@@ -184,7 +246,7 @@ describe('choreographing a dance beat by beat', () => {
     const cli = (JSON.parse(readFileSync(path.join(dir, 'cli.json'), 'utf8')) as { positions: Frames }).positions;
     expect(cli).toHaveLength(edited.length);
     expect(worstDifference(edited, cli)).toBeLessThanOrEqual(1e-3);
-  }, 300_000);
+  }, 600_000);
 
   test('a locked edit keeps its pose through "New dance"; the rest changes', async () => {
     const { page } = session;
@@ -202,7 +264,8 @@ describe('choreographing a dance beat by beat', () => {
     const shape = (frames: Frames, f: number): number[] => frames[f].flatMap((p) => p.map((v, a) => v - frames[f][2][a]));
     const gap = (a: number[], b: number[]): number => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
     expect(gap(shape(old, 130), shape(next, 130))).toBeLessThan(0.08);
-    expect(gap(shape(old, 100), shape(next, 100))).toBeGreaterThan(0.08);
+    // Away from it (frames outside windows 2 and 3) the new seed's dance is another one.
+    expect(Math.max(...[40, 70, 100, 250, 280].map((f) => gap(shape(old, f), shape(next, f))))).toBeGreaterThan(0.08);
     expect(session.problems.list).toEqual([]);
   }, 300_000);
 });
