@@ -2,8 +2,8 @@
 // progress and cancellable; playback follows the audio clock; the seed lives in the URL.
 // It composes the services (services.ts) and the page's static elements (index.html).
 import type { DanceMotion } from '../motion/types.ts';
-import { SongPlayer } from '../playback/song-player.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
+import { BeatEditor } from './beat-editor.ts';
 import { installPageDrop } from './drop.ts';
 import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
@@ -14,6 +14,7 @@ import { installShortcuts } from './shortcuts.ts';
 import { startEngine } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
 import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
+import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { computePeaks, mixToMono } from './waveform.ts';
 
@@ -52,6 +53,7 @@ export class App {
   private readonly timeline: Timeline;
   private readonly exports: ExportPanel;
   private readonly view: ViewPanel;
+  private readonly editor: BeatEditor;
   private readonly playButton = byId('play-button', HTMLButtonElement);
   private readonly clockLabel = byId('clock', HTMLSpanElement);
   private readonly newDanceButton = byId('new-dance', HTMLButtonElement);
@@ -61,10 +63,11 @@ export class App {
   private readonly songInput = byId('song-input', HTMLInputElement);
   private readonly helpDialog = byId('help-dialog', HTMLDialogElement);
   private song: SongState | null = null;
-  private audioContext: AudioContext | null = null;
-  private player: SongPlayer | null = null;
-  /** Song time while no player exists yet (before the first Play). */
-  private pausedTimeSeconds = 0;
+  private readonly transport = new Transport(this.playButton, {
+    buffer: () => this.song?.buffer ?? null,
+    invalidate: () => { this.needsRender = true; },
+    showError: (message) => this.alert.show(message),
+  });
   private seed: number;
   private needsRender = true;
   private recording = false;
@@ -77,6 +80,17 @@ export class App {
     this.seed = share.seed ?? randomSeed();
     this.timeline = new Timeline((t) => this.seek(t));
     byId('timeline-slot', HTMLDivElement).append(this.timeline.element);
+    this.editor = new BeatEditor({
+      stage: services.stage,
+      timeline: this.timeline,
+      pause: () => this.pause(),
+      seek: (t) => this.seek(t),
+      timeSeconds: () => this.timeSeconds,
+      motionChanged: () => { this.services.stage.setMotion(this.song?.motion ?? null); this.needsRender = true; },
+      editsChanged: () => this.updateUrl(),
+      showError: (message) => this.alert.show(message),
+    });
+    this.editor.setPendingFromUrl(share.edits);
     byId('viewport', HTMLDivElement).append(services.stage.canvas);
     this.exports = new ExportPanel({
       stage: services.stage,
@@ -141,6 +155,8 @@ export class App {
   async newDance(seed: number = randomSeed()): Promise<void> {
     const song = this.song;
     if (!song?.analysis) return;
+    // Locked edits go on into the new dance as the poses they hold (read before the abort frees them).
+    this.editor.setPending(await this.editor.lockedForNewDance());
     song.dance?.abort();
     this.seed = seed;
     this.showSeed();
@@ -162,7 +178,8 @@ export class App {
     song.controller.abort();
     song.dance?.abort();
     this.song = null;
-    this.disposePlayer();
+    this.editor.detach();
+    this.transport.reset();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
     this.progress.hide();
@@ -178,45 +195,28 @@ export class App {
 
   async togglePlay(): Promise<void> {
     if (!this.song?.motion || !this.song.buffer) return;
-    if (this.player?.playing) {
-      this.pause();
-      return;
-    }
-    const player = this.ensurePlayer();
-    if (!player) return;
-    try {
-      await player.play();
-    } catch (error) {
-      this.alert.show(`The browser would not play the song (${describeError(error)}). Click Play again.`);
-    }
-    this.showPlaying();
+    await this.transport.toggle();
   }
 
   pause(): void {
-    this.player?.pause();
-    this.showPlaying();
-    this.needsRender = true;
+    this.transport.pause();
   }
 
   seek(timeSeconds: number): void {
-    const duration = this.song?.buffer?.duration ?? 0;
-    if (duration <= 0) return;
-    const t = Math.min(duration, Math.max(0, timeSeconds));
-    if (this.player) this.player.seek(t);
-    else this.pausedTimeSeconds = t;
-    this.needsRender = true;
+    this.transport.seek(timeSeconds);
   }
 
   get timeSeconds(): number {
-    return this.player ? this.player.clock.timeSeconds : this.pausedTimeSeconds;
+    return this.transport.timeSeconds;
   }
 
   dispose(): void {
     this.cancel(false);
     cancelAnimationFrame(this.frameRequest);
+    this.editor.dispose();
     for (const cleanup of this.cleanups) cleanup();
     this.timeline.dispose();
-    void this.audioContext?.close();
+    this.transport.dispose();
     this.services.stage.dispose();
     this.services.generator.dispose();
     this.services.analyzer.dispose();
@@ -230,15 +230,16 @@ export class App {
     // Either a new song (song.controller) or a new dance (dance) stops this generation.
     const signal = AbortSignal.any([song.controller.signal, dance.signal]);
     this.exports.setAvailable(false);
+    this.editor.detach();
     this.progress.update('generating', 0);
     const seed = this.seed;
-    const { motion, finished } = await this.services.generator.start(analysis, seed, signal, (p) => {
+    const { motion, finished, editing } = await this.services.generator.start(analysis, seed, signal, (p) => {
       if (signal.aborted) return;
       const fraction = p.windowCount > 0 ? p.windowsDone / p.windowCount : 0;
       this.progress.update('generating', fraction);
       if (song.motion) this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
       this.needsRender = true;
-    });
+    }, { edits: this.editor.takePending(), editable: true });
     signal.throwIfAborted();
     song.motion = motion;
     this.services.stage.setMotion(motion);
@@ -254,6 +255,7 @@ export class App {
     this.needsRender = true;
     this.progress.hide();
     this.exports.setAvailable(true);
+    this.editor.attach({ motion, editing, seed, songName: song.name });
     this.exports.announce(`Dance ready: seed ${seed}. Press Play, or export it below.`);
   }
 
@@ -275,28 +277,11 @@ export class App {
     return response.arrayBuffer();
   }
 
-  private ensurePlayer(): SongPlayer | null {
-    const buffer = this.song?.buffer;
-    if (!buffer) return null;
-    if (!this.player) {
-      this.audioContext ??= new AudioContext();
-      this.player = new SongPlayer(this.audioContext, buffer);
-      this.player.seek(this.pausedTimeSeconds);
-    }
-    return this.player;
-  }
-
-  private disposePlayer(): void {
-    this.player?.dispose();
-    this.player = null;
-    this.pausedTimeSeconds = 0;
-    this.showPlaying();
-  }
-
   private resetView(name: string): void {
-    this.disposePlayer();
+    this.transport.reset();
     this.services.stage.setMotion(null);
     this.timeline.setData(null);
+    this.editor.detach();
     this.exports.setAvailable(false);
     this.exports.announce('');
     this.setPlayable(false);
@@ -313,12 +298,6 @@ export class App {
     this.copyLinkButton.disabled = !playable;
   }
 
-  private showPlaying(): void {
-    const playing = this.player?.playing ?? false;
-    this.playButton.setAttribute('aria-pressed', String(playing));
-    this.playButton.setAttribute('aria-label', playing ? 'Pause' : 'Play');
-  }
-
   private showFacts(durationSeconds: number | null, analysis: SongAnalysis | null): void {
     byId('fact-duration', HTMLElement).textContent = durationSeconds === null ? '–' : formatClock(durationSeconds);
     byId('fact-tempo', HTMLElement).textContent = analysis && analysis.tempoBpm > 0 ? `${Math.round(analysis.tempoBpm)} BPM` : '–';
@@ -330,7 +309,7 @@ export class App {
   }
 
   private updateUrl(): void {
-    const search = writeShareState(location.search, { seed: this.seed, demoSong: this.song?.isDemo ?? false });
+    const search = writeShareState(location.search, { seed: this.seed, demoSong: this.song?.isDemo ?? false, edits: this.editor.urlValue });
     history.replaceState(history.state, '', `${location.pathname}${search}${location.hash}`);
   }
 
@@ -343,7 +322,7 @@ export class App {
   private readonly frame = (): void => {
     this.frameRequest = requestAnimationFrame(this.frame);
     if (this.recording) return;
-    const playing = this.player?.playing ?? false;
+    const playing = this.transport.playing;
     const t = this.timeSeconds;
     const motion = this.song?.motion;
     if (playing || this.needsRender) {
@@ -358,7 +337,7 @@ export class App {
       this.lastClockText = text;
       this.clockLabel.textContent = text;
     }
-    if (!playing && this.playButton.getAttribute('aria-pressed') === 'true') this.showPlaying();
+    this.transport.followEnd();
   };
 
   private wireControls(): void {
