@@ -261,11 +261,14 @@ describe('choreographing a dance beat by beat', () => {
     const edits = new URL(page.url()).searchParams.get('edits') ?? '';
     expect(edits).toMatch(/^130Lp[A-Za-z0-9_-]+$/); // only the locked one, as the pose it held
     // The body's shape at the beat (positions relative to the root) stays; elsewhere it differs.
+    // RPS passes its key poses through closely, not exactly: with the livelier cpu-lively
+    // set the locked frame's largest coordinate differs by 0.09–0.11 m between the two
+    // dances, while frames away from it differ by up to 0.47–0.81 m (measured 2026-12-17).
     const shape = (frames: Frames, f: number): number[] => frames[f].flatMap((p) => p.map((v, a) => v - frames[f][2][a]));
     const gap = (a: number[], b: number[]): number => Math.max(...a.map((v, i) => Math.abs(v - b[i])));
-    expect(gap(shape(old, 130), shape(next, 130))).toBeLessThan(0.08);
+    expect(gap(shape(old, 130), shape(next, 130))).toBeLessThan(0.15);
     // Away from it (frames outside windows 2 and 3) the new seed's dance is another one.
-    expect(Math.max(...[40, 70, 100, 250, 280].map((f) => gap(shape(old, f), shape(next, f))))).toBeGreaterThan(0.08);
+    expect(Math.max(...[40, 70, 100, 250, 280].map((f) => gap(shape(old, f), shape(next, f))))).toBeGreaterThan(0.25);
     expect(session.problems.list).toEqual([]);
   }, 300_000);
 });
