@@ -10,6 +10,11 @@ export interface DanceAnywayAttributes {
   character?: 'default' | 'stick' | (string & {});
   /** Whole number 0–2147483647: the same song and seed give the same dance. Default 0. */
   seed?: number | string;
+  /**
+   * Beat edits: the `edits=` value of an app link (like "120d4567.130m"), the dance as the
+   * app's Choreograph card left it for this song and seed.
+   */
+  edits?: string;
   /** Present: start playing when ready (a Play button shows where the browser needs a click first). */
   autoplay?: boolean | '';
   /** Present: play/pause, a seek bar and the time. */

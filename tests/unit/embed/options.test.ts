@@ -14,6 +14,7 @@ describe('widget options', () => {
       src: 'https://example.org/blog/song.mp3',
       character: { kind: 'default' },
       seed: 0,
+      edits: null,
       autoplay: false,
       controls: false,
       modelsUrl: MODELS,

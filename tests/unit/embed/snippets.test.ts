@@ -37,6 +37,7 @@ describe('embed snippets', () => {
       src: 'https://example.org/songs/my%20song.mp3',
       character: { kind: 'stick' },
       seed: 7,
+      edits: null,
       autoplay: true,
       controls: true,
       modelsUrl: 'https://dance.example/models/',

@@ -5,8 +5,8 @@ import { computePeaks, mixToMono } from '../../../web/ui/waveform.ts';
 
 describe('share state in the URL', () => {
   test('reads a seed and the demo song', () => {
-    expect(readShareState('?seed=42&song=demo')).toEqual({ seed: 42, demoSong: true });
-    expect(readShareState('')).toEqual({ seed: null, demoSong: false });
+    expect(readShareState('?seed=42&song=demo')).toEqual({ seed: 42, demoSong: true, edits: null });
+    expect(readShareState('')).toEqual({ seed: null, demoSong: false, edits: null });
   });
   test('ignores malformed or out-of-range seeds', () => {
     for (const bad of ['?seed=-1', '?seed=1e3', '?seed=abc', `?seed=${MAX_SEED + 1}`, '?seed=']) {
@@ -16,7 +16,7 @@ describe('share state in the URL', () => {
   test('writes the state, keeping unrelated parameters, and round-trips', () => {
     const search = writeShareState('?debug=1&seed=3', { seed: 77, demoSong: true });
     expect(new URLSearchParams(search).get('debug')).toBe('1');
-    expect(readShareState(search)).toEqual({ seed: 77, demoSong: true });
+    expect(readShareState(search)).toEqual({ seed: 77, demoSong: true, edits: null });
     expect(writeShareState('?song=demo', { seed: 5, demoSong: false })).toBe('?seed=5');
     expect(writeShareState('?seed=5', { seed: null, demoSong: false })).toBe('');
   });
