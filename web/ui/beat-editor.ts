@@ -326,7 +326,10 @@ export class BeatEditor {
     this.prevButton.disabled = !dance || this.beats.length === 0 || this.selected === 0;
     this.nextButton.disabled = !dance || this.beats.length === 0 || this.selected === this.beats.length - 1;
     this.lockBox.disabled = !edit || this.busy;
-    this.lockBox.checked = edit?.locked ?? false;
+    // While an edit is being applied the box keeps what the user just clicked (setting it
+    // back to the old state until the engine answers made it flicker, and a quick second
+    // look saw the click undone); once applied it shows the edit's state.
+    if (!this.busy) this.lockBox.checked = edit?.locked ?? false;
     this.undoButton.disabled = !dance || !this.history.canUndo || this.busy;
     this.redoButton.disabled = !dance || !this.history.canRedo || this.busy;
     this.saveButton.disabled = !dance || this.history.edits.length === 0;
