@@ -13,7 +13,8 @@ from danceanyway.train import loop
 from danceanyway.train.__main__ import main as train_main
 from danceanyway.train.configs import AblationConfig, tiny
 from danceanyway.train.data import Windows, load_dataset, sparse_poses
-from danceanyway.train.stages import BpsStage
+from danceanyway.train import losses as L
+from danceanyway.train.stages import STAGE_TYPES, BpsStage
 from danceanyway.train.synthetic import write_synthetic_dataset
 
 torch.set_num_threads(1)
@@ -137,6 +138,37 @@ def test_bps_trained_through_the_best_of_several_noise_draws(dataset_root: Path,
     cfg.loss.bps_draw_select, cfg.loss.bps_draws = "world", 0
     with pytest.raises(ValueError, match="at least 1"):
         loop.train_stage("bps", cfg, load_dataset(dataset_root), "none", tmp_path, max_steps=1, progress_bar=False)
+
+
+def test_rps_trained_through_the_best_of_several_noise_draws(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.rps_draws=3: the run keeps the setting and its generator loss falls; the
+    best draw's loss is at most the one-draw loss of the same step's batch."""
+    train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "rdraws", "--set", "loss.rps_draws=3", "--set", "loss.moment_weight=0.2",
+                "--set", "loss.moment_segment=10", "--epochs", "10", "--no-progress"])
+    ckpt = loop.load_checkpoint(tmp_path / "rdraws" / "rps" / "ckpt.pt")
+    assert ckpt["config"].loss.rps_draws == 3 and ckpt["progress"].done
+    rows = _rows(tmp_path / "rdraws" / "rps" / "train_losses.csv")
+    first = sum(float(r["rec"]) for r in rows[:5]) / 5
+    last = sum(float(r["rec"]) for r in rows[-5:]) / 5
+    assert last < 0.8 * first and all(np.isfinite(float(r["moment"])) for r in rows), (first, last)
+    # The stage's best-of-draws loss on one batch: the pick is the closest draw, so with the
+    # relax weight 0 it equals the minimum over draws, below their mean.
+    data = load_dataset(dataset_root)
+    stage = STAGE_TYPES["rps"](ckpt["config"], data)
+    stage.run = dict(stage.models)
+    w = data.train.take(list(range(4)), torch.device("cpu"))
+    drawn = w.repeat(3)
+    assert drawn.poses.shape[0] == 12 and torch.equal(drawn.poses[4:8], w.poses)
+    torch.manual_seed(0)
+    pred, _ = stage._generate(drawn)
+    per = stage._weighted(stage._generator_terms(pred, drawn, per_sample=True)).reshape(3, 4)
+    assert torch.isclose(L.best_of_draws(per, 0.0), per.min(dim=0).values.mean())
+    assert per.min(dim=0).values.mean() < per.mean()
+    cfg = tiny()
+    cfg.loss.rps_draws = 0
+    with pytest.raises(ValueError, match="at least 1"):
+        loop.train_stage("rps", cfg, data, "none", tmp_path, max_steps=1, progress_bar=False)
 
 
 def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:

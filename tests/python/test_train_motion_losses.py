@@ -132,3 +132,16 @@ def test_beat_change_loss_sees_beat_poses_that_barely_change():
     real = torch.cat([mask, torch.zeros_like(mask)], dim=1)
     assert M.beat_change_loss(padded, torch.cat([beats, beats], dim=1), real, kin) < 1e-6
     assert M.beat_change_loss(dull, beats, mask, kin, per_sample=True).shape == (1,)
+
+
+def test_moment_loss_per_window_for_best_of_draws():
+    """per_sample gives each window its own moment gap (what RPS's best-of-draws picks by):
+    the still window scores worse than the late one, and their mean is the batch's figure."""
+    kin = M.Kinematics(SKELETON)
+    long, _ = _dance(80)
+    target, late = long[:, :70], long[:, 3:73]
+    still = torch.nn.functional.normalize(target.mean(dim=1, keepdim=True), dim=-1).expand_as(target)
+    pred, tgt = torch.cat([still, late]), torch.cat([target, target])
+    per = M.moment_loss(pred, tgt, kin, segment=10, per_sample=True)
+    assert per.shape == (2,) and per[0] > 3 * per[1]
+    assert torch.isclose(per.mean(), M.moment_loss(pred, tgt, kin, segment=10))

@@ -55,6 +55,10 @@ class LossConfig:
     # beat pose (and its target) is turned to face +x, so that the body's configuration,
     # not its facing, decides which draw trains.
     bps_draw_select: str = "world"
+    # RPS: noise draws per window and step, the same relaxed best-of-draws as BPS's over the
+    # per-window generator loss (reconstruction + position terms); 1 = the paper's one draw.
+    rps_draws: int = 1
+    rps_draw_relax: float = 0.05
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's

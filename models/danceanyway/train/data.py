@@ -30,6 +30,11 @@ class Windows:
         idx = torch.as_tensor(index, dtype=torch.int64)
         return Windows(*(getattr(self, f)[idx].to(device) for f in self.__dataclass_fields__))
 
+    def repeat(self, draws: int) -> "Windows":
+        """Every window `draws` times, draw-major ([w₀…w_B, w₀…w_B, …]), for best-of-draws losses."""
+        return Windows(*(getattr(self, f).repeat((draws,) + (1,) * (getattr(self, f).dim() - 1))
+                         for f in self.__dataclass_fields__))
+
     @staticmethod
     def from_arrays(arrays: dict[str, np.ndarray]) -> "Windows":
         return Windows(

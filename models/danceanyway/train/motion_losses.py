@@ -91,13 +91,15 @@ def _moments(positions: torch.Tensor, segment: int = 0) -> tuple[torch.Tensor, t
     return speed, _segments(acc.norm(dim=-1), segment).mean(2)
 
 
-def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics, segment: int = 0) -> torch.Tensor:
+def moment_loss(pred: torch.Tensor, target: torch.Tensor, kin: Kinematics, segment: int = 0,
+                per_sample: bool = False) -> torch.Tensor:
     """|RMS speed − target's| + |mean |acc| − target's|, per joint and window (segment 0)
     or per stretch of `segment` frames, in units of a typical joint speed; poses
-    (B, T, bones, 3)."""
+    (B, T, bones, 3); scalar or (B,)."""
     sp, ap = _moments(kin.positions(pred), segment)
     st, at = _moments(kin.positions(target), segment)
-    return ((sp - st).abs() + (ap - at).abs()).mean() / MOMENT_SCALE_M_PER_FRAME
+    gap = ((sp - st).abs() + (ap - at).abs()) / MOMENT_SCALE_M_PER_FRAME  # (B, S, J)
+    return gap.mean(dim=(1, 2)) if per_sample else gap.mean()
 
 
 def _beat_changes(positions: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:

@@ -167,34 +167,64 @@ class RpsStage(Stage):
         every = torch.ones(pred.shape[:2], device=pred.device)
         return L.reconstruction_loss(pred, w.poses, every, self.legs, self.cfg.loss.leg_weight)
 
+    def _draws(self) -> int:
+        draws = getattr(self.cfg.loss, "rps_draws", 1)  # older pickled configs: one draw
+        if draws < 1:
+            raise ValueError(f"loss.rps_draws {draws}: should be at least 1")
+        return draws
+
+    def _generator_terms(self, pred: torch.Tensor, w: Windows, per_sample: bool) -> dict[str, torch.Tensor]:
+        """The weighted per-frame terms: reconstruction and, where switched on, the FK
+        position and moment terms; each a scalar or (B,) per window."""
+        lc = self.cfg.loss
+        every = torch.ones(pred.shape[:2], device=pred.device)
+        terms = {"rec": L.reconstruction_loss(pred, w.poses, every, self.legs, lc.leg_weight, per_sample)}
+        if self._weight("fk_weight"):
+            terms["fk"] = M.fk_position_loss(pred, w.poses, every, self.kin, per_sample)
+        if self._weight("moment_weight"):
+            terms["moment"] = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "moment_segment", 0)), per_sample)
+        return terms
+
+    def _weighted(self, terms: dict[str, torch.Tensor]) -> torch.Tensor:
+        weights = {"rec": self.cfg.loss.rec_weight, "fk": self._weight("fk_weight"),
+                   "moment": self._weight("moment_weight")}
+        total = weights["rec"] * terms["rec"]
+        for name in ("fk", "moment"):
+            if name in terms:
+                total = total + weights[name] * terms[name]
+        return total
+
     def train_step(self, w: Windows, step: int) -> dict[str, float]:
         lc, ab = self.cfg.loss, self.cfg.ablation
         adversarial = self.epoch < self.optim_cfg.epochs - getattr(lc, "adv_off_epochs", 0)
-        pred, z = self._generate(w)
-        rec = self._rec(pred, w)
-        total = lc.rec_weight * rec
-        out = {"rec": rec.item(), "adv": float("nan")}
-        if self._weight("fk_weight"):
-            fk = M.fk_position_loss(pred, w.poses, torch.ones(pred.shape[:2], device=pred.device), self.kin)
-            total = total + self._weight("fk_weight") * fk
-            out["fk"] = fk.item()
-        if self._weight("moment_weight"):
-            moment = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "moment_segment", 0)))
-            total = total + self._weight("moment_weight") * moment
-            out["moment"] = moment.item()
+        draws = self._draws()
+        # draws > 1: every window under several noise draws, trained through the closest
+        # (losses.best_of_draws), so that RPS's noise picks one committed motion instead of
+        # the average of the motions that fit the key poses.
+        drawn = w.repeat(draws) if draws > 1 else w
+        pred, z = self._generate(drawn)
+        terms = self._generator_terms(pred, drawn, per_sample=draws > 1)
+        if draws > 1:
+            per_draw = self._weighted(terms).reshape(draws, len(w))
+            total = L.best_of_draws(per_draw, getattr(lc, "rps_draw_relax", 0.05))
+            terms = {k: v.reshape(draws, len(w)).min(dim=0).values.mean() for k, v in terms.items()}
+        else:
+            total = self._weighted(terms)
+        out = {"rec": terms.pop("rec").item(), "adv": float("nan")}  # the CSV's column order
+        out.update({name: value.item() for name, value in terms.items()})
         if adversarial:
             adv = L.generator_adv_loss(self.run["disc"](pred))
             total = total + lc.adv_weight * adv
             out["adv"] = adv.item()
         if ab.use_rtc:
-            rtc, _, _ = L.rtc_loss(z, w.poses, lc.rtc_segment, lc.rtc_stride, None, ab.randomized_rtc)
+            rtc, _, _ = L.rtc_loss(z, drawn.poses, lc.rtc_segment, lc.rtc_stride, None, ab.randomized_rtc)
             total = total + lc.rtc_weight * rtc
             out["rtc"] = rtc.item()
         _update(total, self.gen, self.optimizers["rps"], self.optim_cfg.grad_clip)
         out["g_total"] = total.item()
         if adversarial and step % lc.disc_every == 0:
             # Real and fake in one forward pass: one DDP forward per backward.
-            logits = self.run["disc"](torch.cat([w.poses, pred.detach()]))
+            logits = self.run["disc"](torch.cat([w.poses, pred[:len(w)].detach()]))  # one draw per window
             d_loss = L.discriminator_loss(logits[:len(w)], logits[len(w):])
             _update(d_loss, self.disc, self.optimizers["disc"], self.optim_cfg.grad_clip)
             self.last_d_loss = d_loss.item()
