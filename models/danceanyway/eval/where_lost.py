@@ -1,0 +1,168 @@
+"""Where the motion's speed is lost between the data and the shipped dance (issue 16).
+
+Each row is a ratio of root-relative mean joint speed (or root speed), generated over the
+data's, on the same windows or songs; the frames a network is given (seed frames) are
+left out, so only what it made is measured.
+
+From the training checkpoints (`~/.cache/danceanyway/runs/<run>/<stage>/ckpt.pt`), on the
+val windows of the dataset build:
+- BPS: the mean beat-to-beat joint change of its beat poses over the data's;
+- RPS given the true beat poses, and given BPS's: joint speed over the data's (legs too);
+- the trajectory network given the true poses: root speed and window travel over the data's.
+From the exported models (what the app runs), per song of a split:
+- every window seeded with the data's own 20 frames before it (no error carried from
+  window to window) against the free whole-song generation: if the two agree, the loss is
+  in the networks, not in the long-song chaining.
+
+    python -m danceanyway.eval.where_lost --split val --out models/eval/where_lost.json
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..data.skeleton import ROOT_JOINT
+from .features import world_positions
+from .generate import DanceModel, GenerationConfig, beats_in_window
+from .noise import GaussianNoise
+from .sequences import open_dataset
+
+LEG_JOINTS = tuple(f"{side}_{part}" for side in ("left", "right") for part in ("knee", "ankle"))
+
+
+def joint_speed(positions: np.ndarray) -> np.ndarray:
+    """(T, J, 3) → (T−1,) root-relative mean joint speed per step, m/frame (the root left out)."""
+    rel = positions - positions[:, ROOT_JOINT:ROOT_JOINT + 1]
+    step = np.linalg.norm(np.diff(rel, axis=0), axis=-1)
+    return np.delete(step, ROOT_JOINT, axis=1).mean(axis=1)
+
+
+def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str, data_root: Path | None,
+                      windows: int = 320, seed: int = 0) -> dict:
+    """The three networks of the runs on the first `windows` val windows (torch, one draw)."""
+    import dataclasses
+
+    import torch
+
+    from ..nets import BeatPoseSynthesis, RepletionGenerator, TrajectoryPredictor
+    from ..train import motion_losses as M
+    from ..train.data import beat_mask, beat_targets, load_dataset, sparse_poses
+    from ..train.loop import load_checkpoint
+
+    torch.manual_seed(seed)
+    data = load_dataset(data_root)
+    kin = M.Kinematics(data.skeleton)
+    cb = load_checkpoint(runs_dir / bps_run / "bps" / "ckpt.pt")
+    cr = load_checkpoint(runs_dir / rps_run / "rps" / "ckpt.pt")
+    ct = load_checkpoint(runs_dir / traj_run / "traj" / "ckpt.pt")
+    bps = BeatPoseSynthesis(data.skeleton, cb["config"].bps)
+    bps.load_state_dict(cb["models"]["bps"])
+    rps = RepletionGenerator(data.skeleton, cr["config"].rps)
+    rps.load_state_dict(cr["models"]["rps"])
+    traj_cfg = ct["config"].traj
+    traj = TrajectoryPredictor(data.skeleton, dataclasses.replace(
+        traj_cfg, autoregressive=False, canonical_heading=getattr(traj_cfg, "canonical_heading", False)))
+    traj.set_stats(torch.from_numpy(data.disp_std))
+    traj.load_state_dict(ct["models"]["traj"])
+    for net in (bps, rps, traj):
+        net.eval()
+    s = cb["config"].bps.seed_frames
+    n = min(len(data.val), windows)
+    w = data.val.take(list(range(n)), torch.device("cpu"))
+    legs = [data.skeleton.joint(name) for name in LEG_JOINTS]
+
+    def speeds(poses: torch.Tensor) -> tuple[float, float]:  # all joints, legs; frames ≥ seed
+        step = (kin.positions(poses[:, s - 1:])[:, 1:] - kin.positions(poses[:, s - 1:])[:, :-1]).norm(dim=-1)
+        return step.mean().item(), step[..., legs].mean().item()
+
+    def beat_change(beat_poses: torch.Tensor, mask: torch.Tensor) -> float:
+        pos = kin.positions(beat_poses)
+        step = (pos[:, 1:] - pos[:, :-1]).norm(dim=-1).mean(-1)
+        pair = mask[:, 1:] * mask[:, :-1]
+        return ((step * pair).sum() / pair.sum()).item()
+
+    with torch.no_grad():
+        truth, truth_legs = speeds(w.poses)
+        x, m = sparse_poses(w, s, True)
+        mask = beat_mask(w)
+        bn = torch.randn(n, cb["config"].bps.max_beats, cb["config"].bps.noise_dim)
+        beat_poses = bps(w.audio, w.beat_frames, mask, w.poses[:, :s], mask * (w.beat_frames < s).float(), bn)
+        xb = x.clone()
+        rows = torch.arange(n)[:, None].expand_as(w.beat_frames)
+        real = (mask > 0) & (w.beat_frames >= s)
+        xb[rows[real], w.beat_frames[real]] = beat_poses[real]
+        out = {}
+        for name, given in (("rpsTrueBeats", x), ("rpsBpsBeats", xb)):
+            poses, _ = rps(w.audio, given, m, torch.randn(n, x.shape[1], cr["config"].rps.noise_dim))
+            speed, leg_speed = speeds(poses)
+            out[name] = {"jointSpeed": speed / truth, "legs": leg_speed / truth_legs}
+        gt_change, bps_change = beat_change(beat_targets(w), mask), beat_change(beat_poses, mask)
+        disp = traj(w.poses, None)
+        speed_ratio = (disp[:, 1:, [0, 2]].norm(dim=-1).mean() / w.root_disp[:, 1:, [0, 2]].norm(dim=-1).mean()).item()
+        travel_ratio = (disp[:, 1:, [0, 2]].sum(1).norm(dim=-1).mean()
+                        / w.root_disp[:, 1:, [0, 2]].sum(1).norm(dim=-1).mean()).item()
+    return {"runs": {"bps": bps_run, "rps": rps_run, "traj": traj_run}, "windows": n,
+            "bpsBeatChange": {"truthM": gt_change, "bpsM": bps_change, "ratio": bps_change / gt_change},
+            **out, "trajFromTruePoses": {"rootSpeed": speed_ratio, "travel": travel_ratio}}
+
+
+def song_report(model: DanceModel, sequences: list, noise_seed: int = 0) -> dict:
+    """Per song: joint speed of GT-seeded windows and of the free whole-song dance over the
+    data's, on the frames each window makes (20–69 of every window starting at 50k)."""
+    songs, pooled = {}, {"truth": [], "seeded": [], "free": []}
+    zero = np.zeros((model.window, 3))
+    for sq in sequences:
+        frames = sq.frames
+        truth = joint_speed(world_positions(sq.poses.astype(np.float32), np.zeros((frames, 3)), model.bone_lengths_m))
+        free_poses = model.generate(sq.audio, sq.beat_frames, noise_seed).poses
+        free = joint_speed(world_positions(free_poses, np.zeros((frames, 3)), model.bone_lengths_m))
+        noise, beats, s = GaussianNoise(noise_seed), np.unique(sq.beat_frames), model.seed_frames
+        rows = {"truth": [], "seeded": [], "free": []}
+        for start in range(0, frames - model.window + 1, model.hop):
+            out, _ = model._window(sq.audio[start:start + model.window],
+                                   beats_in_window(beats, start, model.window, model.max_beats),
+                                   sq.poses[start:start + s].astype(np.float32), noise, GenerationConfig())
+            rows["seeded"].append(joint_speed(world_positions(out, zero, model.bone_lengths_m))[s:].mean())
+            rows["truth"].append(truth[start + s:start + model.window - 1].mean())
+            rows["free"].append(free[start + s:start + model.window - 1].mean())
+        if not rows["truth"]:
+            continue
+        for key in pooled:
+            pooled[key] += rows[key]
+        t = float(np.mean(rows["truth"]))
+        songs[sq.name] = {"truthMps": t * 10, "gtSeeded": float(np.mean(rows["seeded"])) / t,
+                          "free": float(np.mean(rows["free"])) / t}
+    t = float(np.mean(pooled["truth"]))
+    return {"songs": songs, "all": {"gtSeeded": float(np.mean(pooled["seeded"])) / t,
+                                    "free": float(np.mean(pooled["free"])) / t}}
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--models", type=Path, default=Path("public/models"), help="exported models (spec.json)")
+    p.add_argument("--split", default="val", choices=("train", "val", "test"))
+    p.add_argument("--data", type=Path, default=None, help="dataset build (default: the latest)")
+    p.add_argument("--runs-dir", type=Path, default=Path.home() / ".cache/danceanyway/runs")
+    p.add_argument("--run", default=None, help="training run of all three stages (default: the models' own)")
+    p.add_argument("--rps-run", default=None)
+    p.add_argument("--out", type=Path, default=None)
+    args = p.parse_args(argv)
+    report: dict = {"models": str(args.models), "split": args.split}
+    model = DanceModel(args.models, threads=2)
+    report["songs"] = song_report(model, open_dataset(args.data).load_split(args.split))
+    run = args.run or model.spec.get("training", {}).get("config")  # train_all.sh: RUN defaults to CONFIG
+    if run and (args.runs_dir / run / "bps" / "ckpt.pt").is_file():
+        report["checkpoints"] = checkpoint_report(args.runs_dir, run, args.rps_run or run, run, args.data)
+    else:
+        report["checkpoints"] = None  # no training runs on this machine: run scripts/train_all.sh first
+    text = json.dumps(report, indent=1)
+    if args.out:
+        args.out.write_text(text + "\n")
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
