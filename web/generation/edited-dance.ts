@@ -39,6 +39,21 @@ export interface BeatAlternatives {
   readonly mirror: Float32Array;
 }
 
+/** BPS results kept for edits: the app asks for a beat's draws, then applies one of them. */
+const BPS_CACHE_ENTRIES = 256;
+
+interface CachedBeatPoses {
+  /** The seed poses BPS was given: an entry holds only while the window's seed is the same. */
+  readonly seed: Float32Array;
+  readonly poses: Float32Array;
+}
+
+const sameValues = (a: Float32Array, b: Float32Array): boolean => {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
+  return true;
+};
+
 interface Run {
   readonly from: number;
   readonly to: number;
@@ -54,6 +69,13 @@ export class EditableDance {
   private runs = new Map<string, Run>();
   private edits: DanceEdits = [];
   private readonly mirrorMap: Int32Array;
+  /**
+   * BPS's beat poses by window and noise ('own' or a draw seed), for the seed they were
+   * computed from (the unedited dance's own are in `base`). BPS is deterministic, so a hit
+   * gives exactly what running it again would: an edit after the alternatives were shown
+   * reruns BPS only where its seed changed.
+   */
+  private readonly bpsCache = new Map<string, CachedBeatPoses>();
   /** Beats whose pose an edit may replace: BPS tokens after the opening seed. */
   readonly editableBeatFrames: ReadonlySet<number>;
 
@@ -152,10 +174,10 @@ export class EditableDance {
     const k = ownerWindow(beatFrame, g);
     const token = this.runner.beats(k).indexOf(beatFrame - k * g.hopFrames);
     const start = this.startOf(k, (j) => this.stateOf(j));
-    const own = await this.runner.beatPoses(k, start.seedPoses, this.runner.noiseAt(this.noise[k]).bps);
+    const own = await this.ownBeatPoses(k, start.seedPoses);
     const pick = (poses: Float32Array): Float32Array => poses.slice(token * P, (token + 1) * P);
     const draws: Float32Array[] = [];
-    for (const d of drawSeeds) draws.push(pick(await this.runner.beatPoses(k, start.seedPoses, this.drawNoise(d))));
+    for (const d of drawSeeds) draws.push(pick(await this.drawBeatPoses(k, start.seedPoses, d)));
     const state = this.stateOf(k);
     const rel = beatFrame - k * g.hopFrames;
     return {
@@ -170,6 +192,32 @@ export class EditableDance {
 
   private drawNoise(drawSeed: number): Float32Array {
     return new GaussianNoise(drawSeed).fill(new Float32Array(this.runner.spec.maxBeats * this.runner.spec.noise.bps));
+  }
+
+  /** BPS on window k from `seedPoses` with the dance's own noise (cached; do not modify the result). */
+  private ownBeatPoses(k: number, seedPoses: Float32Array): Promise<Float32Array> {
+    const base = this.base[k];
+    if (base && sameValues(this.startOf(k, (j) => this.base[j]).seedPoses, seedPoses)) return Promise.resolve(base.beatPoses);
+    return this.cachedBeatPoses(`${k}:own`, seedPoses, () => this.runner.beatPoses(k, seedPoses, this.runner.noiseAt(this.noise[k]).bps));
+  }
+
+  /** BPS on window k from `seedPoses` with another noise draw (cached; do not modify the result). */
+  private drawBeatPoses(k: number, seedPoses: Float32Array, drawSeed: number): Promise<Float32Array> {
+    return this.cachedBeatPoses(`${k}:${drawSeed}`, seedPoses, () => this.runner.beatPoses(k, seedPoses, this.drawNoise(drawSeed)));
+  }
+
+  private async cachedBeatPoses(key: string, seedPoses: Float32Array, compute: () => Promise<Float32Array>): Promise<Float32Array> {
+    const hit = this.bpsCache.get(key);
+    if (hit && sameValues(hit.seed, seedPoses)) return hit.poses;
+    const poses = await compute();
+    this.remember(key, seedPoses, poses);
+    return poses;
+  }
+
+  private remember(key: string, seedPoses: Float32Array, poses: Float32Array): void {
+    this.bpsCache.delete(key);  // re-inserted last: the oldest entry goes first
+    if (this.bpsCache.size >= BPS_CACHE_ENTRIES) this.bpsCache.delete(this.bpsCache.keys().next().value as string);
+    this.bpsCache.set(key, { seed: seedPoses.slice(), poses });
   }
 
   private stateOf(k: number): WindowState {
@@ -231,8 +279,10 @@ export class EditableDance {
     for (let k = run.from; k <= run.to; k++) {
       const mine = this.edits.filter((e) => e.window === k);
       const hold = run.holdTail && k === run.to;
-      const { state } = await this.runner.run(k, this.startOf(k, (j) => this.stateOf(j)), this.runner.noiseAt(this.noise[k]), {
+      const start = this.startOf(k, (j) => this.stateOf(j));
+      const { state } = await this.runner.run(k, start, this.runner.noiseAt(this.noise[k]), {
         holdTail: hold ? this.base[k] : undefined,
+        ownBeatPoses: await this.ownBeatPoses(k, start.seedPoses),
         editBeats: mine.length === 0 ? undefined : async (beatPoses, beats, start) => {
           const own = beatPoses.slice();
           for (const e of mine) {
@@ -241,7 +291,7 @@ export class EditableDance {
             const c = e.choice;
             let pose: Float32Array;
             if (c === 'mirror') pose = mirrorPose(own.subarray(token * P, (token + 1) * P), { ...this.runner.spec, jointNames: this.runner.spec.joints }, this.mirrorMap);
-            else if ('drawSeed' in c) pose = (await this.runner.beatPoses(k, start.seedPoses, this.drawNoise(c.drawSeed))).subarray(token * P, (token + 1) * P);
+            else if ('drawSeed' in c) pose = (await this.drawBeatPoses(k, start.seedPoses, c.drawSeed)).subarray(token * P, (token + 1) * P);
             else {
               pose = dequantizePose(c.pose);
               normalizeBones(pose, own.subarray(token * P, (token + 1) * P));

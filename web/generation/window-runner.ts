@@ -22,6 +22,8 @@ export interface WindowState {
   readonly positions: Float32Array;
   /** (3) root at the window's last frame on the same footing: the next window continues it. */
   readonly lastRoot: Float32Array;
+  /** (K × bones × 3) BPS's own beat poses for this window's seed and noise, before any edit. */
+  readonly beatPoses: Float32Array;
 }
 
 /** Where a window starts: the seed poses it continues and the frame before its first. */
@@ -45,6 +47,11 @@ export interface RunOptions {
    * The next window's start is then exactly what it was, so it need not change.
    */
   readonly holdTail?: WindowState;
+  /**
+   * BPS's poses for this window's seed and noise, already computed (an edit's cache):
+   * used instead of running BPS again (it gives the same poses for the same inputs).
+   */
+  readonly ownBeatPoses?: Float32Array;
 }
 
 const smoothstep = (x: number): number => x * x * (3 - 2 * x);
@@ -128,7 +135,8 @@ export class WindowRunner {
     const P = this.boneCount * 3;
     const beats = this.beats(k);
     const t0 = performance.now();
-    const beatPoses = await this.beatPoses(k, start.seedPoses, noise.bps);
+    const beatPoses = options.ownBeatPoses ? options.ownBeatPoses.slice() : await this.beatPoses(k, start.seedPoses, noise.bps);
+    const ownBeatPoses = options.editBeats ? beatPoses.slice() : beatPoses;
     if (options.editBeats) await options.editBeats(beatPoses, beats, start);
     // beatPoses() filled the audio for window k; the edit's own BPS runs did the same.
     fillWindowAudio(this.features.motion, this.totalFrames, k * s.hopFrames, this.silence, this.g, this.audio);
@@ -164,7 +172,7 @@ export class WindowRunner {
     const positions = this.placeOnFloor(k, start, poses, root, rootDisp, kept);
     if (hold) this.meetHeldTail(positions, hold, first, holdFrom);
     return {
-      state: { poses, positions, lastRoot: hold ? hold.lastRoot : root.subarray((T - 1) * 3) },
+      state: { poses, positions, lastRoot: hold ? hold.lastRoot : root.subarray((T - 1) * 3), beatPoses: ownBeatPoses },
       timings: { bpsMs: t1 - t0, rpsMs: t2 - t1, trajMs: t3 - t2 },
     };
   }

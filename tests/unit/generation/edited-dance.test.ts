@@ -19,6 +19,7 @@ import { silenceFeatures } from '../../../web/generation/silence.ts';
 import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import type { DanceMotion } from '../../../web/motion/types.ts';
 import type { DanceJson } from '../../../web/motion/export-json.ts';
+import type { ModelSession } from '../../../web/generation/onnx.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { jointSpeeds } from './motion-stats.ts';
 
@@ -200,6 +201,37 @@ describe('beat edits on the shipped models', () => {
     await dance.setEdits([{ window: 1, beatFrame: beat, choice: { pose }, locked: true }]);
     expect(meanBoneAngle((await dance.alternatives(beat, [])).current, offered.mirror)).toBeLessThan(0.15);
     await dance.setEdits([]);
+  }, 120_000);
+
+  test('an edit after its alternatives were shown runs BPS only where the seed changed (the re-seeded window)', async () => {
+    const { dance, motion } = base;
+    const g = engine.spec;
+    const bps = (engine as unknown as { sessions: Record<'bps', ModelSession> }).sessions.bps;
+    const run = bps.run.bind(bps);
+    let calls = 0;
+    bps.run = (feeds) => {
+      calls++;
+      return run(feeds);
+    };
+    try {
+      const beat = [...dance.editableBeatFrames].find((f) => ownerWindow(f, g) === 4)!;
+      const seeds = [9001, 9002, 9003, 9004]; // draws no other test asked for
+      await dance.alternatives(beat, seeds);
+      expect(calls).toBe(4); // the four draws; the dance's own poses were kept from generating it
+      calls = 0;
+      await dance.setEdits([{ window: 4, beatFrame: beat, choice: { drawSeed: seeds[2] }, locked: false }]);
+      expect(calls).toBe(1); // window 5, re-seeded by the edit
+      const edited = motion.positions.slice();
+      // The cache changes nothing: the same edit on a dance that never showed alternatives.
+      const fresh = await openDance([{ window: 4, beatFrame: beat, choice: { drawSeed: seeds[2] }, locked: false }]);
+      expect(changedFrames(fresh.motion.positions, edited)).toEqual([]);
+      calls = 0;
+      await dance.setEdits([]);
+      expect(calls).toBe(0);
+      expect(changedFrames(baseline, motion.positions)).toEqual([]);
+    } finally {
+      bps.run = run;
+    }
   }, 120_000);
 
   test('npm run dance -- --edits reproduces the edited dance from the saved edits file', async () => {
