@@ -22,8 +22,12 @@ const SEED = 5;
 const BEAT_FRAME = 120;
 
 let run = 0;
-/** A different draw each run, so no run finds its result already made. */
-const nextEdits = (window: number): DanceEdits => [{ window, beatFrame: BEAT_FRAME, choice: { drawSeed: 1000 + run++ }, locked: false }];
+/**
+ * A different draw each run, so no run finds its edit already made. As in the app, the
+ * draw was offered first (the alternatives panel: `prepare`, untimed), then chosen (timed).
+ */
+const offeredDraw = (): number => 1000 + run;
+const chosenEdits = (window: number): DanceEdits => [{ window, beatFrame: BEAT_FRAME, choice: { drawSeed: 1000 + run++ }, locked: false }];
 
 interface NodeState {
   readonly engine: GenerationEngine;
@@ -67,8 +71,12 @@ async function browserDance(): Promise<BrowserState> {
   return { server, session };
 }
 
+async function browserOffer(s: BrowserState): Promise<void> {
+  await s.session.evaluate(`(async () => { await window.benchJob.alternatives(${BEAT_FRAME}, [${offeredDraw()}]); })()`, null);
+}
+
 async function browserEdit(s: BrowserState): Promise<number> {
-  const edits = JSON.stringify(nextEdits(ownerWindow(BEAT_FRAME, { windowFrames: 70, seedFrames: 20, hopFrames: 50, maxBeats: 20 })));
+  const edits = JSON.stringify(chosenEdits(ownerWindow(BEAT_FRAME, { windowFrames: 70, seedFrames: 20, hopFrames: 50, maxBeats: 20 })));
   return s.session.evaluate<number, null>(`(async () => (await window.benchJob.edit(${edits})).length)()`, null);
 }
 
@@ -104,7 +112,8 @@ export const cases = [
     iterations: 7,
     baseline: 'node wasm: one window of a fresh dance',
     setup: nodeDance,
-    run: (s) => s.dance.setEdits(nextEdits(ownerWindow(BEAT_FRAME, s.engine.spec))),
+    prepare: (s) => s.dance.alternatives(BEAT_FRAME, [offeredDraw()]),
+    run: (s) => s.dance.setEdits(chosenEdits(ownerWindow(BEAT_FRAME, s.engine.spec))),
     teardown: (s) => s.engine.dispose(),
   }),
   benchCase({
@@ -121,6 +130,7 @@ export const cases = [
     iterations: 7,
     baseline: 'chromium wasm worker: one window of a fresh dance',
     setup: browserDance,
+    prepare: browserOffer,
     run: browserEdit,
     teardown: closeBrowser,
   }),

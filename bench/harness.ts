@@ -17,6 +17,8 @@ export interface BenchCase<State = unknown> {
   /** Runs once before the warm-up; its result is handed to run and teardown (untimed). */
   setup?: () => State | Promise<State>;
   run: (state: State) => unknown;
+  /** Runs before every run, warm-up ones too, untimed: what a person does before the timed step. */
+  prepare?: (state: State) => unknown;
   teardown?: (state: State) => void | Promise<void>;
   unit: BenchUnit;
   /** Timed runs (the median of these is the figure). */
@@ -144,8 +146,12 @@ export async function runCases(
     const state = c.setup ? await c.setup() : undefined;
     const timesMs: number[] = [];
     try {
-      for (let i = 0; i < (c.warmup ?? 1); i++) await settle(c.run(state));
+      for (let i = 0; i < (c.warmup ?? 1); i++) {
+        if (c.prepare) await settle(c.prepare(state));
+        await settle(c.run(state));
+      }
       for (let i = 0; i < c.iterations; i++) {
+        if (c.prepare) await settle(c.prepare(state));
         const started = now();
         const outcome = c.run(state);
         // Awaiting only real promises keeps sub-millisecond cases free of a microtask hop.

@@ -48,6 +48,18 @@ describe('bench harness', () => {
     expect(c.calls).toEqual(['setup', 'run:state', 'run:state', 'run:state', 'run:state', 'teardown']);
   });
 
+  test('prepare runs before every run, untimed', async () => {
+    const clock = { t: 0 };
+    const c = scriptedCase('p', [1000, 5, 1, 3], clock);
+    c.prepare = (state: unknown) => {
+      c.calls.push(`prepare:${String(state)}`);
+      clock.t += 10_000;
+    };
+    const [result] = await runCases('file', [c], () => true, { now: () => clock.t });
+    expect(result.timesMs).toEqual([5, 1, 3]);
+    expect(c.calls).toEqual(['setup', ...Array(4).fill(['prepare:state', 'run:state']).flat(), 'teardown']);
+  });
+
   test('rates: x-realtime and items/s from the case size; best is the fastest run', async () => {
     const clock = { t: 0 };
     const now = (): number => clock.t;
