@@ -93,11 +93,13 @@ describe('a song of the user\'s own, start to finish', () => {
     // leaves the first shot's. Not one second: a dancer may move little in one, and a
     // loaded machine drops frames; the exact pose-per-time is checked by seeking below.
     const shots = await viewportShotsWhilePlaying(page, 1.5, 1, 4);
+    // Pause at once: the song is 30 s, and on a loaded machine the comparisons below take
+    // long enough for it to end (Space on an ended song plays it again).
+    await page.keyboard.press('Space');
+    expect(await page.getAttribute('#play-button', 'aria-pressed'), `paused at ${await seconds()} s of 30.5`).toBe('false');
     expect(shots[3].seconds - shots[0].seconds).toBeGreaterThanOrEqual(3);
     const moved = await Promise.all(shots.slice(1).map(({ shot }) => imageDifference(page, shots[0].shot, shot)));
     expect(Math.max(...moved), `picture change from ${shots[0].seconds} s, per later shot: ${moved.join(', ')}`).toBeGreaterThan(0.002);
-    await page.keyboard.press('Space');
-    expect(await page.getAttribute('#play-button', 'aria-pressed')).toBe('false');
     await settledViewportShot(page);
     const pausedAt = await seconds();
     expect(pausedAt).toBeGreaterThanOrEqual(shots[3].seconds);

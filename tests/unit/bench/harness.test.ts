@@ -154,7 +154,10 @@ describe('npm run bench (bench/run.ts)', () => {
       expect(written.machine.node).toBe(process.version);
       expect(written.results.map((r) => r.name)).toEqual(['slow loop', 'fast loop']);
       expect(written.results[1].timesMs).toHaveLength(3);
-      expect(written.results[1].timeRatio).toBeLessThan(1);
+      // The ratio is the two medians' (which loop is faster is the machine's business: a
+      // 5 µs loop preempted once on a loaded machine can take longer than a 200 µs one).
+      const [slow, fast] = written.results;
+      expect(written.results[1].timeRatio).toBeCloseTo(median(fast.timesMs) / median(slow.timesMs), 10);
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }
