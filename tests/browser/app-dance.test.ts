@@ -89,20 +89,21 @@ describe('a song of the user\'s own, start to finish', () => {
     const seconds = (): Promise<number> => timelineSeconds(page);
     await page.click('#play-button');
     expect(await page.getAttribute('#play-button', 'aria-pressed')).toBe('true');
-    // Moving: over 3 s of song (one shot a second, timed by the song's clock) the picture
-    // leaves the first shot's. Not one second: a dancer may move little in one, and a
-    // loaded machine drops frames; the exact pose-per-time is checked by seeking below.
-    const shots = await viewportShotsWhilePlaying(page, 1.5, 1, 4);
+    // Moving: 3 s of song later (timed by the song's clock) the picture has left the first
+    // shot's. Not one second: a dancer may move little in one, and a loaded machine drops
+    // frames; two shots, not four: at load 7 each takes seconds of a 30 s song. The exact
+    // pose-per-time is checked by seeking below.
+    const shots = await viewportShotsWhilePlaying(page, 1.5, 3, 2);
     // Pause at once: the song is 30 s, and on a loaded machine the comparisons below take
     // long enough for it to end (Space on an ended song plays it again).
     await page.keyboard.press('Space');
     expect(await page.getAttribute('#play-button', 'aria-pressed'), `paused at ${await seconds()} s of 30.5`).toBe('false');
-    expect(shots[3].seconds - shots[0].seconds).toBeGreaterThanOrEqual(3);
+    expect(shots[1].seconds - shots[0].seconds).toBeGreaterThanOrEqual(3);
     const moved = await Promise.all(shots.slice(1).map(({ shot }) => imageDifference(page, shots[0].shot, shot)));
     expect(Math.max(...moved), `picture change from ${shots[0].seconds} s, per later shot: ${moved.join(', ')}`).toBeGreaterThan(0.002);
     await settledViewportShot(page);
     const pausedAt = await seconds();
-    expect(pausedAt).toBeGreaterThanOrEqual(shots[3].seconds);
+    expect(pausedAt).toBeGreaterThanOrEqual(shots[1].seconds);
     // Paused, the clock stands still.
     await settledViewportShot(page);
     expect(await seconds()).toBe(pausedAt);
@@ -241,6 +242,10 @@ describe('a song of the user\'s own, start to finish', () => {
 
   test('video export records WebM with a picture and the song\'s sound', async () => {
     const { page } = session;
+    // The video starts at the playhead: from the song's start, whatever the tests before left.
+    await page.focus('#play-button');
+    await page.keyboard.press('Home');
+    await page.waitForFunction(() => Number(document.querySelector('.timeline')?.getAttribute('aria-valuenow')) === 0);
     await page.selectOption('#video-length', '5');
     const { name, bytes } = await download(page, 'button[data-export="video"]', 60_000);
     expect(name).toMatch(/\.webm$/);
