@@ -12,9 +12,12 @@ import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpe
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
 import { serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
 import { DAMAGED, MPEG_FRAME_HEADER, headerThenNoise } from '../helpers/bad-inputs.ts';
-import { largestJointMoveMetres, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetPose } from './embed-page-probes.ts';
+import { largestJointMoveMetres, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetPose, type WidgetPose } from './embed-page-probes.ts';
+import { analyzeFile } from '../../web/audio/analyze-file.ts';
 
 let workDir = '';
+/** A beat of song-edit.mp3 in generation window 0 (frames 20–69), the one its widget edits. */
+let editedBeatFrame = 0;
 let server: CspServer;
 let browser: Awaited<ReturnType<typeof launchChromium>>;
 
@@ -68,6 +71,16 @@ beforeAll(async () => {
     const song = renderSong(longSong(seconds, { bpm, seed: bpm }));
     await writeFile(path.join(siteDir, `${name}.mp3`), await encodeMp3(song.channels, song.sampleRateHz, { bitrateKbps: 128 }));
   }
+  // 16 s: three generation windows, so frames two windows past an edit exist.
+  const editSong = renderSong(longSong(16, { bpm: 120, seed: 7 }));
+  await writeFile(path.join(siteDir, 'song-edit.mp3'), await encodeMp3(editSong.channels, editSong.sampleRateHz, { bitrateKbps: 128 }));
+  // The beats as the widget's analysis finds them (the same modules, under Node).
+  const beats = (await analyzeFile(path.join(siteDir, 'song-edit.mp3'))).beatTimesSeconds.map((t) => Math.floor(t * 10 + 0.5));
+  editedBeatFrame = beats.find((f) => f >= 25 && f <= 45) ?? 0;
+  await writeFile(path.join(siteDir, 'edits.html'), pageHtml({ script: true, css: ['/site/page.css'], widgets: [
+    '<dance-anyway id="plain" src="/site/song-edit.mp3" seed="3"></dance-anyway>',
+    `<dance-anyway id="edited" src="/site/song-edit.mp3" seed="3" edits="${editedBeatFrame}d4567"></dance-anyway>`,
+  ].join('\n') }));
   await writeFile(path.join(siteDir, 'page.css'), PAGE_CSS);
   await writeFile(path.join(siteDir, 'hostile.css'), HOSTILE_CSS);
   await writeFile(path.join(siteDir, 'page-events.js'), PAGE_EVENTS_JS);
@@ -182,6 +195,45 @@ describe('<dance-anyway> on a static page', () => {
       await context.close();
     }
   });
+
+  it('the edits attribute dances the edited dance: the edited beat takes another pose, the frames past the re-seeded window are the same', async () => {
+    expect(editedBeatFrame, 'song-edit.mp3 has a beat in frames 25-45').toBeGreaterThan(0);
+    const { context, page, problems } = await open('/site/edits.html');
+    try {
+      await page.waitForFunction(() => {
+        const events = (window as unknown as { __events: { id: string; type: string }[] }).__events;
+        return events.some((e) => e.type === 'error') || ['plain', 'edited'].every((id) => events.some((e) => e.id === id && e.type === 'ready'));
+      }, undefined, { timeout: 110_000, polling: 250 });
+      expect(await page.evaluate(() => (window as unknown as { __events: { type: string; detail: unknown }[] }).__events.filter((e) => e.type === 'error'))).toEqual([]);
+      await page.waitForFunction(() => ['plain', 'edited'].every((id) => (document.getElementById(id) as HTMLElement & { complete: boolean }).complete), undefined, { timeout: 110_000, polling: 250 });
+      /** Both widgets paused at song time t: the poses they draw there. */
+      const posesAt = async (t: number): Promise<WidgetPose[]> => {
+        const poses: WidgetPose[] = [];
+        for (const id of ['plain', 'edited']) {
+          await page.evaluate(([hostId, time]) => {
+            const widget = document.getElementById(hostId) as HTMLElement & { pause(): void; currentTime: number };
+            widget.pause();
+            widget.currentTime = time;
+          }, [id, t] as const);
+          const handle = await page.waitForFunction(([hostId, time]) => {
+            const pose = (document.getElementById(hostId) as HTMLElement & { pose: { timeSeconds: number; jointNames: string[]; positionsMetres: Float32Array } | null }).pose;
+            return pose && Math.abs(pose.timeSeconds - time) < 1e-3 ? { timeSeconds: pose.timeSeconds, jointNames: pose.jointNames, positionsMetres: Array.from(pose.positionsMetres) } : null;
+          }, [id, t] as const, { timeout: 30_000, polling: 50 });
+          poses.push((await handle.jsonValue()) as WidgetPose);
+        }
+        return poses;
+      };
+      const [plainBeat, editedBeat] = await posesAt(editedBeatFrame / 10);
+      expect(largestJointMoveMetres(plainBeat, editedBeat), 'the edited beat\'s pose moved').toBeGreaterThan(0.03);
+      // The edit regenerates window 0 and re-seeds window 1, whose last frames are held:
+      // from frame 100 on the dance is the unedited one.
+      const [plainLater, editedLater] = await posesAt(13);
+      expect(largestJointMoveMetres(plainLater, editedLater)).toBeLessThan(1e-5);
+      expect(problems.list).toEqual([]);
+    } finally {
+      await context.close();
+    }
+  }, 240_000);
 
   it('a hostile page style does not reach inside; a missing song gives an error event that says what to check', async () => {
     const snapshots = [];
