@@ -9,7 +9,7 @@ const QUANT_STEPS = [0.4, 0.2, 0.1, 0.05];
 const QUANT_WEIGHT = 0.25;
 const SMOOTH_FRAMES = 41;
 /** librosa.util.normalize's threshold: the smallest positive normal float32. */
-const TINY = 1.1754943508222875e-38;
+export const CENS_TINY = 1.1754943508222875e-38;
 
 function smoothingWindow(): Float64Array {
   const length = SMOOTH_FRAMES + 2;
@@ -23,7 +23,9 @@ function smoothingWindow(): Float64Array {
   return w;
 }
 
-const WINDOW = smoothingWindow();
+/** The CENS smoothing window (43 points, sum 1), centred: frame t uses frames t − 21 .. t + 21. */
+export const CENS_WINDOW = smoothingWindow();
+const WINDOW = CENS_WINDOW;
 
 /**
  * `chroma`: (frames, 12) non-negative. Writes CENS (frames, 12) into `target` at
@@ -31,18 +33,7 @@ const WINDOW = smoothingWindow();
  */
 export function chromaCens(chroma: Float32Array, frames: number, target: Float32Array, stride: number, offset: number): void {
   const quantized = new Float32Array(frames * CHROMA_BINS);
-  for (let t = 0; t < frames; t++) {
-    const base = t * CHROMA_BINS;
-    let l1 = 0;
-    for (let i = 0; i < CHROMA_BINS; i++) l1 += Math.abs(chroma[base + i]);
-    const scale = l1 < TINY ? 1 : 1 / l1;
-    for (let i = 0; i < CHROMA_BINS; i++) {
-      const v = chroma[base + i] * scale;
-      let q = 0;
-      for (const step of QUANT_STEPS) if (v > step) q += QUANT_WEIGHT;
-      quantized[base + i] = q;
-    }
-  }
+  for (let t = 0; t < frames; t++) quantizeChroma(chroma, t * CHROMA_BINS, quantized, t * CHROMA_BINS);
   const half = Math.floor(WINDOW.length / 2);
   const smoothed = new Float64Array(CHROMA_BINS);
   for (let t = 0; t < frames; t++) {
@@ -57,7 +48,20 @@ export function chromaCens(chroma: Float32Array, frames: number, target: Float32
     let l2 = 0;
     for (let i = 0; i < CHROMA_BINS; i++) l2 += smoothed[i] * smoothed[i];
     l2 = Math.sqrt(l2);
-    const scale = l2 < TINY ? 1 : 1 / l2;
+    const scale = l2 < CENS_TINY ? 1 : 1 / l2;
     for (let i = 0; i < CHROMA_BINS; i++) target[t * stride + offset + i] = smoothed[i] * scale;
+  }
+}
+
+/** CENS steps 1–2 for one frame: L1-normalize `chroma[from..+12)`, quantize into `target[to..+12)`. */
+export function quantizeChroma(chroma: Float32Array, from: number, target: Float32Array, to: number): void {
+  let l1 = 0;
+  for (let i = 0; i < CHROMA_BINS; i++) l1 += Math.abs(chroma[from + i]);
+  const scale = l1 < CENS_TINY ? 1 : 1 / l1;
+  for (let i = 0; i < CHROMA_BINS; i++) {
+    const v = chroma[from + i] * scale;
+    let q = 0;
+    for (const step of QUANT_STEPS) if (v > step) q += QUANT_WEIGHT;
+    target[to + i] = q;
   }
 }

@@ -5,7 +5,8 @@
 // constant (order 1: the fitted line's slope; order 2: twice the fitted parabola's x²
 // coefficient), so it equals the value at the 5th frame from the edge.
 
-const HALF_WIDTH = 4;
+export const DELTA_HALF_WIDTH = 4;
+const HALF_WIDTH = DELTA_HALF_WIDTH;
 
 /** Savitzky–Golay coefficients for frames t−4..t+4. */
 function coefficients(order: 1 | 2): Float64Array {
@@ -27,7 +28,9 @@ function coefficients(order: 1 | 2): Float64Array {
   return c;
 }
 
-const COEFFICIENTS = { 1: coefficients(1), 2: coefficients(2) } as const;
+/** Savitzky–Golay coefficients for frames t−4..t+4, by derivative order. */
+export const DELTA_COEFFICIENTS = { 1: coefficients(1), 2: coefficients(2) } as const;
+const COEFFICIENTS = DELTA_COEFFICIENTS;
 
 /**
  * Derivative along time of `source` (frames, stride) columns [srcOffset, srcOffset + size),

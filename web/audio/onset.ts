@@ -6,10 +6,10 @@
 // beat tracker's envelope by median (what librosa.beat.beat_track asks for).
 import { ANALYSIS_SAMPLE_RATE_HZ, FRAME_SIZE, HOP, ONSET_MEL_BANDS, SPECTRUM_BINS } from './constants.ts';
 
-const ONSET_LAG = 1;
-const ONSET_SHIFT = ONSET_LAG + Math.floor(FRAME_SIZE / (2 * HOP));
-const AMIN = 1e-10;
-const TOP_DB = 80;
+export const ONSET_LAG = 1;
+export const ONSET_SHIFT = ONSET_LAG + Math.floor(FRAME_SIZE / (2 * HOP));
+export const AMIN = 1e-10;
+export const TOP_DB = 80;
 
 function hzToSlaneyMel(hz: number): number {
   const fSp = 200 / 3;
@@ -123,13 +123,17 @@ export class OnsetStrength {
 
   /** Adds frame `index`'s power spectrum (SPECTRUM_BINS,). */
   addFrame(index: number, power: Float64Array): void {
-    const base = index * ONSET_MEL_BANDS;
+    this.melPower(power, this.melDb, index * ONSET_MEL_BANDS);
+  }
+
+  /** Writes the 128 mel-band powers of one power spectrum into `target` at `offset`. */
+  melPower(power: Float64Array, target: Float32Array, offset: number): void {
     const { starts, offsets, weights } = this;
     for (let b = 0; b < ONSET_MEL_BANDS; b++) {
       const shift = starts[b] - offsets[b];
       let acc = 0;
       for (let j = offsets[b]; j < offsets[b + 1]; j++) acc += weights[j] * power[shift + j];
-      this.melDb[base + b] = acc;
+      target[offset + b] = acc;
     }
   }
 

@@ -70,20 +70,28 @@ export class PowerSpectra {
     this.windowed(index, z, 2, 0);
     if (index + 1 < this.frameCount) this.windowed(index + 1, z, 2, 1);
     else for (let i = 0; i < FRAME_SIZE; i++) z[2 * i + 1] = 0;
-    const out = this.complex;
-    this.fft.transform(out, z);
-    for (let k = 0; k < SPECTRUM_BINS; k++) {
-      const m = k === 0 ? 0 : FRAME_SIZE - k;
-      const zr = out[2 * k];
-      const zi = out[2 * k + 1];
-      const wr = out[2 * m];
-      const wi = out[2 * m + 1];
-      const aRe = 0.5 * (zr + wr);
-      const aIm = 0.5 * (zi - wi);
-      const bRe = 0.5 * (zi + wi);
-      const bIm = 0.5 * (wr - zr);
-      powerA[k] = aRe * aRe + aIm * aIm;
-      powerB[k] = bRe * bRe + bIm * bIm;
-    }
+    this.fft.transform(this.complex, z);
+    splitPairSpectrum(this.complex, powerA, powerB);
+  }
+}
+
+/**
+ * From the complex FFT `out` (2·FRAME_SIZE interleaved) of frame a in the real part and
+ * frame b in the imaginary part, the power spectra of a and b (shared by the whole-song
+ * and the live analysis, so both give the same numbers).
+ */
+export function splitPairSpectrum(out: Float64Array, powerA: Float64Array, powerB: Float64Array): void {
+  for (let k = 0; k < SPECTRUM_BINS; k++) {
+    const m = k === 0 ? 0 : FRAME_SIZE - k;
+    const zr = out[2 * k];
+    const zi = out[2 * k + 1];
+    const wr = out[2 * m];
+    const wi = out[2 * m + 1];
+    const aRe = 0.5 * (zr + wr);
+    const aIm = 0.5 * (zi - wi);
+    const bRe = 0.5 * (zi + wi);
+    const bIm = 0.5 * (wr - zr);
+    powerA[k] = aRe * aRe + aIm * aIm;
+    powerB[k] = bRe * bRe + bIm * bIm;
   }
 }
