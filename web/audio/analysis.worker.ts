@@ -2,7 +2,8 @@
 // It runs analyzeSamples (the code the Node CLI runs) on the decoded channels it is sent.
 import { analyzeSamples } from './analyze.ts';
 import { isAudioAnalysisError } from './errors.ts';
-import { isWorkerRequest, type AnalysisPayload, type WorkerResponse } from './worker-protocol.ts';
+import { LiveAnalysis } from './live-analysis.ts';
+import { isWorkerRequest, type AnalysisPayload, type LiveRequest, type WorkerResponse } from './worker-protocol.ts';
 
 interface WorkerScope {
   postMessage(message: WorkerResponse, transfer?: Transferable[]): void;
@@ -11,6 +12,22 @@ interface WorkerScope {
 
 const scope = self as unknown as WorkerScope;
 const running = new Map<number, AbortController>();
+const listening = new Map<number, LiveAnalysis>();
+
+function live(message: LiveRequest): void {
+  try {
+    if (message.type === 'live-start') listening.set(message.id, new LiveAnalysis(message.sampleRateHz));
+    else if (message.type === 'live-stop') listening.delete(message.id);
+    else {
+      const batch = listening.get(message.id)?.push(message.samples);
+      if (batch) scope.postMessage({ type: 'live-batch', id: message.id, batch }, [batch.motion.buffer] as Transferable[]);
+    }
+  } catch (error) {
+    listening.delete(message.id);
+    const userMessage = isAudioAnalysisError(error) ? error.userMessage : `The live analysis failed unexpectedly (${error instanceof Error ? error.message : String(error)}). Press Listen to start again.`;
+    scope.postMessage({ type: 'error', id: message.id, code: isAudioAnalysisError(error) ? error.code : 'internal', userMessage });
+  }
+}
 
 async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
   const controller = new AbortController();
@@ -46,5 +63,6 @@ scope.addEventListener('message', (event) => {
   const message = event.data;
   if (!isWorkerRequest(message)) return;
   if (message.type === 'cancel') running.get(message.id)?.abort();
+  else if (message.type !== 'analyze') live(message);
   else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings);
 });

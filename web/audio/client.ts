@@ -3,7 +3,17 @@
 import type { AnalysisProgress } from './analyze.ts';
 import { decodeInBrowser } from './decode-browser.ts';
 import { AudioAnalysisError, abortedError, type AudioErrorCode } from './errors.ts';
-import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest } from './worker-protocol.ts';
+import type { LiveAnalysisBatch } from './live-analysis.ts';
+import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest, type WorkerRequest } from './worker-protocol.ts';
+
+export type { LiveAnalysisBatch } from './live-analysis.ts';
+
+/** A live analysis in the worker (AudioAnalyzerClient.openLive). */
+export interface LiveAnalysisHandle {
+  /** Microphone samples (mono, the rate given to openLive), transferred. */
+  push(samples: Float32Array): void;
+  stop(): void;
+}
 
 export type { AnalysisPayload } from './worker-protocol.ts';
 export { decodeInBrowser } from './decode-browser.ts';
@@ -22,6 +32,7 @@ interface Pending {
 export class AudioAnalyzerClient {
   private readonly worker: Worker;
   private readonly pending = new Map<number, Pending>();
+  private readonly live = new Map<number, { onBatch: (batch: LiveAnalysisBatch) => void; onError: (userMessage: string) => void }>();
   private nextId = 1;
   private disposed = false;
 
@@ -53,6 +64,26 @@ export class AudioAnalyzerClient {
     });
   }
 
+  /**
+   * Starts a live analysis in the worker (microphone samples at `sampleRateHz`); each
+   * pushed chunk's result comes to `onBatch`; errors to `onError` with a user message.
+   */
+  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle {
+    if (this.disposed) throw new Error('AudioAnalyzerClient is disposed');
+    const id = this.nextId++;
+    this.live.set(id, { onBatch, onError });
+    this.worker.postMessage({ type: 'live-start', id, sampleRateHz } satisfies WorkerRequest);
+    return {
+      push: (samples) => {
+        if (this.live.has(id)) this.worker.postMessage({ type: 'live-samples', id, samples } satisfies WorkerRequest, [samples.buffer]);
+      },
+      stop: () => {
+        if (!this.live.delete(id) || this.disposed) return;
+        this.worker.postMessage({ type: 'live-stop', id } satisfies WorkerRequest);
+      },
+    };
+  }
+
   dispose(): void {
     if (this.disposed) return;
     this.disposed = true;
@@ -62,8 +93,18 @@ export class AudioAnalyzerClient {
 
   private onMessage(message: unknown): void {
     if (!isWorkerResponse(message)) return;
+    const live = this.live.get(message.id);
+    if (live) {
+      if (message.type === 'live-batch') live.onBatch(message.batch);
+      else if (message.type === 'error') {
+        this.live.delete(message.id);
+        live.onError(message.userMessage);
+      }
+      return;
+    }
     const pending = this.pending.get(message.id);
     if (!pending) return;
+    if (message.type === 'live-batch') return;
     if (message.type === 'progress') {
       pending.onProgress?.(message.progress);
       return;
@@ -74,6 +115,8 @@ export class AudioAnalyzerClient {
   }
 
   private failAll(code: AudioErrorCode | 'internal', userMessage: string): void {
+    for (const live of this.live.values()) live.onError(userMessage);
+    this.live.clear();
     for (const [id, pending] of this.pending) {
       this.pending.delete(id);
       pending.reject(code === 'internal' ? new Error(userMessage) : new AudioAnalysisError(code, userMessage));

@@ -3,6 +3,7 @@
 import type { AnalysisProgress, AudioAnalysis } from './analyze.ts';
 import type { AudioErrorCode } from './errors.ts';
 import type { FeatureBlock } from './constants.ts';
+import type { LiveAnalysisBatch } from './live-analysis.ts';
 
 export interface AnalyzeRequest {
   type: 'analyze';
@@ -19,7 +20,13 @@ export interface CancelRequest {
   id: number;
 }
 
-export type WorkerRequest = AnalyzeRequest | CancelRequest;
+/** Live mode (microphone): start, chunks of samples, stop; `id` names the Listen. */
+export type LiveRequest =
+  | { type: 'live-start'; id: number; sampleRateHz: number }
+  | { type: 'live-samples'; id: number; samples: Float32Array }
+  | { type: 'live-stop'; id: number };
+
+export type WorkerRequest = AnalyzeRequest | CancelRequest | LiveRequest;
 
 /** AudioAnalysis as it crosses the thread boundary (structured clone keeps the typed arrays). */
 export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureBlock[] };
@@ -27,16 +34,17 @@ export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureB
 export type WorkerResponse =
   | { type: 'progress'; id: number; progress: AnalysisProgress }
   | { type: 'result'; id: number; result: AnalysisPayload }
-  | { type: 'error'; id: number; code: AudioErrorCode | 'internal'; userMessage: string };
+  | { type: 'error'; id: number; code: AudioErrorCode | 'internal'; userMessage: string }
+  | { type: 'live-batch'; id: number; batch: LiveAnalysisBatch };
 
 export function isWorkerRequest(value: unknown): value is WorkerRequest {
   if (typeof value !== 'object' || value === null) return false;
   const v = value as { type?: unknown; id?: unknown };
-  return (v.type === 'analyze' || v.type === 'cancel') && typeof v.id === 'number';
+  return (v.type === 'analyze' || v.type === 'cancel' || v.type === 'live-start' || v.type === 'live-samples' || v.type === 'live-stop') && typeof v.id === 'number';
 }
 
 export function isWorkerResponse(value: unknown): value is WorkerResponse {
   if (typeof value !== 'object' || value === null) return false;
   const v = value as { type?: unknown; id?: unknown };
-  return (v.type === 'progress' || v.type === 'result' || v.type === 'error') && typeof v.id === 'number';
+  return (v.type === 'progress' || v.type === 'result' || v.type === 'error' || v.type === 'live-batch') && typeof v.id === 'number';
 }

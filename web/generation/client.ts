@@ -12,6 +12,14 @@ import type { SongFeatures, WindowTimings } from './engine.ts';
 import type { AlternativesInfo, DanceOpenedInfo, FromWorker, OpenedInfo, ToWorker } from './protocol.ts';
 import type { DanceEdits } from './edits.ts';
 import type { ModelFileUrls, ModelOrigin } from './model-store.ts';
+import type { LiveWindowResult } from './live-session.ts';
+
+/** A live-mode dance in the worker (DanceGenerator.openLive). */
+export interface LiveDance {
+  /** One window; `audio` null means silence (the idle sway). Rejects with AbortError once closed. */
+  window(request: { firstNewFrame: number; audio: Float32Array | null; beats: readonly number[] }): Promise<LiveWindowResult>;
+  close(): void;
+}
 
 export interface DanceGeneratorOptions {
   /** Folder with spec.json, seeds.json and the networks; default the app's '/models/'. */
@@ -91,6 +99,7 @@ function deferred<T>(): { promise: Promise<T>; resolve: (v: T) => void; reject: 
 export class DanceGenerator {
   private readonly jobs = new Map<number, PendingJob>();
   private readonly requests = new Map<number, { resolve: (m: FromWorker) => void; reject: (e: Error) => void }>();
+  private readonly live = new Map<number, Map<number, { resolve: (r: LiveWindowResult) => void; reject: (e: Error) => void }>>();
   private nextId = 1;
   private disposed = false;
 
@@ -210,6 +219,37 @@ export class DanceGenerator {
     };
   }
 
+  /**
+   * Opens a live-mode dance (web/generation/live-session.ts in the worker): windows are
+   * asked for one at a time with `window`, each seeded by the one before.
+   */
+  openLive(options: { seed?: number; seedIndex?: number } = {}): LiveDance {
+    if (this.disposed) throw new Error('DanceGenerator: already disposed');
+    const jobId = this.nextId++;
+    this.worker.postMessage({ type: 'live-open', jobId, seed: options.seed ?? 0, seedIndex: options.seedIndex } satisfies ToWorker);
+    const waiting = new Map<number, { resolve: (r: LiveWindowResult) => void; reject: (e: Error) => void }>();
+    this.live.set(jobId, waiting);
+    return {
+      window: (request) => {
+        const requestId = this.nextId++;
+        const audio = request.audio ? request.audio.slice() : null;
+        const beats = Int32Array.from(request.beats);
+        return new Promise<LiveWindowResult>((resolve, reject) => {
+          if (!this.live.has(jobId)) return reject(new DOMException('Live dance closed', 'AbortError'));
+          waiting.set(requestId, { resolve, reject });
+          const message: ToWorker = { type: 'live-window', jobId, requestId, firstNewFrame: request.firstNewFrame, audio, beats };
+          this.worker.postMessage(message, audio ? [audio.buffer, beats.buffer] : [beats.buffer]);
+        });
+      },
+      close: () => {
+        if (!this.live.delete(jobId)) return;
+        for (const w of waiting.values()) w.reject(new DOMException('Live dance closed', 'AbortError'));
+        waiting.clear();
+        if (!this.disposed) this.worker.postMessage({ type: 'live-close', jobId } satisfies ToWorker);
+      },
+    };
+  }
+
   private request<T extends FromWorker['type']>(message: (requestId: number) => ToWorker): Promise<Extract<FromWorker, { type: T }>> {
     if (this.disposed) return Promise.reject(new Error('DanceGenerator: already disposed'));
     const requestId = this.nextId++;
@@ -235,6 +275,11 @@ export class DanceGenerator {
       // With edits, the first message may carry several windows at once.
       job.resolveFirst(job.motion);
       job.options.onWindow?.(m, job.motion);
+    } else if (m.type === 'live-window') {
+      const waiting = this.live.get(m.jobId);
+      const pending = waiting?.get(m.requestId);
+      waiting?.delete(m.requestId);
+      pending?.resolve({ startFrame: m.startFrame, frameCount: m.frameCount, positions: m.positions, timings: m.timings });
     } else if (m.type === 'done') {
       const job = this.jobs.get(m.jobId);
       this.jobs.delete(m.jobId);
@@ -249,7 +294,11 @@ export class DanceGenerator {
       this.requests.delete(m.requestId);
     } else if (m.type === 'error') {
       const error = new Error(m.message);
-      if (m.jobId !== undefined) {
+      if (m.jobId !== undefined && this.live.has(m.jobId)) {
+        const waiting = this.live.get(m.jobId);
+        for (const w of waiting?.values() ?? []) w.reject(error);
+        waiting?.clear();
+      } else if (m.jobId !== undefined) {
         this.jobs.get(m.jobId)?.reject(error);
         this.jobs.delete(m.jobId);
       } else if (m.requestId !== undefined) {
@@ -262,6 +311,8 @@ export class DanceGenerator {
   private failAll(error: Error): void {
     for (const job of this.jobs.values()) job.reject(error);
     for (const request of this.requests.values()) request.reject(error);
+    for (const waiting of this.live.values()) for (const w of waiting.values()) w.reject(error);
+    this.live.clear();
     this.jobs.clear();
     this.requests.clear();
   }

@@ -11,7 +11,7 @@ import { checkTensorList, featureDim, MODEL_NAMES, type GenerationSpec, type Mod
 import type { LoadedModelSet } from './model-store.ts';
 import type { SeedBank } from './seeds.ts';
 import { beatFramesOf } from './window.ts';
-import { WindowRunner } from './window-runner.ts';
+import { WindowPipeline, WindowRunner } from './window-runner.ts';
 import { EditableDance } from './edited-dance.ts';
 
 /** What generation needs from the audio analysis (web/audio `analyzeSamples`). */
@@ -162,6 +162,12 @@ export class GenerationEngine {
     const dance = this.openDance(features, motion, options);
     const edits = options.edits === undefined ? [] : dance.check(options.edits);
     yield* dance.generate(edits, options.signal);
+  }
+
+  /** The window pipeline alone, for windows whose inputs are given (live mode, live-session.ts). */
+  windowPipeline(): WindowPipeline {
+    if (this.disposed) throw new Error('GenerationEngine: already disposed');
+    return new WindowPipeline(this.spec, this.sessions, this.fk, featureDim(this.spec.feature));
   }
 
   /** Generates the whole dance at once (CLI, tests). */

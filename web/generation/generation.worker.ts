@@ -6,6 +6,7 @@ import { GenerationEngine } from './engine.ts';
 import { fixtureDifferences, parseFixture } from './fixture.ts';
 import { httpModelSource, loadModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
+import { LiveDanceSession } from './live-session.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import type { EditableDance } from './edited-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
@@ -18,6 +19,8 @@ let silence: Promise<Float32Array> | null = null;
 const jobs = new Map<number, AbortController>();
 /** Finished dances kept for editing, by job id, until the page cancels (frees) them. */
 const dances = new Map<number, EditableDance>();
+/** Live-mode sessions (one per Listen), by job id. */
+const live = new Map<number, Promise<LiveDanceSession>>();
 /** Jobs cancelled while still waiting in the queue. */
 const cancelledEarly = new Set<number>();
 // Network runs of one session must not interleave: jobs and checks run one after another.
@@ -46,6 +49,8 @@ async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void>
     backend: e.backend,
     skeleton: e.skeleton,
     fps: e.spec.fps,
+    windowFrames: e.spec.windowFrames,
+    seedFrames: e.spec.seedFrames,
     seedNames: e.seeds.seeds.map((s) => s.name),
     modelOrigins: models.origins,
     modelVersion: e.spec.version,
@@ -119,6 +124,20 @@ async function alternatives(message: Extract<ToWorker, { type: 'alternatives' }>
   });
 }
 
+async function liveWindow(message: Extract<ToWorker, { type: 'live-window' }>): Promise<void> {
+  const session = await live.get(message.jobId);
+  if (!session || !silence) return; // closed meanwhile
+  const { windowFrames } = session.geometry;
+  let audio = message.audio;
+  if (!audio) {
+    const row = await silence;
+    audio = new Float32Array(windowFrames * row.length);
+    for (let t = 0; t < windowFrames; t++) audio.set(row, t * row.length);
+  }
+  const result = await session.window({ firstNewFrame: message.firstNewFrame, audio, beats: Array.from(message.beats) });
+  post({ type: 'live-window', jobId: message.jobId, requestId: message.requestId, ...result }, [result.positions.buffer]);
+}
+
 async function checkFixture(message: Extract<ToWorker, { type: 'check-fixture' }>): Promise<void> {
   if (!engine) throw new Error('generation worker: "check-fixture" before "open"');
   const e = await engine;
@@ -132,7 +151,7 @@ async function checkFixture(message: Extract<ToWorker, { type: 'check-fixture' }
 self.onmessage = (event: MessageEvent<ToWorker>): void => {
   const message = event.data;
   const fail = (error: unknown): void => {
-    const ids = message.type === 'generate' ? { jobId: message.jobId }
+    const ids = message.type === 'generate' || message.type === 'live-window' || message.type === 'live-open' ? { jobId: message.jobId }
       : message.type === 'check-fixture' || message.type === 'edit' || message.type === 'alternatives' ? { requestId: message.requestId } : {};
     post({ type: 'error', ...ids, message: messageOf(error) });
   };
@@ -154,6 +173,22 @@ self.onmessage = (event: MessageEvent<ToWorker>): void => {
       break;
     case 'alternatives':
       enqueue(() => alternatives(message), fail);
+      break;
+    case 'live-open':
+      if (!engine) {
+        fail(new Error('generation worker: "live-open" before "open"'));
+        break;
+      }
+      live.set(message.jobId, engine.then((e) => {
+        const bank = e.seeds.seeds.length;
+        return new LiveDanceSession(e, message.seed, message.seedIndex ?? (((message.seed % bank) + bank) % bank));
+      }));
+      break;
+    case 'live-window':
+      enqueue(() => liveWindow(message), fail);
+      break;
+    case 'live-close':
+      live.delete(message.jobId);
       break;
     case 'check-fixture':
       enqueue(() => checkFixture(message), fail);

@@ -4,6 +4,7 @@ import type { ModelFileUrls, ModelOrigin } from './model-store.ts';
 import type { SkeletonDefinition } from '../motion/types.ts';
 import type { WindowResult } from './engine.ts';
 import type { DanceEdits } from './edits.ts';
+import type { LiveWindowResult } from './live-session.ts';
 
 export type ToWorker =
   | {
@@ -33,6 +34,17 @@ export type ToWorker =
   | { readonly type: 'cancel'; readonly jobId: number }
   | { readonly type: 'edit'; readonly jobId: number; readonly requestId: number; readonly edits: DanceEdits }
   | { readonly type: 'alternatives'; readonly jobId: number; readonly requestId: number; readonly beatFrame: number; readonly drawSeeds: readonly number[] }
+  | { readonly type: 'live-open'; readonly jobId: number; readonly seed: number; readonly seedIndex?: number }
+  | {
+      readonly type: 'live-window';
+      readonly jobId: number;
+      readonly requestId: number;
+      readonly firstNewFrame: number;
+      /** (T × 73) features, transferred; null: silence (the worker's silence row throughout). */
+      readonly audio: Float32Array | null;
+      readonly beats: Int32Array;
+    }
+  | { readonly type: 'live-close'; readonly jobId: number }
   | { readonly type: 'check-fixture'; readonly requestId: number; readonly url: string }
   | { readonly type: 'close' };
 
@@ -40,6 +52,9 @@ export interface OpenedInfo {
   readonly backend: BackendReport;
   readonly skeleton: SkeletonDefinition;
   readonly fps: number;
+  /** Window geometry (frames): T, and the seed T_S each later window starts with. */
+  readonly windowFrames: number;
+  readonly seedFrames: number;
   readonly seedNames: readonly string[];
   readonly modelOrigins: Readonly<Record<string, ModelOrigin>>;
   readonly modelVersion: string | number;
@@ -84,6 +99,7 @@ export type FromWorker =
   | ({ readonly type: 'alternatives'; readonly requestId: number } & AlternativesInfo)
   | ({ readonly type: 'window'; readonly jobId: number } & WindowResult)
   | { readonly type: 'done'; readonly jobId: number }
+  | ({ readonly type: 'live-window'; readonly jobId: number; readonly requestId: number } & LiveWindowResult)
   | { readonly type: 'closed' }
   | { readonly type: 'fixture'; readonly requestId: number; readonly differences: Record<string, number>; readonly tolerance: number }
   | { readonly type: 'error'; readonly jobId?: number; readonly requestId?: number; readonly message: string };

@@ -2,7 +2,8 @@
 // (window.ts), then put on the floor (motion/grounding.ts). The engine runs it once per
 // window for the dance; an edit runs it again on the windows the edit touches
 // (edited-dance.ts), with some beat poses replaced and, on the window after an edit, the
-// last seed-length of frames held to the old dance.
+// last seed-length of frames held to the old dance. Live mode (live-session.ts) runs the
+// same pipeline on windows of the audio heard so far.
 import type { HostTensor, ModelSession } from './onnx.ts';
 import type { GenerationSpec, ModelName } from './spec.ts';
 import type { SongFeatures, WindowTimings } from './engine.ts';
@@ -49,12 +50,16 @@ export interface RunOptions {
 
 const smoothstep = (x: number): number => x * x * (3 - 2 * x);
 
-export class WindowRunner {
+/**
+ * The networks and the floor for one window whose inputs are given: the whole-song
+ * runner below fills them from the song, live mode (live-session.ts) from the audio
+ * heard so far.
+ */
+export class WindowPipeline {
   readonly g: WindowGeometry;
   readonly boneCount: number;
-  readonly totalFrames: number;
-  private readonly D: number;
-  private readonly audio: Float32Array;
+  protected readonly D: number;
+  protected readonly audio: Float32Array;
   private readonly beatTokenFrames: BigInt64Array;
   private readonly beatMask: Float32Array;
   private readonly seedBeatMask: Float32Array;
@@ -67,14 +72,11 @@ export class WindowRunner {
     readonly spec: GenerationSpec,
     private readonly sessions: Readonly<Record<ModelName, ModelSession>>,
     private readonly fk: ForwardKinematics,
-    private readonly features: SongFeatures,
-    private readonly beatFrames: Int32Array,
-    private readonly silence: Float32Array,
+    featureDim: number,
   ) {
     this.g = spec;
-    this.D = silence.length;
+    this.D = featureDim;
     this.boneCount = spec.boneChildren.length;
-    this.totalFrames = features.motion.length / this.D;
     const T = spec.windowFrames;
     const K = spec.maxBeats;
     this.audio = new Float32Array(T * this.D);
@@ -87,27 +89,31 @@ export class WindowRunner {
     this.feet = footPointIndices({ jointNames: spec.joints });
   }
 
-  /** Beat frames inside window k (0..T−1), the BPS tokens in order. */
-  beats(k: number): number[] {
-    return beatsInWindow(this.beatFrames, k * this.g.hopFrames, this.g);
+  /** The root joint's index in a frame of positions. */
+  get rootJoint(): number {
+    return this.fk.rootJoint;
   }
 
-  /** Draws window k's noise (BPS's, then RPS's) from the dance's stream position `at`. */
-  noiseAt(at: NoiseSnapshot): { bps: Float32Array; rps: Float32Array } {
-    const noise = GaussianNoise.resume(at);
-    const bps = noise.fill(new Float32Array(this.spec.maxBeats * this.spec.noise.bps));
-    const rps = noise.fill(new Float32Array(this.spec.windowFrames * this.spec.noise.rps));
-    return { bps, rps };
+  /**
+   * A live window: `audio` (T × D) features, `beats` inside it (0..T−1); `first` keeps
+   * all T frames (the dance's first window), otherwise the T − T_S after the seed.
+   */
+  async runGiven(audio: Float32Array, beats: readonly number[], start: WindowStart, noise: { bps: Float32Array; rps: Float32Array }, first: boolean): Promise<{ state: WindowState; timings: WindowTimings }> {
+    if (audio.length !== this.audio.length) throw new Error(`window audio must be ${this.spec.windowFrames} × ${this.D} values, got ${audio.length}`);
+    this.audio.set(audio);
+    const t0 = performance.now();
+    const beatPoses = await this.bps(beats, start.seedPoses, noise.bps);
+    const kept = this.spec.windowFrames - (first ? 0 : this.spec.seedFrames);
+    return this.complete(t0, beats, beatPoses, start, noise.rps, first, kept);
   }
 
-  /** BPS on window k: normalized beat poses (K × bones × 3), a fresh array. */
-  async beatPoses(k: number, seedPoses: Float32Array, bpsNoise: Float32Array): Promise<Float32Array> {
+  /** BPS on the window audio in `this.audio`: normalized beat poses (K × bones × 3), a fresh array. */
+  protected async bps(beats: readonly number[], seedPoses: Float32Array, bpsNoise: Float32Array): Promise<Float32Array> {
     const s = this.spec;
     const T = s.windowFrames;
     const K = s.maxBeats;
     const P = this.boneCount * 3;
-    fillWindowAudio(this.features.motion, this.totalFrames, k * s.hopFrames, this.silence, this.g, this.audio);
-    fillBeatTokens(this.beats(k), this.g, this.beatTokenFrames, this.beatMask, this.seedBeatMask);
+    fillBeatTokens(beats, this.g, this.beatTokenFrames, this.beatMask, this.seedBeatMask);
     const { beat_poses: beatPoses } = await this.sessions.bps.run({
       audio: { data: this.audio, dims: [1, T, this.D] },
       beat_frames: { data: this.beatTokenFrames, dims: [1, K] },
@@ -120,20 +126,19 @@ export class WindowRunner {
     return beatPoses;
   }
 
-  /** Runs window k from `start` with its noise; returns what it kept and the timings. */
-  async run(k: number, start: WindowStart, noise: { bps: Float32Array; rps: Float32Array }, options: RunOptions = {}): Promise<{ state: WindowState; timings: WindowTimings }> {
+  /**
+   * RPS and trajectory after BPS (`this.audio` holds the window's features), then the
+   * kept frames on the floor; `t0` is when the window's BPS began.
+   */
+  protected async complete(
+    t0: number, beats: readonly number[], beatPoses: Float32Array, start: WindowStart, rpsNoise: Float32Array,
+    first: boolean, kept: number, hold?: WindowState,
+  ): Promise<{ state: WindowState; timings: WindowTimings }> {
     const s = this.spec;
     const T = s.windowFrames;
     const Ts = s.seedFrames;
     const P = this.boneCount * 3;
-    const beats = this.beats(k);
-    const t0 = performance.now();
-    const beatPoses = await this.beatPoses(k, start.seedPoses, noise.bps);
-    if (options.editBeats) await options.editBeats(beatPoses, beats, start);
-    // beatPoses() filled the audio for window k; the edit's own BPS runs did the same.
-    fillWindowAudio(this.features.motion, this.totalFrames, k * s.hopFrames, this.silence, this.g, this.audio);
     fillRepletionInput(start.seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask);
-    const hold = options.holdTail;
     const holdFrom = T - Ts;
     if (hold) {
       this.X.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
@@ -144,7 +149,7 @@ export class WindowRunner {
       audio: { data: this.audio, dims: [1, T, this.D] },
       poses: { data: this.X, dims: [1, T, this.boneCount, 3] },
       pose_mask: { data: this.mask, dims: [1, T] },
-      noise: { data: noise.rps, dims: [1, T, s.noise.rps] },
+      noise: { data: rpsNoise, dims: [1, T, s.noise.rps] },
     });
     this.fallback.set(start.seedPoses.subarray((Ts - 1) * P));
     normalizeBones(poses, this.fallback);
@@ -153,16 +158,15 @@ export class WindowRunner {
     const { root_disp: rootDisp } = await this.sessions.traj.run({ poses: { data: poses, dims: [1, T, this.boneCount, 3] } });
     const t3 = performance.now();
 
-    // Window 0 keeps all its frames; later windows keep those after their seed.
+    // The first window keeps all its frames; later windows keep those after their seed.
     const root = new Float32Array(T * 3);
-    const first = k === 0 ? 0 : Ts;
-    root.set(start.lastRoot, (first === 0 ? 0 : first - 1) * 3);
-    for (let t = Math.max(first, 1); t < T; t++) {
+    const firstKept = first ? 0 : Ts;
+    root.set(start.lastRoot, (firstKept === 0 ? 0 : firstKept - 1) * 3);
+    for (let t = Math.max(firstKept, 1); t < T; t++) {
       for (let a = 0; a < 3; a++) root[t * 3 + a] = root[(t - 1) * 3 + a] + rootDisp[t * 3 + a];
     }
-    const kept = Math.min(T - first, this.totalFrames - (k * s.hopFrames + first));
-    const positions = this.placeOnFloor(k, start, poses, root, rootDisp, kept);
-    if (hold) this.meetHeldTail(positions, hold, first, holdFrom);
+    const positions = this.placeOnFloor(first, start, poses, root, rootDisp, kept);
+    if (hold) this.meetHeldTail(positions, hold, firstKept, holdFrom);
     return {
       state: { poses, positions, lastRoot: hold ? hold.lastRoot : root.subarray((T - 1) * 3) },
       timings: { bpsMs: t1 - t0, rpsMs: t2 - t1, trajMs: t3 - t2 },
@@ -174,24 +178,24 @@ export class WindowRunner {
    * join) and with planted feet held (motion/grounding.ts); `root` (T × 3) is moved to
    * the same footing at its last frame, where the next window continues.
    */
-  private placeOnFloor(k: number, start: WindowStart, poses: Float32Array, root: Float32Array, rootDisp: Float32Array, kept: number): Float32Array {
+  private placeOnFloor(first: boolean, start: WindowStart, poses: Float32Array, root: Float32Array, rootDisp: Float32Array, kept: number): Float32Array {
     const s = this.spec;
     const T = s.windowFrames;
     const J = s.joints.length;
     const P = this.boneCount * 3;
-    const first = k === 0 ? 0 : s.seedFrames;
+    const firstKept = first ? 0 : s.seedFrames;
     // Holding planted feet steps from the frame before; a window after the first gets
     // it as a lead frame, so the frame indices work as in the whole dance.
     const lead = start.lastFrame ? 1 : 0;
     const frames = new Float32Array((lead + kept) * J * 3);
     if (start.lastFrame) frames.set(start.lastFrame);
-    this.fk.apply(poses.subarray(first * P), root.subarray(first * 3), kept, frames, lead);
+    this.fk.apply(poses.subarray(firstKept * P), root.subarray(firstKept * 3), kept, frames, lead);
     // Height from the feet, not from the summed vertical displacements (they drift).
-    const lastShift = groundFrames(frames, lead, kept, J, this.feet, k > 0);
+    const lastShift = groundFrames(frames, lead, kept, J, this.feet, !first);
     root[(T - 1) * 3 + 1] += lastShift;
     const [holdX, holdZ] = holdStance(
       frames, lead, kept, J, this.fk.rootJoint, this.feet,
-      (f) => rootDisp[(f - lead + first) * 3], (f) => rootDisp[(f - lead + first) * 3 + 2], s.fps,
+      (f) => rootDisp[(f - lead + firstKept) * 3], (f) => rootDisp[(f - lead + firstKept) * 3 + 2], s.fps,
     );
     root[(T - 1) * 3] += holdX;
     root[(T - 1) * 3 + 2] += holdZ;
@@ -218,5 +222,59 @@ export class WindowRunner {
       }
     }
     positions.set(hold.positions.subarray((holdFrom - first) * J3), (holdFrom - first) * J3);
+  }
+}
+
+/** Window k of a whole song: the inputs come from the song's features and beats. */
+export class WindowRunner extends WindowPipeline {
+  readonly totalFrames: number;
+
+  constructor(
+    spec: GenerationSpec,
+    sessions: Readonly<Record<ModelName, ModelSession>>,
+    fk: ForwardKinematics,
+    private readonly features: SongFeatures,
+    private readonly beatFrames: Int32Array,
+    private readonly silence: Float32Array,
+  ) {
+    super(spec, sessions, fk, silence.length);
+    this.totalFrames = features.motion.length / this.D;
+  }
+
+  /** Beat frames inside window k (0..T−1), the BPS tokens in order. */
+  beats(k: number): number[] {
+    return beatsInWindow(this.beatFrames, k * this.g.hopFrames, this.g);
+  }
+
+  /** Draws window k's noise (BPS's, then RPS's) from the dance's stream position `at`. */
+  noiseAt(at: NoiseSnapshot): { bps: Float32Array; rps: Float32Array } {
+    const noise = GaussianNoise.resume(at);
+    const bps = noise.fill(new Float32Array(this.spec.maxBeats * this.spec.noise.bps));
+    const rps = noise.fill(new Float32Array(this.spec.windowFrames * this.spec.noise.rps));
+    return { bps, rps };
+  }
+
+  /** BPS on window k: normalized beat poses (K × bones × 3), a fresh array. */
+  async beatPoses(k: number, seedPoses: Float32Array, bpsNoise: Float32Array): Promise<Float32Array> {
+    this.fillAudio(k);
+    return this.bps(this.beats(k), seedPoses, bpsNoise);
+  }
+
+  /** Runs window k from `start` with its noise; returns what it kept and the timings. */
+  async run(k: number, start: WindowStart, noise: { bps: Float32Array; rps: Float32Array }, options: RunOptions = {}): Promise<{ state: WindowState; timings: WindowTimings }> {
+    const s = this.spec;
+    const beats = this.beats(k);
+    const t0 = performance.now();
+    const beatPoses = await this.beatPoses(k, start.seedPoses, noise.bps);
+    if (options.editBeats) await options.editBeats(beatPoses, beats, start);
+    // beatPoses() filled the audio for window k; the edit's own BPS runs did the same.
+    this.fillAudio(k);
+    const first = k === 0 ? 0 : s.seedFrames;
+    const kept = Math.min(s.windowFrames - first, this.totalFrames - (k * s.hopFrames + first));
+    return this.complete(t0, beats, beatPoses, start, noise.rps, k === 0, kept, options.holdTail);
+  }
+
+  private fillAudio(k: number): void {
+    fillWindowAudio(this.features.motion, this.totalFrames, k * this.spec.hopFrames, this.silence, this.g, this.audio);
   }
 }

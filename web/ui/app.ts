@@ -26,6 +26,8 @@ export interface AppServices {
   /** URL of the bundled demo song, on our own origin. */
   readonly demoSongUrl: string;
   readonly demoSongName: string;
+  /** Live mode (listen-service.ts): while active it draws the dancer on its own clock. */
+  readonly live?: { readonly active: boolean; stop(): Promise<void>; dispose(): void };
 }
 
 export type SongSource = { readonly kind: 'file'; readonly file: File } | { readonly kind: 'demo' };
@@ -118,6 +120,7 @@ export class App {
 
   /** Starts a song from a file or the demo; any song in progress is cancelled first. */
   async loadSong(source: SongSource): Promise<void> {
+    void this.services.live?.stop();
     this.cancel(false);
     this.alert.clear();
     const name = source.kind === 'demo' ? this.services.demoSongName : source.file.name;
@@ -210,7 +213,17 @@ export class App {
     return this.transport.timeSeconds;
   }
 
+  /** Shows a plain message in the page's alert region (live mode's errors). */
+  showError(message: string): void {
+    this.alert.show(message);
+  }
+
+  announce(message: string): void {
+    this.exports.announce(message);
+  }
+
   dispose(): void {
+    this.services.live?.dispose();
     this.cancel(false);
     cancelAnimationFrame(this.frameRequest);
     this.editor.dispose();
@@ -321,7 +334,7 @@ export class App {
 
   private readonly frame = (): void => {
     this.frameRequest = requestAnimationFrame(this.frame);
-    if (this.recording) return;
+    if (this.recording || this.services.live?.active) return;
     const playing = this.transport.playing;
     const t = this.timeSeconds;
     const motion = this.song?.motion;

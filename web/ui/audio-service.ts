@@ -1,6 +1,6 @@
 // The page's song analyser over web/audio's client: the browser decodes, the analysis
 // worker computes features, tempo and beats. An AudioBuffer copy is kept for playback.
-import { AudioAnalyzerClient } from '../audio/client.ts';
+import { AudioAnalyzerClient, type LiveAnalysisBatch, type LiveAnalysisHandle } from '../audio/client.ts';
 import { decodeInBrowser } from '../audio/decode-browser.ts';
 import type { SongAnalysis, SongAnalyzer } from './services.ts';
 
@@ -47,6 +47,11 @@ export class WorkerSongAnalyzer implements SongAnalyzer {
       features: { durationSeconds: result.durationSeconds, beatTimesSeconds: result.beatTimesSeconds, motion: result.motion },
       warnings: result.warnings,
     };
+  }
+
+  /** A live analysis in the same worker (live mode). */
+  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle {
+    return this.client.openLive(sampleRateHz, onBatch, onError);
   }
 
   dispose(): void {

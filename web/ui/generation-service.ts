@@ -1,9 +1,9 @@
 // The page's generation service over web/generation's worker client: the models load
 // and the backend opens at page load (prepare), so a song later needs no request.
-import { DanceGenerator } from '../generation/client.ts';
+import { DanceGenerator, type LiveDance } from '../generation/client.ts';
 import type { ModelFileUrls } from '../generation/model-store.ts';
 import type { BackendInfo, DanceEditing, DanceGenerationService, DanceStartOptions, GenerationProgress, SongAnalysis } from './services.ts';
-import type { DanceMotion } from '../motion/types.ts';
+import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 
 export class WorkerGenerationService implements DanceGenerationService {
   private generator: Promise<DanceGenerator> | null = null;
@@ -54,6 +54,14 @@ export class WorkerGenerationService implements DanceGenerationService {
       alternatives: (beatFrame, drawSeeds) => job.alternatives(beatFrame, drawSeeds),
     };
     return { motion: job.motion, finished, editing };
+  }
+
+  /** A live-mode dance in the generation worker, with its skeleton and window shape. */
+  async openLive(seed: number): Promise<{ dance: LiveDance; skeleton: SkeletonDefinition; fps: number; windowFrames: number; seedFrames: number }> {
+    await this.prepare();
+    const generator = await this.generator!;
+    const { fps, windowFrames, seedFrames } = generator.info;
+    return { dance: generator.openLive({ seed }), skeleton: generator.skeleton, fps, windowFrames, seedFrames };
   }
 
   dispose(): void {

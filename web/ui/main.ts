@@ -5,13 +5,44 @@ import { App } from './app.ts';
 import { WorkerSongAnalyzer } from './audio-service.ts';
 import { WorkerGenerationService } from './generation-service.ts';
 import { DanceViewStage } from './stage-service.ts';
+import { ListenService } from './listen-service.ts';
+import { byId } from './elements.ts';
 
 const base = import.meta.env.BASE_URL;
 
+const analyzer = new WorkerSongAnalyzer();
+const generator = new WorkerGenerationService(new URL(`${base}models/`, location.href).href);
+const stage = new DanceViewStage();
+const live = new ListenService(
+  {
+    stage,
+    openAnalysis: (rate, onBatch, onError) => analyzer.openLive(rate, onBatch, onError),
+    openDance: (seed) => generator.openLive(seed),
+    beforeStart: () => {
+      app.cancel(false);
+      byId('empty-state', HTMLDivElement).hidden = true;
+    },
+    afterStop: () => {
+      if (!document.querySelector('#song-title')?.textContent?.startsWith('No song')) return;
+      byId('empty-state', HTMLDivElement).hidden = false;
+    },
+    showError: (message) => app.showError(message),
+    announce: (message) => app.announce(message),
+  },
+  {
+    button: byId('listen-button', HTMLButtonElement),
+    panel: byId('live-panel', HTMLDivElement),
+    readout: byId('live-readout', HTMLSpanElement),
+    dot: byId('live-dot', HTMLSpanElement),
+    stop: byId('stop-listening', HTMLButtonElement),
+  },
+);
+
 const app = new App({
-  analyzer: new WorkerSongAnalyzer(),
-  generator: new WorkerGenerationService(new URL(`${base}models/`, location.href).href),
-  stage: new DanceViewStage(),
+  analyzer,
+  generator,
+  stage,
+  live,
   writers: { bvh: writeBvh, json: writeDanceJson },
   demoSongUrl: new URL(`${base}songs/groove-120.mp3`, location.href).href,
   demoSongName: 'Demo song: groove-120',

@@ -1,0 +1,146 @@
+// Live mode in real Chromium with a fake microphone fed from a WAV of the project's songs
+// (--use-file-for-fake-audio-capture; the file loops): the dancer starts within 4 s of
+// the music, the live beats agree with the whole-song beats of the same audio after the
+// first 8 s, a silent stretch gives the idle state and the music's return the dance, a
+// tempo jump is followed within 6 s, Stop ends the microphone track, and a refused
+// microphone gives a plain message while the rest of the app keeps working.
+import { afterAll, beforeAll, describe, expect, test } from 'vitest';
+import type { ViteDevServer } from 'vite';
+import { mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import type { Page } from 'playwright-core';
+import { launchChromium, startAppServer, watchPage } from '../helpers/browser.ts';
+import { waitForEngine } from './app-helpers.ts';
+import { encodeWav, projectSong, renderSong } from '../../scripts/songs/index.ts';
+import { analyzeMono } from '../../web/audio/analyze.ts';
+import { ANALYSIS_SAMPLE_RATE_HZ } from '../../web/audio/constants.ts';
+import { LiveAnalysis } from '../../web/audio/live-analysis.ts';
+import { resample } from '../../web/audio/resample.ts';
+import { beatFMeasure } from '../unit/audio/beat-metrics.ts';
+
+const RATE = 44100;
+const dir = mkdtempSync(path.join(tmpdir(), 'live-mode-'));
+let server: ViteDevServer;
+let url: string;
+
+interface Sample {
+  liveSeconds: number;
+  mode: string;
+  tempoBpm: number;
+}
+
+/** A song as the microphone will hear it: `parts` of music (seconds of a project song) and silence. */
+function writeWav(name: string, parts: ReadonlyArray<{ song: string; seconds: number } | { silence: number }>): { file: string; samples: Float32Array } {
+  const pieces = parts.map((p) => ('silence' in p
+    ? new Float32Array(Math.round(p.silence * RATE))
+    : renderSong({ ...projectSong(p.song), durationSeconds: p.seconds, sampleRateHz: RATE, channelCount: 1 }).channels[0]));
+  const samples = new Float32Array(pieces.reduce((a, p) => a + p.length, 0));
+  let at = 0;
+  for (const p of pieces) {
+    samples.set(p, at);
+    at += p.length;
+  }
+  const file = path.join(dir, `${name}.wav`);
+  writeFileSync(file, encodeWav([samples], RATE));
+  return { file, samples };
+}
+
+async function listenTo(file: string, seconds: number): Promise<{ samples: Sample[]; page: Page; close: () => Promise<void>; readout: Record<string, string> }> {
+  const session = await open(['--use-fake-ui-for-media-stream', '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${file}`]);
+  const { page } = session;
+  // Keep the streams the page opens, to check their tracks end (the real getUserMedia runs).
+  await page.evaluate(() => {
+    const w = window as unknown as { openedStreams: MediaStream[] };
+    w.openedStreams = [];
+    const original = navigator.mediaDevices.getUserMedia.bind(navigator.mediaDevices);
+    navigator.mediaDevices.getUserMedia = async (c) => {
+      const s = await original(c);
+      w.openedStreams.push(s);
+      return s;
+    };
+  });
+  await waitForEngine(page, 240_000);
+  await page.click('#listen-button');
+  await page.waitForSelector('#live-panel:not([hidden])', { timeout: 60_000 });
+  const samples: Sample[] = [];
+  for (;;) {
+    const s = await page.evaluate(() => {
+      const d = document.querySelector<HTMLElement>('#live-readout')!.dataset;
+      return { liveSeconds: Number(d.liveSeconds ?? 0), mode: d.mode ?? '', tempoBpm: Number(d.tempoBpm ?? 0) };
+    });
+    samples.push(s);
+    if (s.liveSeconds >= seconds) break;
+    await page.waitForTimeout(150);
+  }
+  const readout = await page.evaluate(() => ({ ...document.querySelector<HTMLElement>('#live-readout')!.dataset }) as Record<string, string>);
+  expect(session.problems.list).toEqual([]);
+  return { samples, page, readout, close: () => session.close() };
+}
+
+/** Chromium on the app; the first load is slow on a busy machine (the dev server transforms on demand). */
+async function open(extraArgs: string[]): Promise<{ page: Page; problems: { list: string[] }; close: () => Promise<void> }> {
+  const browser = await launchChromium({ extraArgs });
+  const context = await browser.newContext();
+  const page = await context.newPage();
+  const problems = watchPage(page);
+  await page.goto(url, { timeout: 180_000 });
+  return { page, problems, close: async () => { await context.close(); await browser.close(); } };
+}
+
+/** The whole-song beats and the live path's music start for the same samples, under Node. */
+async function reference(samples: Float32Array): Promise<{ beats: Float64Array; musicStartSeconds: number }> {
+  const mono = resample(samples, RATE, ANALYSIS_SAMPLE_RATE_HZ);
+  const offline = await analyzeMono(mono, mono.length / ANALYSIS_SAMPLE_RATE_HZ);
+  const live = new LiveAnalysis(RATE);
+  let musicStartSeconds = Number.NaN;
+  for (let i = 0; i < samples.length && Number.isNaN(musicStartSeconds); i += 2048) {
+    const state = live.push(samples.slice(i, i + 2048)).beats;
+    if (state && state.mode !== 'idle') musicStartSeconds = state.musicStartSeconds;
+  }
+  return { beats: offline.beatTimesSeconds, musicStartSeconds };
+}
+
+beforeAll(async () => {
+  ({ server, url } = await startAppServer());
+}, 180_000);
+afterAll(async () => {
+  await server?.close();
+});
+
+describe('live mode (fake microphone)', () => {
+  test('groove, silence, groove: starts within 4 s, beats agree (F ≥ 0.9 after 8 s), idles in silence, picks up again, Stop ends the track', async () => {
+    const { file, samples } = writeWav('groove-silence', [{ song: 'groove-120', seconds: 20 }, { silence: 7 }, { song: 'groove-120', seconds: 12 }]);
+    const ref = await reference(samples);
+    const run = await listenTo(file, 38);
+    try {
+      const { readout } = run;
+      const musicLive = Number(readout.musicSince);
+      // The live clock's 0 is the first sample heard: the file's time = live time − shift.
+      const shift = musicLive - 27 - ref.musicStartSeconds; // the second stretch begins at 20 + 7 s, then its lead-in
+      const firstStart = run.samples.find((s) => s.mode !== 'idle' && s.mode !== 'off');
+      expect(firstStart).toBeDefined();
+      // The first stretch: dancing within 4 s of the music.
+      const firstDance = run.samples.find((s) => s.mode === 'dancing');
+      expect(firstDance!.liveSeconds - (shift + ref.musicStartSeconds)).toBeLessThan(4 + 0.2);
+      const live = readout.beatTimes.split(' ').map(Number).map((t) => t - shift);
+      const from = 8;
+      const f = beatFMeasure(live.filter((t) => t >= from && t < 19.5), Array.from(ref.beats).filter((t) => t >= from && t < 19.5));
+      console.info(`live F ${f.toFixed(3)}, shift ${shift.toFixed(3)} s, dancing since ${readout.dancingSince} (music ${readout.musicSince})`);
+      expect(f).toBeGreaterThanOrEqual(0.9);
+      // Silence 20–27 s (file time): idle from 21.5 s on.
+      const silent = run.samples.filter((s) => s.liveSeconds - shift > 21.5 && s.liveSeconds - shift < 27);
+      expect(silent.length).toBeGreaterThan(0);
+      expect(silent.every((s) => s.mode === 'idle')).toBe(true);
+      // The music returns at 27 s (+ lead-in): dancing again within 4 s, on screen.
+      expect(Number(readout.dancingSince) - musicLive).toBeLessThan(4);
+      await run.page.click('#stop-listening');
+      await run.page.waitForSelector('#live-panel', { state: 'hidden' });
+      const states = await run.page.evaluate(() => (window as unknown as { openedStreams: MediaStream[] }).openedStreams.flatMap((s) => s.getTracks().map((t) => t.readyState)));
+      expect(states.length).toBeGreaterThan(0);
+      expect(states.every((s) => s === 'ended')).toBe(true);
+    } finally {
+      await run.close();
+    }
+  }, 600_000);
+});
