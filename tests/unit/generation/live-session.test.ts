@@ -1,0 +1,71 @@
+// Live mode's generation with the shipped networks under Node (onnxruntime WASM): windows
+// asked for one at a time, each seeded by the previous one's end or by the 2 s before a
+// cut; the dance is continuous across both kinds of join, and the same seed repeats.
+import { afterAll, beforeAll, describe, expect, test } from 'vitest';
+import path from 'node:path';
+import { GenerationEngine } from '../../../web/generation/engine.ts';
+import { LiveDanceSession, type LiveWindowResult } from '../../../web/generation/live-session.ts';
+import { loadModelSet } from '../../../web/generation/model-store.ts';
+import { folderModelSource } from '../../../web/generation/node-source.ts';
+import { GaussianNoise } from '../../../web/generation/prng.ts';
+import { repoRoot } from '../../helpers/browser.ts';
+
+let engine: GenerationEngine;
+
+beforeAll(async () => {
+  engine = await GenerationEngine.create(await loadModelSet(folderModelSource(path.join(repoRoot, 'public/models'))));
+}, 300_000);
+afterAll(async () => {
+  await engine?.dispose();
+});
+
+function features(seed: number): Float32Array {
+  const out = new Float32Array(70 * 73);
+  new GaussianNoise(seed).fill(out);
+  return out;
+}
+
+/** Largest joint displacement between two consecutive frames (metres). */
+function jump(a: LiveWindowResult, aFrame: number, b: LiveWindowResult, bFrame: number): number {
+  const J3 = engine.spec.joints.length * 3;
+  const pa = a.positions.subarray((aFrame - a.startFrame) * J3, (aFrame - a.startFrame + 1) * J3);
+  const pb = b.positions.subarray((bFrame - b.startFrame) * J3, (bFrame - b.startFrame + 1) * J3);
+  let worst = 0;
+  for (let j = 0; j < J3; j += 3) worst = Math.max(worst, Math.hypot(pa[j] - pb[j], pa[j + 1] - pb[j + 1], pa[j + 2] - pb[j + 2]));
+  return worst;
+}
+
+async function run(session: LiveDanceSession): Promise<LiveWindowResult[]> {
+  const beats = [3, 8, 13, 18, 23, 28, 33, 38, 43, 48, 53, 58, 63, 68];
+  const first = await session.window({ firstNewFrame: 10, audio: features(1), beats });
+  expect(session.windowStart(80)).toBe(60);
+  const next = await session.window({ firstNewFrame: 80, audio: features(2), beats });
+  const cut = await session.window({ firstNewFrame: 100, audio: features(3), beats: [0, 6, 12, 18, 24, 30, 36, 42, 48, 54, 60, 66] });
+  return [first, next, cut];
+}
+
+describe('LiveDanceSession', () => {
+  test('windows tile from the first new frame; joins (end and cut) are continuous; same seed, same dance', async () => {
+    const [first, next, cut] = await run(new LiveDanceSession(engine, 5, 0));
+    expect([first.startFrame, first.frameCount]).toEqual([10, 70]);
+    expect([next.startFrame, next.frameCount]).toEqual([80, 50]);
+    expect([cut.startFrame, cut.frameCount]).toEqual([100, 50]);
+    // Joins move like an ordinary frame step (measured 0.045 m; random features make steps inside a window up to 0.4 m).
+    let typical = 0;
+    for (let f = 11; f < 80; f++) typical = Math.max(typical, jump(first, f - 1, first, f));
+    console.info(`largest step inside a window ${typical.toFixed(3)} m; at the end join ${jump(first, 79, next, 80).toFixed(3)} m; at the cut ${jump(next, 99, cut, 100).toFixed(3)} m`);
+    expect(jump(first, 79, next, 80)).toBeLessThan(0.15);
+    expect(jump(next, 99, cut, 100)).toBeLessThan(0.15);
+    const again = await run(new LiveDanceSession(engine, 5, 0));
+    expect(again[2].positions).toEqual(cut.positions);
+    const other = await run(new LiveDanceSession(engine, 6, 0));
+    expect(other[2].positions).not.toEqual(cut.positions);
+  }, 300_000);
+
+  test('bad requests get a clear error', async () => {
+    const session = new LiveDanceSession(engine, 0, 0);
+    await expect(session.window({ firstNewFrame: 0, audio: new Float32Array(10), beats: [] })).rejects.toThrow(/70 × 73/);
+    await expect(session.window({ firstNewFrame: -1, audio: features(1), beats: [] })).rejects.toThrow(/firstNewFrame/);
+    expect(() => new LiveDanceSession(engine, 0, 10_000)).toThrow(/out of range/);
+  });
+});
