@@ -8,6 +8,7 @@ import { LiveDanceSession, type LiveWindowResult } from '../../../web/generation
 import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { GaussianNoise } from '../../../web/generation/prng.ts';
+import { footPointIndices, JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 
 let engine: GenerationEngine;
@@ -35,6 +36,13 @@ function jump(a: LiveWindowResult, aFrame: number, b: LiveWindowResult, bFrame: 
   return worst;
 }
 
+/** Per frame of a window, the height of its lowest foot point (metres). */
+function lowestFoot(w: LiveWindowResult): number[] {
+  const J3 = engine.spec.joints.length * 3;
+  const feet = footPointIndices({ jointNames: engine.spec.joints });
+  return Array.from({ length: w.frameCount }, (_, f) => Math.min(...feet.map((j) => w.positions[f * J3 + j * 3 + 1])));
+}
+
 async function run(session: LiveDanceSession): Promise<LiveWindowResult[]> {
   const beats = [3, 8, 13, 18, 23, 28, 33, 38, 43, 48, 53, 58, 63, 68];
   const first = await session.window({ firstNewFrame: 10, audio: features(1), beats });
@@ -45,7 +53,7 @@ async function run(session: LiveDanceSession): Promise<LiveWindowResult[]> {
 }
 
 describe('LiveDanceSession', () => {
-  test('windows tile from the first new frame; joins (end and cut) are continuous; same seed, same dance', async () => {
+  test('windows tile from the first new frame; joins (end and cut) are continuous; frames on the floor; same seed, same dance', async () => {
     const [first, next, cut] = await run(new LiveDanceSession(engine, 5, 0));
     expect([first.startFrame, first.frameCount]).toEqual([10, 70]);
     expect([next.startFrame, next.frameCount]).toEqual([80, 50]);
@@ -56,6 +64,13 @@ describe('LiveDanceSession', () => {
     console.info(`largest step inside a window ${typical.toFixed(3)} m; at the end join ${jump(first, 79, next, 80).toFixed(3)} m; at the cut ${jump(next, 99, cut, 100).toFixed(3)} m`);
     expect(jump(first, 79, next, 80)).toBeLessThan(0.15);
     expect(jump(next, 99, cut, 100)).toBeLessThan(0.15);
+    // On the floor as a whole song's frames are (motion/grounding.ts): exactly once a join has eased in.
+    for (const [i, w] of [first, next, cut].entries()) {
+      const heights = lowestFoot(w);
+      const settled = i === 0 ? heights : heights.slice(JOIN_EASE_FRAMES);
+      expect(Math.max(...settled.map(Math.abs))).toBeLessThan(1e-5);
+      expect(Math.max(...heights.map(Math.abs))).toBeLessThan(0.06);
+    }
     const again = await run(new LiveDanceSession(engine, 5, 0));
     expect(again[2].positions).toEqual(cut.positions);
     const other = await run(new LiveDanceSession(engine, 6, 0));
