@@ -20,6 +20,11 @@ export interface DanceAnywayAttributes {
   /** Present: play/pause, a seek bar and the time. */
   controls?: boolean | '';
   /**
+   * Present: a Listen button. Pressed, it asks for the microphone and the dancer dances to
+   * the music playing in the room (tempo and beat shown); nothing is recorded or sent.
+   */
+  listen?: boolean | '';
+  /**
    * URL of a folder holding spec.json, seeds.json and the .onnx networks. Default: the
    * models inside this package, which your bundler emits with the rest.
    */
@@ -78,6 +83,8 @@ export declare class DanceAnywayElement extends HTMLElement {
   /** Song time heard now, seconds; setting it seeks. */
   get currentTime(): number;
   set currentTime(timeSeconds: number);
+  /** Whether the dancer is dancing to the microphone (the listen attribute's Listen button). */
+  get listening(): boolean;
   /** Whether the whole dance has been generated (playback can start before). */
   get complete(): boolean;
   /**

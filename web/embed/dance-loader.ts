@@ -10,6 +10,17 @@ import type { RuntimeLease } from './runtime.ts';
 export const WIDGET_STAGES = Object.freeze(['models', 'fetching', 'decoding', 'analysing', 'generating'] as const);
 export type WidgetStage = (typeof WIDGET_STAGES)[number];
 
+/** What the widget says while each stage runs. */
+export const STAGE_TEXT: Readonly<Record<WidgetStage, string>> = Object.freeze({
+  models: 'Loading the dance models…',
+  fetching: 'Loading the song…',
+  decoding: 'Decoding the song…',
+  analysing: 'Listening for the beat…',
+  generating: 'Choreographing…',
+});
+export const NO_SONG_TEXT = 'Set the src attribute to a song (MP3, WAV, Ogg, FLAC…).';
+export const LISTEN_TEXT = 'Press Listen to dance to the music in the room.';
+
 export type ProgressListener = (stage: WidgetStage, fraction: number) => void;
 
 export interface LoadedSong {

@@ -1,7 +1,8 @@
 // <dance-anyway src="song.mp3">: a dancer for any page. Attributes: src, character
-// (default | stick | URL of a .glb/.gltf/.vrm), seed, autoplay, controls, models (the
-// folder the networks are served from). Properties: currentTime, duration, paused,
-// readyState, complete, pose (the joints' world positions in the frame shown). Events:
+// (default | stick | URL of a .glb/.gltf/.vrm), seed, autoplay, controls, listen (a
+// Listen button: live mode, widget-listen.ts), models (the folder the networks are served
+// from). Properties: currentTime, duration, paused, readyState, complete, listening,
+// pose (the joints' world positions in the frame shown). Events:
 // progress {stage, fraction}, ready {durationSeconds, tempoBpm, seed, backend}, error
 // {message}, ended. Sized by CSS: the canvas fills the host's box and follows it
 // (ResizeObserver in the view). Every widget on a page shares one model runtime (runtime.ts).
@@ -9,21 +10,15 @@ import { SongPlayer } from '../playback/song-player.ts';
 import { describeError, isAbortError } from '../ui/alert.ts';
 import type { DrawnPose } from '../render/dance-view.ts';
 import { DanceViewStage } from '../ui/stage-service.ts';
-import { loadSong, startDance, type LoadedSong, type StartedDance, type WidgetStage } from './dance-loader.ts';
-import { fetchBytes } from './fetch-bytes.ts';
-import { parseWidgetOptions, WIDGET_ATTRIBUTES, type CharacterOption, type WidgetAttribute, type WidgetOptions } from './options.ts';
+import { LISTEN_TEXT, loadSong, NO_SONG_TEXT, STAGE_TEXT, startDance, type LoadedSong, type StartedDance, type WidgetStage } from './dance-loader.ts';
+import { parseWidgetOptions, WIDGET_ATTRIBUTES, type WidgetAttribute, type WidgetOptions } from './options.ts';
 import { leaseRuntime, type RuntimeLease } from './runtime.ts';
 import { ShadowView } from './shadow-view.ts';
 import { defaultModels } from './default-models.ts';
+import { WidgetListen } from './widget-listen.ts';
+import { WidgetCharacter } from './widget-character.ts';
 import type { DanceAnywayEventMap, DanceErrorDetail, DanceProgressDetail, DanceReadyDetail, DanceReadyState } from './events.ts';
 
-const STAGE_TEXT: Readonly<Record<WidgetStage, string>> = Object.freeze({
-  models: 'Loading the dance models…',
-  fetching: 'Loading the song…',
-  decoding: 'Decoding the song…',
-  analysing: 'Listening for the beat…',
-  generating: 'Choreographing…',
-});
 /** Frames drawn after a change while paused: the follow camera eases in over about a second. */
 const SETTLE_FRAMES = 60;
 
@@ -37,12 +32,12 @@ export class DanceAnywayElement extends HTMLElement {
   private song: LoadedSong | null = null;
   private dance: StartedDance | null = null;
   private player: SongPlayer | null = null;
+  private readonly live: WidgetListen;
   /** The song loaded or loading now (null: none, or its load failed). */
   private songSrc: string | null = null;
   private songWork: AbortController | null = null;
   private danceWork: AbortController | null = null;
-  private characterWork: AbortController | null = null;
-  private characterKey = '';
+  private readonly character: WidgetCharacter;
   private updateQueued = false;
   private frameRequest = 0;
   private settleFrames = 0;
@@ -58,6 +53,21 @@ export class DanceAnywayElement extends HTMLElement {
       seek: (t) => {
         this.currentTime = t;
       },
+    });
+    this.character = new WidgetCharacter(
+      () => this.invalidate(),
+      (message, cause) => this.fail(`${message} The default dancer is shown instead.`, cause, false),
+    );
+    this.live = new WidgetListen(this.view, {
+      stage: () => this.stage,
+      lease: () => this.lease,
+      beforeStart: () => {
+        this.pause();
+        this.view.hideStatus();
+        this.view.setPlayable(this.player !== null);
+      },
+      afterStop: () => this.afterListening(),
+      fail: (message) => this.fail(message, undefined, false),
     });
   }
 
@@ -80,6 +90,10 @@ export class DanceAnywayElement extends HTMLElement {
     this.player.seek(Math.min(this.duration, Math.max(0, timeSeconds)));
     this.invalidate();
   }
+  /** Whether the dancer is dancing to the microphone (live mode, the listen attribute). */
+  get listening(): boolean {
+    return this.live.active;
+  }
   /** Whether the whole dance has been generated (playback can start before). */
   get complete(): boolean {
     return this.dance?.motion.complete ?? false;
@@ -97,6 +111,7 @@ export class DanceAnywayElement extends HTMLElement {
   async play(): Promise<void> {
     const player = this.player;
     if (!player || player.playing) return;
+    if (this.live.active) await this.live.stop();
     try {
       await player.play();
     } catch (error) {
@@ -117,7 +132,7 @@ export class DanceAnywayElement extends HTMLElement {
       this.stage = new DanceViewStage();
       this.stage.setChangeListener(() => this.invalidate());
       this.view.setCanvas(this.stage.canvas);
-      this.characterKey = '';
+      this.character.reset();
     }
     if (typeof IntersectionObserver !== 'undefined' && !this.intersection) {
       this.intersection = new IntersectionObserver((entries) => {
@@ -169,12 +184,13 @@ export class DanceAnywayElement extends HTMLElement {
       this.lease = leaseRuntime(options.modelsUrl, options.modelsUrl === defaults.url ? defaults.files : undefined);
       this.songSrc = null;
     }
-    this.applyCharacter(options.character);
+    if (this.stage) this.character.apply(this.stage, options.character);
+    this.live.apply(options.listen);
     if (options.src === null) {
       this.stopSong();
       this.songSrc = null;
       this.state = 'idle';
-      this.view.showProgress('Set the src attribute to a song (MP3, WAV, Ogg, FLAC…).', 0);
+      if (!this.live.active) this.view.showProgress(options.listen ? LISTEN_TEXT : NO_SONG_TEXT, 0);
       return;
     }
     if (this.songSrc !== options.src) this.loadSongAndDance(options.src);
@@ -185,6 +201,7 @@ export class DanceAnywayElement extends HTMLElement {
   private loadSongAndDance(src: string): void {
     const lease = this.lease;
     if (!lease) return;
+    void this.live.stop();
     this.stopSong();
     const work = new AbortController();
     this.songWork = work;
@@ -223,7 +240,7 @@ export class DanceAnywayElement extends HTMLElement {
         const backend = await lease.prepared;
         this.state = 'ready';
         this.emit<DanceReadyDetail>('ready', { durationSeconds: song.buffer.duration, tempoBpm: song.analysis.tempoBpm, seed, backend: backend.backend });
-        if (this.options?.autoplay) this.autoplay();
+        if (this.options?.autoplay && !this.live.active) this.autoplay();
         await dance.finished;
         if (!work.signal.aborted) onProgress('generating', 1);
       },
@@ -237,13 +254,14 @@ export class DanceAnywayElement extends HTMLElement {
   private showDance(lease: RuntimeLease, song: LoadedSong, dance: StartedDance): void {
     const stage = this.stage;
     if (!stage) return;
-    stage.setMotion(dance.motion);
+    // While listening the stage shows the live dance; this one comes back when it stops.
+    if (!this.live.active) stage.setMotion(dance.motion);
     if (!this.player || this.song !== song) {
       this.player?.dispose();
       this.player = new SongPlayer(lease.audioContext(), song.buffer);
     }
     this.view.setDuration(song.buffer.duration);
-    this.view.setPlayable(true, !this.options?.autoplay && !this.options?.controls);
+    this.view.setPlayable(true, !this.live.active && !this.options?.autoplay && !this.options?.controls);
     this.view.setPlaying(this.player.playing);
     this.view.hideStatus();
     this.invalidate();
@@ -270,33 +288,15 @@ export class DanceAnywayElement extends HTMLElement {
     );
   }
 
-  private applyCharacter(character: CharacterOption): void {
-    const stage = this.stage;
-    const key = character.kind === 'url' ? character.url : character.kind;
-    if (!stage || key === this.characterKey) return;
-    this.characterKey = key;
-    if (character.kind !== 'url') {
-      stage.setCharacter(character.kind);
-      this.invalidate();
-      return;
+  /** The song's dance (if any) comes back on the stage, paused where it was. */
+  private afterListening(): void {
+    if (this.dance && this.stage) {
+      this.stage.setMotion(this.dance.motion);
+      this.view.setPlayable(true, !this.options?.autoplay && !this.options?.controls);
+    } else if (this.options && this.options.src === null) {
+      this.view.showProgress(this.options.listen ? LISTEN_TEXT : NO_SONG_TEXT, 0);
     }
-    this.characterWork?.abort();
-    const work = new AbortController();
-    this.characterWork = work;
-    fetchBytes(character.url, 'character', 'character', work.signal)
-      .then((bytes) => stage.loadRig(new File([bytes], character.fileName)))
-      .then(
-        () => {
-          if (this.characterKey === key) stage.setCharacter('rig');
-          else stage.setCharacter(this.characterKey === 'stick' ? 'stick' : 'default');
-          this.invalidate();
-        },
-        (error: unknown) => {
-          if (this.characterKey !== key || work.signal.aborted) return;
-          stage.setCharacter('default');
-          this.fail(`${describeError(error)} The default dancer is shown instead.`, error, false);
-        },
-      );
+    this.invalidate();
   }
 
   private progress(signal: AbortSignal): (stage: WidgetStage, fraction: number) => void {
@@ -332,6 +332,8 @@ export class DanceAnywayElement extends HTMLElement {
       this.invalidate();
     }
     this.wasPlaying = playing;
+    // While listening, the live dance is drawn on the live clock (listen-service.ts).
+    if (this.live.active) return;
     if (!this.stage || !this.onScreen || (!playing && this.settleFrames <= 0)) return;
     if (!playing) this.settleFrames--;
     const t = player?.clock.timeSeconds ?? 0;
@@ -349,16 +351,16 @@ export class DanceAnywayElement extends HTMLElement {
     this.player?.dispose();
     this.player = null;
     this.wasPlaying = false;
-    this.stage?.setMotion(null);
+    if (!this.live.active) this.stage?.setMotion(null); // the live dance stays on
     this.view.setPlayable(false);
     this.view.setPlaying(false);
   }
 
   private teardown(): void {
+    void this.live.stop();
     this.stopSong();
     this.songSrc = null;
-    this.characterWork?.abort();
-    this.characterWork = null;
+    this.character.cancel();
     cancelAnimationFrame(this.frameRequest);
     this.frameRequest = 0;
     this.intersection?.disconnect();

@@ -3,7 +3,7 @@
 // Pure (no DOM): unit-tested under Node.
 import { editsFromUrl } from '../generation/edits.ts';
 
-export const WIDGET_ATTRIBUTES = Object.freeze(['src', 'character', 'seed', 'edits', 'autoplay', 'controls', 'models'] as const);
+export const WIDGET_ATTRIBUTES = Object.freeze(['src', 'character', 'seed', 'edits', 'autoplay', 'controls', 'listen', 'models'] as const);
 export type WidgetAttribute = (typeof WIDGET_ATTRIBUTES)[number];
 
 /** Largest seed accepted: a non-negative 31-bit integer, as the app's share links. */
@@ -27,6 +27,8 @@ export interface WidgetOptions {
   readonly edits: string | null;
   readonly autoplay: boolean;
   readonly controls: boolean;
+  /** A Listen button: the dancer dances to the music the microphone hears (live mode). */
+  readonly listen: boolean;
   /** Absolute URL of the folder holding spec.json, seeds.json and the networks (ends in /). */
   readonly modelsUrl: string;
 }
@@ -111,6 +113,7 @@ export function parseWidgetOptions(get: (name: WidgetAttribute) => string | null
     edits: parseEdits(get('edits')),
     autoplay: readFlag(get('autoplay')),
     controls: readFlag(get('controls')),
+    listen: readFlag(get('listen')),
     modelsUrl: modelsUrl.href,
   };
 }

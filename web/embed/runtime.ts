@@ -5,12 +5,15 @@ import { WorkerSongAnalyzer } from '../ui/audio-service.ts';
 import { WorkerGenerationService } from '../ui/generation-service.ts';
 import type { ModelFileUrls } from '../generation/model-store.ts';
 import type { BackendInfo, DanceGenerationService, SongAnalyzer } from '../ui/services.ts';
+import type { LiveModeServices } from '../ui/listen-service.ts';
 
 export interface RuntimeLease {
   readonly analyzer: SongAnalyzer;
   readonly generator: DanceGenerationService;
   /** Models loaded and a backend open (shared: the first widget's call starts it). */
   readonly prepared: Promise<BackendInfo>;
+  /** Live mode (the listen attribute) on the same two workers. */
+  readonly live: Pick<LiveModeServices, 'openAnalysis' | 'openDance'>;
   /** The page's one AudioContext for widget playback, created on first use. */
   audioContext(): AudioContext;
   /** True once this runtime failed to start and was dropped: lease again to retry. */
@@ -68,6 +71,10 @@ export function leaseRuntime(modelsUrl: string, modelFiles?: ModelFileUrls): Run
     analyzer: leasedAnalyzer,
     generator: current.service,
     prepared: current.prepared,
+    live: {
+      openAnalysis: (sampleRateHz, onBatch, onError) => leasedAnalyzer.openLive(sampleRateHz, onBatch, onError),
+      openDance: (seed) => current.service.openLive(seed),
+    },
     audioContext: () => {
       context ??= new AudioContext({ latencyHint: 'playback' });
       return context;

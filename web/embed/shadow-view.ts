@@ -1,5 +1,6 @@
 // The widget's shadow DOM: the 3D canvas, a status line with a progress bar, a big Play
-// button, and (with the controls attribute) play/pause, a seek slider and the time.
+// button, (with the controls attribute) play/pause, a seek slider and the time, and (with
+// the listen attribute) a Listen button with live mode's readout and Stop.
 // Built with createElement + textContent only: no markup strings, nothing inline for CSP.
 import widgetCss from './widget.css?inline';
 
@@ -31,6 +32,15 @@ export interface ViewActions {
   seek(timeSeconds: number): void;
 }
 
+/** Live mode's elements (web/ui/listen-service.ts drives them). */
+export interface LiveControls {
+  readonly button: HTMLButtonElement;
+  readonly panel: HTMLElement;
+  readonly readout: HTMLElement;
+  readonly dot: HTMLElement;
+  readonly stop: HTMLButtonElement;
+}
+
 export class ShadowView {
   readonly root: HTMLDivElement;
   private readonly viewport: HTMLDivElement;
@@ -44,6 +54,7 @@ export class ShadowView {
   private readonly time: HTMLSpanElement;
   private seeking = false;
   private lastTimeText = '';
+  private live: LiveControls | null = null;
 
   constructor(shadow: ShadowRoot, actions: ViewActions) {
     shadow.adoptedStyleSheets = [widgetSheet()];
@@ -83,6 +94,35 @@ export class ShadowView {
     shadow.append(this.root);
     this.setPlayable(false);
     this.setPlaying(false);
+  }
+
+  /** The Listen button and the live readout, made on first use; `showListen` shows them. */
+  liveControls(): LiveControls {
+    if (this.live) return this.live;
+    const bar = el('div', 'live', this.root);
+    const button = el('button', 'listen', bar);
+    button.type = 'button';
+    button.textContent = 'Listen';
+    button.title = 'Dance to the music in the room: asks for the microphone only to hear the beat; nothing is recorded or sent.';
+    button.setAttribute('aria-pressed', 'false');
+    const panel = el('div', 'live-panel', bar);
+    panel.hidden = true;
+    const dot = el('span', 'live-dot', panel);
+    dot.setAttribute('aria-hidden', 'true');
+    const readout = el('span', 'live-readout', panel);
+    readout.setAttribute('role', 'status');
+    readout.dataset.mode = 'off';
+    const stop = el('button', 'stop-listening', panel);
+    stop.type = 'button';
+    stop.textContent = 'Stop';
+    stop.setAttribute('aria-label', 'Stop listening');
+    bar.hidden = true;
+    this.live = { button, panel, readout, dot, stop };
+    return this.live;
+  }
+
+  showListen(visible: boolean): void {
+    if (this.live?.button.parentElement) this.live.button.parentElement.hidden = !visible;
   }
 
   setCanvas(canvas: HTMLCanvasElement): void {

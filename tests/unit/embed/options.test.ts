@@ -9,7 +9,7 @@ function parse(attributes: Partial<Record<WidgetAttribute, string>>) {
 }
 
 describe('widget options', () => {
-  it('resolves src, character and models against the page; defaults are seed 0, default dancer, no autoplay or controls', () => {
+  it('resolves src, character and models against the page; defaults are seed 0, default dancer, no autoplay, controls or listen', () => {
     expect(parse({ src: 'song.mp3' })).toEqual({
       src: 'https://example.org/blog/song.mp3',
       character: { kind: 'default' },
@@ -17,6 +17,7 @@ describe('widget options', () => {
       edits: null,
       autoplay: false,
       controls: false,
+      listen: false,
       modelsUrl: MODELS,
     });
     expect(parse({ models: '/m' }).modelsUrl).toBe('https://example.org/m/');
@@ -37,6 +38,8 @@ describe('widget options', () => {
     expect(readFlag('0')).toBe(false);
     expect(readFlag('False')).toBe(false);
     expect(parse({ controls: '', autoplay: 'false' })).toMatchObject({ controls: true, autoplay: false });
+    expect(parse({ listen: '' })).toMatchObject({ listen: true });
+    expect(parse({ listen: '0' })).toMatchObject({ listen: false });
   });
 
   it('accepts seeds 0..2^31-1 and names the attribute and the valid range otherwise', () => {

@@ -89,6 +89,6 @@ describe('the npm package declarations', () => {
     expect(declared.statics).toEqual(source.statics);
     expect(declared.shapes).toEqual(source.shapes);
     expect(declared.unions).toEqual(source.unions);
-    expect(declared.unions.WidgetAttribute).toEqual(['"autoplay"', '"character"', '"controls"', '"edits"', '"models"', '"seed"', '"src"']);
+    expect(declared.unions.WidgetAttribute).toEqual(['"autoplay"', '"character"', '"controls"', '"edits"', '"listen"', '"models"', '"seed"', '"src"']);
   });
 });

@@ -40,6 +40,7 @@ describe('embed snippets', () => {
       edits: null,
       autoplay: true,
       controls: true,
+      listen: false,
       modelsUrl: 'https://dance.example/models/',
     });
     expect(iframeSnippet('https://dance.example/embed.html', OPTIONS)).toMatch(/^<iframe src="https:\/\/dance\.example\/embed\.html\?src=[^"]+" width="480" height="360" title="[^"]+" allow="autoplay"/);
