@@ -27,6 +27,12 @@ export const SILENCE_SECONDS = 1;
 const SILENCE_FRAMES = Math.round(SILENCE_SECONDS * FRAME_RATE);
 const PREDICT_SECONDS = 8;
 const TEMPO_CHANGE = 0.04;
+/**
+ * Updates (1.9 s) a metrical flip (×2, ×½) must persist to be taken: a first estimate
+ * from a few seconds of music can take the wrong level (seen in Chromium's fake
+ * microphone on tempo-jump: 185 BPM for 96), and ignoring every flip would keep it.
+ */
+const FLIP_UPDATES = 10;
 
 export type LiveBeatMode = 'idle' | 'listening' | 'dancing';
 
@@ -55,6 +61,8 @@ export class LiveBeatTracker {
   private musicStartFrame = -1;
   private tempoBpm = 0;
   private pendingBpm = 0;
+  /** Consecutive updates whose estimate was a metrical flip of the tempo held. */
+  private flipUpdates = 0;
   private predicted: number[] = [];
   private readonly committed: number[] = [];
   private state: LiveBeatState = { mode: 'idle', nowSeconds: 0, tempoBpm: 0, nextBeatsSeconds: [], musicStartSeconds: Number.NaN, recentBeatsSeconds: [] };
@@ -128,15 +136,23 @@ export class LiveBeatTracker {
     if (current === 0 || this.state.mode !== 'dancing') {
       this.tempoBpm = estimate;
       this.pendingBpm = 0;
+      this.flipUpdates = 0;
       return;
     }
     const ratio = estimate / current;
     const near = (r: number, target: number): boolean => Math.abs(r / target - 1) < TEMPO_CHANGE;
+    const flip = near(ratio, 2) || near(ratio, 0.5);
+    this.flipUpdates = flip ? this.flipUpdates + 1 : 0;
     if (near(ratio, 1)) {
       this.tempoBpm = estimate; // small drift is followed at once
       this.pendingBpm = 0;
-    } else if (near(ratio, 2) || near(ratio, 0.5)) {
-      this.pendingBpm = 0; // a metrical flip, not a change of tempo
+    } else if (flip) {
+      // A metrical flip for a moment is not a change of tempo; one that persists is a correction.
+      this.pendingBpm = 0;
+      if (this.flipUpdates >= FLIP_UPDATES) {
+        this.tempoBpm = estimate;
+        this.flipUpdates = 0;
+      }
     } else if (this.pendingBpm > 0 && Math.abs(estimate / this.pendingBpm - 1) < TEMPO_CHANGE) {
       this.tempoBpm = estimate;
       this.pendingBpm = 0;

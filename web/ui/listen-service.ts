@@ -79,12 +79,13 @@ export class ListenService {
     let capture: MicrophoneCapture | null = null;
     try {
       const opened = await this.services.openDance(seed);
-      this.services.beforeStart();
       const onBlock = (samples: Float32Array): void => this.listening?.analysis.push(samples);
       capture = await openMicrophone((block) => onBlock(block.samples), () => {
         this.services.showError('The microphone stopped (it was unplugged or switched off). Press Listen to start again.');
         void this.stop();
       });
+      // Only once the microphone is open: a refusal leaves the page as it was.
+      this.services.beforeStart();
       const frames = MAX_LISTEN_SECONDS * LIVE_FPS;
       const motion: DanceMotion = {
         skeleton: opened.skeleton,
@@ -128,8 +129,9 @@ export class ListenService {
     cancelAnimationFrame(this.frameRequest);
     l.analysis.stop();
     l.dance.close();
-    await l.capture.stop();
+    // Before the wait: the page may be taking its stage down (a widget leaving the page).
     this.services.stage.setMotion(null);
+    await l.capture.stop();
     this.panel.hidden = true;
     this.button.disabled = false;
     this.button.setAttribute('aria-pressed', 'false');
@@ -143,6 +145,8 @@ export class ListenService {
     if (!l) return;
     l.planner.addRows(batch.firstMotionFrame, batch.motion);
     if (batch.beats) {
+      // How far the analysis runs behind the microphone (it should keep up: well under a second).
+      this.readout.dataset.analysisLagSeconds = (l.capture.nowSeconds() - batch.beats.nowSeconds).toFixed(2);
       l.state = batch.beats;
       l.planner.setBeats(batch.beats);
       const last = l.beats.length ? l.beats[l.beats.length - 1] : -Infinity;
@@ -157,6 +161,8 @@ export class ListenService {
     const sorted = [...l.windowMs].sort((a, b) => a - b);
     const typicalMs = sorted.length ? sorted[sorted.length >> 1] : 800;
     const lead = Math.max(MIN_LEAD_SECONDS, (1.5 * typicalMs) / 1000 + 0.2);
+    this.readout.dataset.windowMs = typicalMs.toFixed(0);
+    this.readout.dataset.leadSeconds = lead.toFixed(2);
     const now = l.capture.nowSeconds();
     const plan = l.planner.plan(now, lead);
     if (!plan) return;

@@ -38,6 +38,9 @@ const live = new ListenService(
   },
 );
 
+// The song card's Listen, beside its song picker, once a song has replaced the start screen.
+byId('listen-again', HTMLButtonElement).addEventListener('click', () => void live.start());
+
 const app = new App({
   analyzer,
   generator,
