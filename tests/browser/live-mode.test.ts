@@ -11,7 +11,8 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import type { Page } from 'playwright-core';
 import { launchChromium, startAppServer, watchPage } from '../helpers/browser.ts';
-import { waitForEngine } from './app-helpers.ts';
+import { waitForDance, waitForEngine } from './app-helpers.ts';
+import { keepOpenedStreams, waitForTracksEnded } from './microphone-probes.ts';
 import { encodeWav, projectSong, renderSong } from '../../scripts/songs/index.ts';
 import { analyzeMono } from '../../web/audio/analyze.ts';
 import { ANALYSIS_SAMPLE_RATE_HZ } from '../../web/audio/constants.ts';
@@ -28,6 +29,8 @@ interface Sample {
   liveSeconds: number;
   mode: string;
   tempoBpm: number;
+  /** Live time the dancer started dancing to the music on screen (NaN while not). */
+  dancingSince: number;
 }
 
 /** A song as the microphone will hear it: `parts` of music (seconds of a project song) and silence. */
@@ -49,17 +52,7 @@ function writeWav(name: string, parts: ReadonlyArray<{ song: string; seconds: nu
 async function listenTo(file: string, seconds: number): Promise<{ samples: Sample[]; page: Page; close: () => Promise<void>; readout: Record<string, string> }> {
   const session = await open(['--use-fake-ui-for-media-stream', '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${file}`]);
   const { page } = session;
-  // Keep the streams the page opens, to check their tracks end (the real getUserMedia runs).
-  await page.evaluate(() => {
-    const w = window as unknown as { openedStreams: MediaStream[] };
-    w.openedStreams = [];
-    const original = navigator.mediaDevices.getUserMedia.bind(navigator.mediaDevices);
-    navigator.mediaDevices.getUserMedia = async (c) => {
-      const s = await original(c);
-      w.openedStreams.push(s);
-      return s;
-    };
-  });
+  await keepOpenedStreams(page);
   await waitForEngine(page, 240_000);
   await page.click('#listen-button');
   await page.waitForSelector('#live-panel:not([hidden])', { timeout: 60_000 });
@@ -67,7 +60,7 @@ async function listenTo(file: string, seconds: number): Promise<{ samples: Sampl
   for (;;) {
     const s = await page.evaluate(() => {
       const d = document.querySelector<HTMLElement>('#live-readout')!.dataset;
-      return { liveSeconds: Number(d.liveSeconds ?? 0), mode: d.mode ?? '', tempoBpm: Number(d.tempoBpm ?? 0) };
+      return { liveSeconds: Number(d.liveSeconds ?? 0), mode: d.mode ?? '', tempoBpm: Number(d.tempoBpm ?? 0), dancingSince: Number(d.dancingSince ?? Number.NaN) };
     });
     samples.push(s);
     if (s.liveSeconds >= seconds) break;
@@ -120,13 +113,15 @@ describe('live mode (fake microphone)', () => {
       const shift = musicLive - 27 - ref.musicStartSeconds; // the second stretch begins at 20 + 7 s, then its lead-in
       const firstStart = run.samples.find((s) => s.mode !== 'idle' && s.mode !== 'off');
       expect(firstStart).toBeDefined();
-      // The first stretch: dancing within 4 s of the music.
-      const firstDance = run.samples.find((s) => s.mode === 'dancing');
-      expect(firstDance!.liveSeconds - (shift + ref.musicStartSeconds)).toBeLessThan(4 + 0.2);
+      // The first stretch: the dancer dances to it on screen within 4 s of the music.
+      const firstDance = run.samples.find((s) => !Number.isNaN(s.dancingSince));
+      expect(firstDance).toBeDefined();
+      console.info(`groove: music at ${(shift + ref.musicStartSeconds).toFixed(2)} s live, tracker dancing at ${run.samples.find((s) => s.mode === 'dancing')?.liveSeconds} s, on screen at ${firstDance!.dancingSince} s; window ${readout.windowMs} ms, lead ${readout.leadSeconds} s, analysis behind by ${readout.analysisLagSeconds} s`);
+      expect(firstDance!.dancingSince - (shift + ref.musicStartSeconds)).toBeLessThan(4);
       const live = readout.beatTimes.split(' ').map(Number).map((t) => t - shift);
       const from = 8;
       const f = beatFMeasure(live.filter((t) => t >= from && t < 19.5), Array.from(ref.beats).filter((t) => t >= from && t < 19.5));
-      console.info(`live F ${f.toFixed(3)}, shift ${shift.toFixed(3)} s, dancing since ${readout.dancingSince} (music ${readout.musicSince})`);
+      console.info(`live F ${f.toFixed(3)}, shift ${shift.toFixed(3)} s; on screen ${(firstDance!.dancingSince - shift - ref.musicStartSeconds).toFixed(2)} s after the music starts, again ${(Number(readout.dancingSince) - musicLive).toFixed(2)} s after it returns`);
       expect(f).toBeGreaterThanOrEqual(0.9);
       // Silence 20–27 s (file time): idle from 21.5 s on.
       const silent = run.samples.filter((s) => s.liveSeconds - shift > 21.5 && s.liveSeconds - shift < 27);
@@ -136,11 +131,52 @@ describe('live mode (fake microphone)', () => {
       expect(Number(readout.dancingSince) - musicLive).toBeLessThan(4);
       await run.page.click('#stop-listening');
       await run.page.waitForSelector('#live-panel', { state: 'hidden' });
-      const states = await run.page.evaluate(() => (window as unknown as { openedStreams: MediaStream[] }).openedStreams.flatMap((s) => s.getTracks().map((t) => t.readyState)));
-      expect(states.length).toBeGreaterThan(0);
-      expect(states.every((s) => s === 'ended')).toBe(true);
+      await waitForTracksEnded(run.page);
     } finally {
       await run.close();
+    }
+  }, 600_000);
+
+  test('tempo-jump: the live tempo follows 96 → 132 BPM within 6 s, and the dancer keeps dancing', async () => {
+    const { file, samples } = writeWav('tempo-jump', [{ song: 'tempo-jump', seconds: 30.5 }]);
+    const ref = await reference(samples);
+    const run = await listenTo(file, 27);
+    try {
+      const shift = Number(run.readout.musicSince) - ref.musicStartSeconds;
+      const changeSeconds = 15.5; // file time of the jump (the catalog's tempo-jump)
+      const followed = run.samples.find((s) => s.liveSeconds - shift > changeSeconds && Math.abs(s.tempoBpm - 132) / 132 < 0.03);
+      console.info(`tempo-jump (browser): 132 BPM from ${followed ? (followed.liveSeconds - shift).toFixed(2) : 'never'} s file time, shift ${shift.toFixed(3)} s`);
+      expect(followed).toBeDefined();
+      expect(followed!.liveSeconds - shift).toBeLessThan(changeSeconds + 6);
+      const before = run.samples.filter((s) => s.liveSeconds - shift > 8 && s.liveSeconds - shift < changeSeconds);
+      const off = before.filter((s) => !(s.mode === 'dancing' && Math.abs(s.tempoBpm - 96) / 96 < 0.03));
+      console.info(`tempo-jump before the jump: ${off.length} of ${before.length} samples off 96 BPM: ${JSON.stringify(off.slice(0, 5))}`);
+      expect(before.length).toBeGreaterThan(0);
+      expect(before.every((s) => s.mode === 'dancing' && Math.abs(s.tempoBpm - 96) / 96 < 0.03)).toBe(true);
+      expect(run.samples.filter((s) => s.liveSeconds - shift > changeSeconds).every((s) => s.mode !== 'idle')).toBe(true);
+    } finally {
+      await run.close();
+    }
+  }, 600_000);
+
+  test('a refused microphone: a plain message, and a song from the demo still dances', async () => {
+    // No fake UI: the permission prompt is refused, as a visitor who says no.
+    const session = await open(['--use-fake-device-for-media-stream', '--deny-permission-prompts']);
+    const { page } = session;
+    try {
+      await waitForEngine(page, 240_000);
+      await page.click('#listen-button');
+      await page.waitForSelector('#alert:not([hidden])', { timeout: 60_000 });
+      const alert = await page.textContent('#alert');
+      expect(alert).toMatch(/Microphone access was refused/);
+      expect(alert).toMatch(/Songs from files work as before/);
+      expect(await page.isHidden('#live-panel')).toBe(true);
+      expect(await page.isEnabled('#listen-button')).toBe(true);
+      await page.click('#demo-song');
+      await waitForDance(page, 300_000);
+      expect(session.problems.list).toEqual([]);
+    } finally {
+      await session.close();
     }
   }, 600_000);
 });

@@ -1,13 +1,17 @@
 // The production build under the strict Content-Security-Policy of SECURITY.md, served by
 // a plain Node server (no Vite): the demo song and a song of the user's own are danced,
-// with no CSP violation, no request to another origin, and a file name full of markup
-// shown as text (no element made from it).
+// and live mode listens to a (fake) microphone, with no CSP violation, no request to
+// another origin, and a file name full of markup shown as text (no element made from it).
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import path from 'node:path';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
 import { APP_CSP, buildApp, serveWithCsp, watchPolicy, type CspServer, type PolicyWatch } from '../helpers/csp-server.ts';
 import { waitForDance, waitForEngine } from './app-helpers.ts';
+import { keepOpenedStreams, waitForTracksEnded } from './microphone-probes.ts';
+import { encodeWav, projectSong, renderSong } from '../../scripts/songs/index.ts';
+import { mkdtemp, rm, writeFile } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
 
 const DEMO_SONG = path.join(repoRoot, 'public/songs/groove-120.mp3');
 /** A name that would run script if any code put it into innerHTML. */
@@ -20,11 +24,19 @@ let context: BrowserContext;
 let page: Page;
 let policy: PolicyWatch;
 let problems: PageProblems;
+let micDir = '';
 
 beforeAll(async () => {
   app = await buildApp();
   server = await serveWithCsp(app.outDir);
-  browser = await launchChromium({ extraArgs: ['--autoplay-policy=no-user-gesture-required'] });
+  // What the fake microphone hears: a project song (live mode's check below).
+  micDir = await mkdtemp(path.join(tmpdir(), 'csp-mic-'));
+  const heard = renderSong({ ...projectSong('groove-120'), durationSeconds: 20, sampleRateHz: 44100, channelCount: 1 });
+  const wav = path.join(micDir, 'room.wav');
+  await writeFile(wav, encodeWav(heard.channels, 44100));
+  browser = await launchChromium({
+    extraArgs: ['--autoplay-policy=no-user-gesture-required', '--use-fake-ui-for-media-stream', '--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${wav}`],
+  });
   context = await browser.newContext();
   policy = await watchPolicy(context);
   page = await context.newPage();
@@ -42,6 +54,7 @@ afterAll(async () => {
   await browser?.close();
   await server?.close();
   await app?.remove();
+  if (micDir) await rm(micDir, { recursive: true, force: true });
 });
 
 describe('the app under a strict CSP', () => {
@@ -77,6 +90,16 @@ describe('the app under a strict CSP', () => {
     await page.setInputFiles('#song-input', DEMO_SONG);
     await waitForDance(page);
     expect(await page.textContent('#song-title')).toContain('groove-120');
+  });
+
+  it('live mode: Listen dances to the microphone (worklet and workers allowed by the policy), Stop ends the track', async () => {
+    await keepOpenedStreams(page);
+    await page.click('#listen-again'); // a song is loaded: the song card's Listen
+    await page.waitForFunction(() => document.querySelector<HTMLElement>('#live-readout')?.dataset.mode === 'dancing', undefined, { timeout: 60_000, polling: 200 });
+    await page.waitForFunction(() => document.querySelector<HTMLElement>('#live-readout')?.dataset.dancingSince !== undefined, undefined, { timeout: 30_000, polling: 200 });
+    await page.click('#stop-listening');
+    await waitForTracksEnded(page);
+    expect(await page.isHidden('#live-panel')).toBe(true);
   });
 
   it('no CSP violation, no console error, and every request went to the app origin', () => {
