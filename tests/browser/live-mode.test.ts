@@ -117,7 +117,8 @@ describe('live mode (fake microphone)', () => {
       const firstDance = run.samples.find((s) => !Number.isNaN(s.dancingSince));
       expect(firstDance).toBeDefined();
       console.info(`groove: music at ${(shift + ref.musicStartSeconds).toFixed(2)} s live, tracker dancing at ${run.samples.find((s) => s.mode === 'dancing')?.liveSeconds} s, on screen at ${firstDance!.dancingSince} s; window ${readout.windowMs} ms, lead ${readout.leadSeconds} s, analysis behind by ${readout.analysisLagSeconds} s`);
-      expect(firstDance!.dancingSince - (shift + ref.musicStartSeconds)).toBeLessThan(4);
+      // Soft: the checks below still run (and report) when the start is late.
+      expect.soft(firstDance!.dancingSince - (shift + ref.musicStartSeconds)).toBeLessThan(4);
       const live = readout.beatTimes.split(' ').map(Number).map((t) => t - shift);
       const from = 8;
       const f = beatFMeasure(live.filter((t) => t >= from && t < 19.5), Array.from(ref.beats).filter((t) => t >= from && t < 19.5));
@@ -128,7 +129,7 @@ describe('live mode (fake microphone)', () => {
       expect(silent.length).toBeGreaterThan(0);
       expect(silent.every((s) => s.mode === 'idle')).toBe(true);
       // The music returns at 27 s (+ lead-in): dancing again within 4 s, on screen.
-      expect(Number(readout.dancingSince) - musicLive).toBeLessThan(4);
+      expect.soft(Number(readout.dancingSince) - musicLive).toBeLessThan(4);
       await run.page.click('#stop-listening');
       await run.page.waitForSelector('#live-panel', { state: 'hidden' });
       await waitForTracksEnded(run.page);
