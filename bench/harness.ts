@@ -31,6 +31,11 @@ export interface BenchCase<State = unknown> {
   mediaSeconds?: number;
   /** Items one run processes; required for `items/s`. */
   itemsPerRun?: number;
+  /**
+   * The run resolves with the milliseconds it measured itself (e.g. between performance
+   * marks inside a browser), which are recorded instead of the harness's own clock.
+   */
+  reportsMs?: boolean;
 }
 
 /** Declares a case with its state type checked between setup, run and teardown. */
@@ -153,10 +158,16 @@ export async function runCases(
       for (let i = 0; i < c.iterations; i++) {
         if (c.prepare) await settle(c.prepare(state));
         const started = now();
-        const outcome = c.run(state);
+        let outcome = c.run(state);
         // Awaiting only real promises keeps sub-millisecond cases free of a microtask hop.
-        if (isThenable(outcome)) await outcome;
-        timesMs.push(now() - started);
+        if (isThenable(outcome)) outcome = await outcome;
+        const elapsedMs = now() - started;
+        if (c.reportsMs) {
+          if (typeof outcome !== 'number' || !Number.isFinite(outcome) || outcome < 0) {
+            throw new Error(`${file}: case "${c.name}" reports its own time but run ${i + 1} returned ${String(outcome)}, not milliseconds ≥ 0`);
+          }
+          timesMs.push(outcome);
+        } else timesMs.push(elapsedMs);
       }
     } finally {
       if (c.teardown) await c.teardown(state);

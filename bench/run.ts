@@ -35,6 +35,7 @@ async function main(): Promise<void> {
   const machine = describeMachine();
   console.log(`${machine.cpuModel}, ${machine.cores} cores, ${machine.memoryGiB} GiB, ${machine.os}, Node ${machine.node}, load ${machine.loadAverage1m}`);
   const results: CaseResult[] = [];
+  const notes: Record<string, unknown> = {};
   for (const file of files) {
     const label = file.replace(/\.bench\.ts$/, '');
     const module: unknown = await import(pathToFileURL(path.join(dir, file)).href);
@@ -43,13 +44,19 @@ async function main(): Promise<void> {
     const selected = (c: BenchCase): boolean => !filter || `${label} › ${c.name}`.toLowerCase().includes(filter);
     if (!cases.some(selected)) continue;
     results.push(...(await runCases(label, cases, selected, { log: (line) => console.log(line) })));
+    // A file may say what its figures depend on (e.g. whether WebGL ran in software).
+    const describe = (module as { notes?: unknown }).notes;
+    if (typeof describe === 'function') {
+      notes[label] = await (describe as () => unknown)();
+      console.log(`${label}: ${JSON.stringify(notes[label])}`);
+    }
   }
   if (results.length === 0) {
     throw new Error(`--filter "${values.filter}" matches no benchmark; names look like "songs › synthesize 3-min song"`);
   }
   console.log(`\n${formatTable(results)}\n`);
   const out = values.out ?? path.join(benchDir, 'results.json');
-  writeFileSync(out, `${JSON.stringify({ machine, filter: values.filter ?? null, results }, null, 2)}\n`);
+  writeFileSync(out, `${JSON.stringify({ machine, filter: values.filter ?? null, notes, results }, null, 2)}\n`);
   console.log(`wrote ${path.relative(process.cwd(), out)}`);
 }
 

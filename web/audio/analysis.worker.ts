@@ -3,6 +3,9 @@
 import { analyzeSamples } from './analyze.ts';
 import { isAudioAnalysisError } from './errors.ts';
 import { isWorkerRequest, type AnalysisPayload, type WorkerResponse } from './worker-protocol.ts';
+import { markJourney } from '../util/journey-marks.ts';
+
+markJourney('audio:worker-start');
 
 interface WorkerScope {
   postMessage(message: WorkerResponse, transfer?: Transferable[]): void;
@@ -15,6 +18,7 @@ const running = new Map<number, AbortController>();
 async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
   const controller = new AbortController();
   running.set(id, controller);
+  markJourney('audio:job-start');
   try {
     const result = await analyzeSamples(channels, sampleRateHz, {
       signal: controller.signal,
@@ -25,6 +29,7 @@ async function analyze(id: number, channels: Float32Array[], sampleRateHz: numbe
       layout: result.layout.map((b) => ({ ...b })),
       warnings: [...decodeWarnings, ...result.warnings],
     };
+    markJourney('audio:job-done');
     scope.postMessage({ type: 'result', id, result: payload }, [
       payload.analysis.buffer,
       payload.motion.buffer,

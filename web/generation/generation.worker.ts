@@ -10,6 +10,9 @@ import type { FromWorker, ToWorker } from './protocol.ts';
 import type { EditableDance } from './edited-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
+import { markJourney } from '../util/journey-marks.ts';
+
+markJourney('gen:worker-start');
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -39,8 +42,10 @@ async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void>
   const t0 = performance.now();
   silence = silenceFeatures();
   const models = await loadModelSet(httpModelSource(message.modelsUrl, message.modelFiles), { cacheName: message.cacheName });
+  markJourney('gen:models-loaded');
   engine = GenerationEngine.create(models, { backends: message.backends, allowSoftwareWebGPU: message.allowSoftwareWebGPU });
   const e = await engine;
+  markJourney('gen:opened');
   post({
     type: 'opened',
     backend: e.backend,
@@ -59,6 +64,7 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
   const e = await engine;
   const controller = new AbortController();
   jobs.set(message.jobId, controller);
+  markJourney('gen:job-start');
   try {
     const features = { durationSeconds: message.durationSeconds, beatTimesSeconds: message.beatTimesSeconds, motion: message.motion };
     const motion = e.createMotion(features);
@@ -75,10 +81,12 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
     post({ type: 'dance-opened', jobId: message.jobId, editableBeatFrames: Int32Array.from(dance.editableBeatFrames), edits, editsError });
     for await (const w of dance.generate(edits, controller.signal)) {
       const positions = w.positions.slice();
+      if (w.index === 0) markJourney('gen:first-window');
       post({ type: 'window', jobId: message.jobId, index: w.index, windowCount: w.windowCount, startFrame: w.startFrame, frameCount: w.frameCount, positions, timings: w.timings }, [positions.buffer]);
       await yieldToMessages();
     }
     if (message.editable) dances.set(message.jobId, dance);
+    markJourney('gen:job-done');
     post({ type: 'done', jobId: message.jobId });
   } finally {
     jobs.delete(message.jobId);

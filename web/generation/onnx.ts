@@ -5,6 +5,7 @@
 import * as ort from 'onnxruntime-web';
 import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
 import { ORT_WASM_URL } from './wasm-location.ts';
+import { markJourney } from '../util/journey-marks.ts';
 
 export type BackendName = 'webgpu' | 'wasm';
 export const BACKEND_NAMES: readonly BackendName[] = Object.freeze(['webgpu', 'wasm']);
@@ -170,6 +171,7 @@ export class OnnxRuntime {
     for (const backend of order) {
       if (backend === 'webgpu') {
         const reason = await webgpuUnavailableReason(options.allowSoftwareWebGPU ?? false);
+        markJourney('gen:probe-done');
         if (reason) {
           fallbacks.push({ backend, reason });
           continue;
@@ -187,6 +189,7 @@ export class OnnxRuntime {
             // Warnings (e.g. shape ops placed on the CPU) would reach the page as console errors.
             logSeverityLevel: 3,
           });
+          markJourney(`gen:session:${m.label}`);
           const wrapped = new OrtModelSession(m.label, session);
           sessions.push(wrapped);
           try {
@@ -195,6 +198,7 @@ export class OnnxRuntime {
             throw new ContractError(error);
           }
           await wrapped.run(m.warmup);
+          markJourney(`gen:warmup:${m.label}`);
         }
         return { runtime: new OnnxRuntime({ backend, fallbacks }, backend), sessions };
       } catch (error) {

@@ -17,6 +17,7 @@ import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
 import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { computePeaks, mixToMono } from './waveform.ts';
+import { markJourney } from '../util/journey-marks.ts';
 
 export interface AppServices {
   readonly analyzer: SongAnalyzer;
@@ -73,6 +74,7 @@ export class App {
   private recording = false;
   private frameRequest = 0;
   private lastClockText = '';
+  private firstFrameMarked = false;
   private readonly cleanups: Array<() => void> = [];
 
   constructor(private readonly services: AppServices) {
@@ -92,6 +94,7 @@ export class App {
     });
     this.editor.setPendingFromUrl(share.edits);
     byId('viewport', HTMLDivElement).append(services.stage.canvas);
+    markJourney('app:stage-created');
     this.exports = new ExportPanel({
       stage: services.stage,
       writers: services.writers,
@@ -118,6 +121,7 @@ export class App {
 
   /** Starts a song from a file or the demo; any song in progress is cancelled first. */
   async loadSong(source: SongSource): Promise<void> {
+    markJourney('song:given');
     this.cancel(false);
     this.alert.clear();
     const name = source.kind === 'demo' ? this.services.demoSongName : source.file.name;
@@ -134,6 +138,7 @@ export class App {
       const buffer = await this.services.analyzer.decode(bytes, name, signal);
       signal.throwIfAborted();
       song.buffer = buffer;
+      markJourney('song:decoded');
       this.progress.update('decoding', 1);
       const peaks = computePeaks(mixToMono(Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c))), TIMELINE_PEAK_BINS);
       this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: new Float32Array(0) });
@@ -141,6 +146,7 @@ export class App {
       const analysis = await this.services.analyzer.analyze(buffer, signal, (f) => this.progress.update('analysing', f));
       signal.throwIfAborted();
       song.analysis = analysis;
+      markJourney('song:analysed');
       this.progress.update('analysing', 1);
       this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: analysis.beatTimesSeconds });
       this.showFacts(analysis.durationSeconds, analysis);
@@ -241,10 +247,14 @@ export class App {
       this.needsRender = true;
     }, { edits: this.editor.takePending(), editable: true });
     signal.throwIfAborted();
+    markJourney('song:first-window');
     song.motion = motion;
     this.services.stage.setMotion(motion);
     this.emptyState.hidden = true;
     this.setPlayable(true);
+    markJourney('song:playable');
+    // The frame after this one has painted the enabled button: what the person sees.
+    requestAnimationFrame(() => setTimeout(() => markJourney('song:play-shown'), 0));
     this.progress.showPill('Generating the rest of the dance…');
     this.needsRender = true;
     await finished;
@@ -253,6 +263,7 @@ export class App {
     // is here it measures again, as the exports (built on the complete dance) do.
     this.services.stage.setMotion(motion);
     this.needsRender = true;
+    markJourney('song:complete');
     this.progress.hide();
     this.exports.setAvailable(true);
     this.editor.attach({ motion, editing, seed, songName: song.name });
@@ -328,6 +339,10 @@ export class App {
     if (playing || this.needsRender) {
       this.needsRender = false;
       this.services.stage.renderAt(t);
+      if (!this.firstFrameMarked) {
+        this.firstFrameMarked = true;
+        markJourney('app:first-frame');
+      }
     }
     const generated = motion ? motion.frameCount / motion.fps : 0;
     this.timeline.update(t, generated);

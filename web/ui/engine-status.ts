@@ -3,6 +3,7 @@
 import { describeError, type AlertRegion } from './alert.ts';
 import { byId } from './elements.ts';
 import type { BackendInfo, DanceGenerationService, SongAnalyzer } from './services.ts';
+import { markJourney } from '../util/journey-marks.ts';
 
 /** Sets `body[data-engine]` to starting → ready | error (tests and styles read it). */
 export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationService, alert: AlertRegion): void {
@@ -11,8 +12,12 @@ export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationSe
   document.body.dataset.engine = 'starting';
   const analyzerReady = analyzer.prepare();
   const generatorReady = generator.prepare();
+  markJourney('app:workers-created');
   Promise.all([analyzerReady, generatorReady]).then(
-    () => { document.body.dataset.engine = 'ready'; },
+    () => {
+      markJourney('engine:ready');
+      document.body.dataset.engine = 'ready';
+    },
     () => { document.body.dataset.engine = 'error'; },
   );
   analyzerReady.catch((error: unknown) => alert.show(`The song analyser could not start: ${describeError(error)}`));

@@ -5,6 +5,9 @@ import { App } from './app.ts';
 import { WorkerSongAnalyzer } from './audio-service.ts';
 import { WorkerGenerationService } from './generation-service.ts';
 import { DanceViewStage } from './stage-service.ts';
+import { markJourney } from '../util/journey-marks.ts';
+
+markJourney('app:start');
 
 const base = import.meta.env.BASE_URL;
 

@@ -84,6 +84,27 @@ describe('bench harness', () => {
     expect(table.split('\n')).toHaveLength(4);
   });
 
+  test('a case that reports its own time is recorded by what each run returns, not by the clock', async () => {
+    const clock = { t: 0 };
+    const reported = [7, 250, 40, 90];
+    let run = 0;
+    const c = benchCase({
+      name: 'marks',
+      unit: 's',
+      iterations: 3,
+      reportsMs: true,
+      run: async () => {
+        clock.t += 1000;
+        return reported[run++];
+      },
+    });
+    const [result] = await runCases('f', [c], () => true, { now: () => clock.t });
+    expect(result.timesMs).toEqual([250, 40, 90]);
+    expect([result.median, result.best, result.worst]).toEqual([0.09, 0.04, 0.25]);
+    const broken = benchCase({ name: 'nothing', unit: 'ms', iterations: 1, warmup: 0, reportsMs: true, run: () => undefined });
+    await expect(runCases('f', [broken], () => true)).rejects.toThrow(/case "nothing" reports its own time but run 1 returned undefined/);
+  });
+
   test('teardown runs even when a run throws, and the error comes through', async () => {
     const calls: string[] = [];
     const failing = benchCase({
