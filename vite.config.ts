@@ -22,9 +22,9 @@ export default defineConfig({
   worker: { format: 'es' },
   // Every browser dependency is pre-bundled at start-up (and every page scanned), so a first
   // page load on a fresh clone never discovers one late and reloads mid-test (Vite's 504
-  // "Outdated Optimize Dep"). onnxruntime-web stays out: its wasm is served as a file.
+  // "Outdated Optimize Dep"). onnxruntime-web stays out (both builds): its wasm is served as a file.
   optimizeDeps: {
-    exclude: ['onnxruntime-web'],
+    exclude: ['onnxruntime-web', 'onnxruntime-web/wasm'],
     entries: ['**/*.html'],
     include: [
       'meyda',

@@ -83,6 +83,17 @@ const browserOnlyOrt: Plugin = {
   },
 };
 
+/**
+ * onnx.ts imports 'onnxruntime-web/wasm' (the plain WASM build) when WebGPU is not used.
+ * The package ships one .wasm, the JSEP one, which runs WASM too: both imports are its bundle.
+ */
+const oneOrtBuild: Plugin = {
+  name: 'one-ort-build',
+  setup(b) {
+    b.onResolve({ filter: /^onnxruntime-web\/wasm$/ }, (args) => b.resolve('onnxruntime-web', { kind: args.kind, resolveDir: args.resolveDir }));
+  },
+};
+
 /** web/generation/wasm-location.ts → its package variant (see there). */
 const packageWasmLocation: Plugin = {
   name: 'package-wasm-location',
@@ -164,7 +175,7 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
     minifySyntax: true,
     legalComments: 'eof',
     define: { 'process.env.NODE_ENV': '"production"' },
-    plugins: [inlineCss, workerUrls, browserOnlyOrt, packageWasmLocation],
+    plugins: [inlineCss, workerUrls, oneOrtBuild, browserOnlyOrt, packageWasmLocation],
     logLevel: 'warning',
   });
   await copyFile(path.join(repoRoot, 'node_modules/onnxruntime-web/dist', WASM_FILE), path.join(outDir, WASM_FILE));
@@ -183,7 +194,8 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
   }
   if (/\.worker\.ts/.test(entry)) throw new Error('dance-anyway.js still names a .worker.ts source');
   const worker = await readFile(path.join(outDir, 'generation.worker.js'), 'utf8');
-  if (worker.includes('ort.bundle.min.mjs"')) throw new Error('generation.worker.js still names ort.bundle.min.mjs in code: a site bundler would try to resolve it');
+  // As a URL, not the module's name in esbuild's wrapper for the runtime's dynamic import.
+  if (/"ort\.bundle\.min\.mjs",\s*import\.meta\.url/.test(worker)) throw new Error('generation.worker.js still names ort.bundle.min.mjs in code: a site bundler would try to resolve it');
   if (!worker.includes(`new URL("./${WASM_FILE}", import.meta.url)`)) throw new Error(`generation.worker.js does not set wasmPaths to ./${WASM_FILE} (wasm-location.package.ts)`);
   if (!worker.includes(`new URL("${WASM_FILE}", import.meta.url)`)) throw new Error(`generation.worker.js no longer loads ${WASM_FILE} with new URL(): onnxruntime-web changed; check the package`);
 

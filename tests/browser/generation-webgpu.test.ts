@@ -7,11 +7,17 @@ import { openHarness, type ClientModule, type HarnessSession } from './generatio
 
 let server: ViteDevServer;
 let session: HarnessSession;
+/** onnxruntime .wasm files the page's workers fetched (basenames), in order. */
+const wasmFetched: string[] = [];
 
 beforeAll(async () => {
   const started = await startAppServer();
   server = started.server;
   session = await openHarness(started.url, { webgpu: true });
+  session.page.on('request', (request) => {
+    const file = new URL(request.url()).pathname.split('/').pop() ?? '';
+    if (file.endsWith('.wasm')) wasmFetched.push(file);
+  });
 });
 afterAll(async () => {
   await session?.close();
@@ -34,15 +40,20 @@ async function open(allowSoftwareWebGPU: boolean, fixture: boolean) {
 }
 
 test('a software WebGPU adapter is passed over for WASM, and the reason reported', async () => {
+  wasmFetched.length = 0;
   const { backend } = await open(false, false);
+  // The plain WASM build (14 MB), not the WebGPU one (28 MB) that WASM alone does not need.
+  expect(wasmFetched).toEqual(['ort-wasm-simd-threaded.wasm']);
   expect(backend.backend).toBe('wasm');
   expect(backend.fallbacks).toEqual([{ backend: 'webgpu', reason: 'the only WebGPU adapter is a software fallback (google swiftshader), slower than WASM' }]);
   expect(session.problems.list).toEqual([]);
 }, 240_000);
 
 test('on WebGPU (SwiftShader, when allowed) the networks reproduce the fixture within 1e-3', async () => {
+  wasmFetched.length = 0;
   const { backend, fixture } = await open(true, true);
   expect(backend).toEqual({ backend: 'webgpu', fallbacks: [] });
+  expect(wasmFetched).toEqual(['ort-wasm-simd-threaded.jsep.wasm']);
   console.log(`browser fixture parity (WebGPU, SwiftShader): ${JSON.stringify(fixture)}`);
   expect(Object.keys(fixture).sort()).toEqual(['bps.beat_poses', 'rps.poses_out', 'traj.root_disp']);
   for (const d of Object.values(fixture)) expect(d).toBeLessThan(1e-3);

@@ -60,7 +60,7 @@ afterAll(async () => {
 });
 
 describe('offline demo', () => {
-  it('the build precaches the pages, scripts, the onnxruntime .wasm, the models, the icons and the demo song; nothing else from public/', async () => {
+  it('the build precaches the pages, scripts, both onnxruntime .wasm builds, the models, the icons and the demo song; nothing else from public/', async () => {
     const { version, files } = await readManifest();
     expect(version).toMatch(/^[0-9a-f]{16}$/);
     for (const file of ['index.html', 'embed.html', 'docs.html', 'manifest.webmanifest', 'icons/icon-192.png', 'icons/icon-512.png',
@@ -68,7 +68,11 @@ describe('offline demo', () => {
       'songs/songs.json', 'songs/groove-120.mp3', 'songs/groove-120.beats.json']) {
       expect(files, file).toContain(file);
     }
-    expect(files.filter((f) => f.endsWith('.wasm'))).toHaveLength(1);
+    // The plain WASM build (no WebGPU adapter) and the WebGPU (JSEP) one: offline works on either machine.
+    const wasm = files.filter((f) => f.endsWith('.wasm'));
+    expect(wasm).toHaveLength(2);
+    expect(wasm.some((f) => /^assets\/ort-wasm-simd-threaded\.jsep-.+\.wasm$/.test(f))).toBe(true);
+    expect(wasm.some((f) => /^assets\/ort-wasm-simd-threaded-.+\.wasm$/.test(f))).toBe(true);
     expect(files.some((f) => /^assets\/generation\.worker-.+\.js$/.test(f))).toBe(true);
     expect(files).not.toContain('models/fixture.json');
     expect(files).not.toContain('songs/waltz-90.mp3');

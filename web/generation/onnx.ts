@@ -1,8 +1,9 @@
-// The only module of the project that imports onnxruntime-web. One specifier,
-// 'onnxruntime-web': in the browser its package exports give the bundle with the
-// WebGPU (JSEP) and WASM backends in one .wasm file; under Node the same specifier
-// resolves to onnxruntime-web's Node build of the WASM backend.
-import * as ort from 'onnxruntime-web';
+// The only module of the project that imports onnxruntime-web, and only once it knows
+// which backend will run: for WebGPU the 'onnxruntime-web' bundle (WebGPU (JSEP) and WASM
+// in one 28 MB .wasm), for WASM alone 'onnxruntime-web/wasm' (14 MB, and about a third of
+// the other's compile time: measured in docs/JOURNEY.md). Under Node 'onnxruntime-web'
+// resolves to the package's Node build of the WASM backend.
+import type * as Ort from 'onnxruntime-web';
 import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
 import { ORT_WASM_URL } from './wasm-location.ts';
 import { markJourney } from '../util/journey-marks.ts';
@@ -73,7 +74,19 @@ async function webgpuUnavailableReason(allowSoftware: boolean): Promise<string |
   return null;
 }
 
-function readMetadata(list: readonly ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
+type OrtModule = typeof Ort;
+
+const underNode = (): boolean => typeof process !== 'undefined' && Boolean(process.versions?.node) && typeof window === 'undefined';
+
+/** The runtime build for `backend`; one already loaded is reused (the JSEP build runs WASM too). */
+async function loadRuntime(backend: BackendName, loaded: OrtModule | null): Promise<OrtModule> {
+  if (loaded) return loaded;
+  const runtime = backend === 'webgpu' || underNode() ? await import('onnxruntime-web') : await import('onnxruntime-web/wasm');
+  markJourney('gen:runtime-loaded');
+  return runtime;
+}
+
+function readMetadata(list: readonly Ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
   return list.map((m) => {
     if (!m.isTensor) throw new Error(`${label}: value "${m.name}" is not a tensor`);
     const dtype = m.type as string;
@@ -84,11 +97,12 @@ function readMetadata(list: readonly ort.InferenceSession.ValueMetadata[], label
 class OrtModelSession implements ModelSession {
   readonly inputs: readonly TensorSpec[];
   readonly outputs: readonly TensorSpec[];
-  private session: ort.InferenceSession | null;
+  private session: Ort.InferenceSession | null;
 
   constructor(
     readonly label: string,
-    session: ort.InferenceSession,
+    session: Ort.InferenceSession,
+    private readonly ort: OrtModule,
   ) {
     this.session = session;
     this.inputs = readMetadata(session.inputMetadata, label);
@@ -97,14 +111,12 @@ class OrtModelSession implements ModelSession {
 
   async run(feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>> {
     if (!this.session) throw new Error(`${this.label}: session already disposed`);
-    const tensors: Record<string, ort.Tensor> = {};
+    const { Tensor } = this.ort;
+    const tensors: Record<string, Ort.Tensor> = {};
     for (const [name, t] of Object.entries(feeds)) {
-      tensors[name] =
-        t.data instanceof BigInt64Array
-          ? new ort.Tensor('int64', t.data, t.dims)
-          : new ort.Tensor('float32', t.data, t.dims);
+      tensors[name] = t.data instanceof BigInt64Array ? new Tensor('int64', t.data, t.dims) : new Tensor('float32', t.data, t.dims);
     }
-    let results: ort.InferenceSession.OnnxValueMapType | null = null;
+    let results: Ort.InferenceSession.OnnxValueMapType | null = null;
     try {
       results = await this.session.run(tensors);
       const out: Record<string, Float32Array> = {};
@@ -142,6 +154,7 @@ export class OnnxRuntime {
   private constructor(
     readonly report: BackendReport,
     private readonly executionProvider: BackendName,
+    private readonly ort: OrtModule,
   ) {}
 
   /**
@@ -164,9 +177,7 @@ export class OnnxRuntime {
     for (const b of order) {
       if (!BACKEND_NAMES.includes(b)) throw new Error(`Unsupported backend: ${String(b)}. Should be one of: ${BACKEND_NAMES.join(', ')}`);
     }
-    ort.env.wasm.numThreads = options.wasmThreads ?? 1;
-    if (ORT_WASM_URL) ort.env.wasm.wasmPaths = { wasm: ORT_WASM_URL };
-    ort.env.logLevel = 'error';
+    let ort: OrtModule | null = null;
     const fallbacks: { backend: BackendName; reason: string }[] = [];
     for (const backend of order) {
       if (backend === 'webgpu') {
@@ -181,6 +192,12 @@ export class OnnxRuntime {
       // Named in the reason: "Can't create a session" alone does not say which file is broken.
       let current = '';
       try {
+        if (!ort) {
+          ort = await loadRuntime(backend, ort);
+          ort.env.wasm.numThreads = options.wasmThreads ?? 1;
+          if (ORT_WASM_URL) ort.env.wasm.wasmPaths = { wasm: ORT_WASM_URL };
+          ort.env.logLevel = 'error';
+        }
         for (const m of models) {
           current = m.label;
           const session = await ort.InferenceSession.create(m.bytes, {
@@ -190,7 +207,7 @@ export class OnnxRuntime {
             logSeverityLevel: 3,
           });
           markJourney(`gen:session:${m.label}`);
-          const wrapped = new OrtModelSession(m.label, session);
+          const wrapped = new OrtModelSession(m.label, session, ort);
           sessions.push(wrapped);
           try {
             m.verify(wrapped);
@@ -200,7 +217,7 @@ export class OnnxRuntime {
           await wrapped.run(m.warmup);
           markJourney(`gen:warmup:${m.label}`);
         }
-        return { runtime: new OnnxRuntime({ backend, fallbacks }, backend), sessions };
+        return { runtime: new OnnxRuntime({ backend, fallbacks }, backend, ort), sessions };
       } catch (error) {
         await Promise.all(sessions.map((s) => s.dispose()));
         if (error instanceof ContractError) throw error.cause;
@@ -214,7 +231,7 @@ export class OnnxRuntime {
 
   /** Opens one more model on the chosen backend. */
   async createSession(label: string, bytes: Uint8Array): Promise<ModelSession> {
-    const session = await ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
-    return new OrtModelSession(label, session);
+    const session = await this.ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
+    return new OrtModelSession(label, session, this.ort);
   }
 }

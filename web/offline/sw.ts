@@ -1,7 +1,7 @@
 // The offline demo's service worker (built to dist/sw.js by precache-plugin.ts, which
 // replaces __PRECACHE_MANIFEST__ with the build's file list and content hash).
 //
-// Install: every app file, onnxruntime's .wasm, the models and the demo song go into a
+// Install: every app file, onnxruntime's two .wasm builds, the models and the demo song go into a
 // cache named after the build's version, each checked against its build-time sha256; the new worker then waits. Update: the page
 // (register.ts) offers "Reload to update"; on that the waiting worker skips waiting, and
 // activate deletes the caches of every other version. So a tab never runs half old,
