@@ -108,37 +108,43 @@ async function openCache(name: string | null): Promise<Cache | null> {
   }
 }
 
-/** Loads spec.json, seeds.json and the three networks, verifying each network's bytes. */
-export async function loadModelSet(source: ModelSource, options: LoadOptions = {}): Promise<LoadedModelSet> {
-  const spec = parseGenerationSpec(parseJson(await source.readText('spec.json'), 'spec.json'), 'spec.json');
-  const seeds = parseSeedBank(parseJson(await source.readText('seeds.json'), 'seeds.json'), spec, 'seeds.json');
-  const cacheName = options.cacheName === undefined ? DEFAULT_CACHE_NAME : options.cacheName;
-  const cache = source.kind === 'network' ? await openCache(cacheName) : null;
-  const bytes = {} as Record<ModelName, Uint8Array>;
-  const origins = {} as Record<ModelName, ModelOrigin>;
-  for (const name of MODEL_NAMES) {
-    const entry = spec.models[name];
-    const key = cacheKey(entry.sha256);
-    const cached = cache ? await cache.match(key) : undefined;
-    if (cached) {
-      const data = new Uint8Array(await cached.arrayBuffer());
-      try {
-        await verifyModelBytes(name, entry, data);
-        bytes[name] = data;
-        origins[name] = 'cache';
-        continue;
-      } catch {
-        // A damaged cached copy is dropped and fetched again.
-        await cache?.delete(key);
-      }
-    }
-    const data = await source.readBytes(entry.file);
-    await verifyModelBytes(name, entry, data);
-    bytes[name] = data;
-    origins[name] = source.kind;
-    if (cache) {
-      await cache.put(key, new Response(data.slice().buffer, { headers: { 'content-type': 'application/octet-stream' } }));
+/** One network's verified bytes, from the cache when a good copy is there. */
+async function loadModel(source: ModelSource, spec: GenerationSpec, name: ModelName, cache: Cache | null): Promise<{ data: Uint8Array; origin: ModelOrigin }> {
+  const entry = spec.models[name];
+  const key = cacheKey(entry.sha256);
+  const cached = cache ? await cache.match(key) : undefined;
+  if (cached) {
+    const data = new Uint8Array(await cached.arrayBuffer());
+    try {
+      await verifyModelBytes(name, entry, data);
+      return { data, origin: 'cache' };
+    } catch {
+      // A damaged cached copy is dropped and fetched again.
+      await cache?.delete(key);
     }
   }
+  const data = await source.readBytes(entry.file);
+  await verifyModelBytes(name, entry, data);
+  if (cache) {
+    await cache.put(key, new Response(data.slice().buffer, { headers: { 'content-type': 'application/octet-stream' } }));
+  }
+  return { data, origin: source.kind };
+}
+
+/** Loads spec.json, seeds.json and the three networks, verifying each network's bytes. */
+export async function loadModelSet(source: ModelSource, options: LoadOptions = {}): Promise<LoadedModelSet> {
+  const [specText, seedsText] = await Promise.all([source.readText('spec.json'), source.readText('seeds.json')]);
+  const spec = parseGenerationSpec(parseJson(specText, 'spec.json'), 'spec.json');
+  const seeds = parseSeedBank(parseJson(seedsText, 'seeds.json'), spec, 'seeds.json');
+  const cacheName = options.cacheName === undefined ? DEFAULT_CACHE_NAME : options.cacheName;
+  const cache = source.kind === 'network' ? await openCache(cacheName) : null;
+  // The three networks load side by side: their fetches overlap the hashing of the others.
+  const loaded = await Promise.all(MODEL_NAMES.map((name) => loadModel(source, spec, name, cache)));
+  const bytes = {} as Record<ModelName, Uint8Array>;
+  const origins = {} as Record<ModelName, ModelOrigin>;
+  MODEL_NAMES.forEach((name, i) => {
+    bytes[name] = loaded[i].data;
+    origins[name] = loaded[i].origin;
+  });
   return { spec, seeds, bytes, origins };
 }
