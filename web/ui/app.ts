@@ -243,8 +243,11 @@ export class App {
       if (signal.aborted) return;
       const fraction = p.windowCount > 0 ? p.windowsDone / p.windowCount : 0;
       this.progress.update('generating', fraction);
-      if (song.motion) this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
-      this.needsRender = true;
+      if (!song.motion) return;
+      this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
+      // A window changes the picture only if the shown pose reaches into its frames (a
+      // paused view before them keeps its pose): no 3D redraw per window message otherwise.
+      if (this.timeSeconds * song.motion.fps + 1 >= p.startFrame) this.needsRender = true;
     }, { edits: this.editor.takePending(), editable: true });
     signal.throwIfAborted();
     markJourney('song:first-window');
@@ -253,10 +256,13 @@ export class App {
     this.emptyState.hidden = true;
     this.setPlayable(true);
     markJourney('song:playable');
-    // The frame after this one has painted the enabled button: what the person sees.
-    requestAnimationFrame(() => setTimeout(() => markJourney('song:play-shown'), 0));
     this.progress.showPill('Generating the rest of the dance…');
-    this.needsRender = true;
+    // The enabled Play button paints in the next frame, the first 3D frame of the dance in
+    // the one after: its render (seconds on a software GPU) would hold the button back.
+    requestAnimationFrame(() => {
+      this.needsRender = true;
+      setTimeout(() => markJourney('song:play-shown'), 0);
+    });
     await finished;
     signal.throwIfAborted();
     // The view sized its floor and scale from the first window; now that the whole dance

@@ -12,7 +12,6 @@ export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationSe
   document.body.dataset.engine = 'starting';
   const analyzerReady = analyzer.prepare();
   const generatorReady = generator.prepare();
-  markJourney('app:workers-created');
   Promise.all([analyzerReady, generatorReady]).then(
     () => {
       markJourney('engine:ready');

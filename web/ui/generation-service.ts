@@ -35,7 +35,7 @@ export class WorkerGenerationService implements DanceGenerationService {
     signal.throwIfAborted();
     const job = generator.generate(analysis.features, {
       seed,
-      onWindow: (window) => onProgress({ windowsDone: window.index + 1, windowCount: window.windowCount }),
+      onWindow: (window) => onProgress({ windowsDone: window.index + 1, windowCount: window.windowCount, startFrame: window.startFrame }),
       edits: options.edits,
       editable: options.editable,
     });

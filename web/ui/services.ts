@@ -38,6 +38,8 @@ export interface BackendInfo {
 export interface GenerationProgress {
   readonly windowsDone: number;
   readonly windowCount: number;
+  /** The first dance frame the latest window filled in (frames before it are unchanged). */
+  readonly startFrame: number;
 }
 
 /** A finished dance's editing side (web/generation edited-dance.ts, in the worker). */
