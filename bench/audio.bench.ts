@@ -8,6 +8,7 @@ import path from 'node:path';
 import { createInterface, type Interface } from 'node:readline';
 import type { ViteDevServer } from 'vite';
 import { benchCase } from './harness.ts';
+import { venvPython } from './python-env.ts';
 import { analyzeSamples } from '../web/audio/analyze.ts';
 import { analyzeFile } from '../web/audio/analyze-file.ts';
 import { encodeMp3, encodeWav, longSong, renderSong, type RenderedSong } from '../scripts/songs/index.ts';
@@ -66,7 +67,7 @@ export const cases = [
     warmup: 0,
     setup: async (): Promise<LibrosaState> => {
       const { wav } = await fixture();
-      const child = spawn(path.join(repoRoot, '.venv/bin/python'), [path.join(repoRoot, 'bench/audio_librosa.py'), wav]);
+      const child = spawn(venvPython(), [path.join(repoRoot, 'bench/audio_librosa.py'), wav]);
       const lines = createInterface({ input: child.stdout });
       const next = lineReader(lines);
       const ready = await next();

@@ -9,6 +9,7 @@ import path from 'node:path';
 import { createInterface, type Interface } from 'node:readline';
 import type { ViteDevServer } from 'vite';
 import { benchCase } from './harness.ts';
+import { venvPython } from './python-env.ts';
 import { longSong, renderSong } from '../scripts/songs/index.ts';
 import { analyzeSamples, type AudioAnalysis } from '../web/audio/analyze.ts';
 import { writeFeatureFiles } from '../web/audio/analyze-file.ts';
@@ -48,7 +49,7 @@ class PythonReference {
   ) {}
 
   static async start(): Promise<PythonReference> {
-    const child = spawn(path.join(repoRoot, '.venv/bin/python'), [path.join(repoRoot, 'bench/reference_generate.py'), '--models', modelDir, '--serve']);
+    const child = spawn(venvPython(), [path.join(repoRoot, 'bench/reference_generate.py'), '--models', modelDir, '--serve']);
     const rl = createInterface({ input: child.stdout });
     const ref = new PythonReference(child, rl[Symbol.asyncIterator](), rl);
     await ref.read();
