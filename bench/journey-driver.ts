@@ -160,17 +160,18 @@ export async function runJourney(app: BuiltApp, songFile: string, options: Journ
     const context = await browser.newContext();
     const page = await context.newPage();
     const problems = watchPage(page);
-    await page.goto(app.url, { waitUntil: options.dropAtOnce ? 'domcontentloaded' : 'load' });
-    if (!options.dropAtOnce) await waitForMark(page, 'engine:ready', 1, 120_000);
+    await page.goto(app.url, { waitUntil: options.dropAtOnce ? 'domcontentloaded' : 'load', timeout: 300_000 });
+    // Generous limits: on the shared 2-core machine under load a cold start took over a minute.
+    if (!options.dropAtOnce) await waitForMark(page, 'engine:ready', 1, 600_000);
     for (let song = 1; song <= options.songs; song++) {
       await page.waitForSelector('#song-input', { state: 'attached' });
       const before = await markCount(page, 'song:complete');
       await giveSong(page, songFile);
-      await waitForMark(page, 'song:complete', before + 1, 180_000);
+      await waitForMark(page, 'song:complete', before + 1, 600_000);
       // The moment Play was seen enabled is marked a frame after "complete" at the latest.
-      await waitForMark(page, 'song:play-shown', song, 10_000);
+      await waitForMark(page, 'song:play-shown', song, 60_000);
     }
-    await waitForMark(page, 'engine:ready', 1, 60_000);
+    await waitForMark(page, 'engine:ready', 1, 600_000);
     const timeline = await readTimeline(page);
     if (problems.list.length > 0) throw new Error(`the page reported problems: ${problems.list.join('; ')}`);
     return timeline;

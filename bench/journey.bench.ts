@@ -57,8 +57,9 @@ function journeys(kind: Kind): Promise<Record<Build, JourneyTimeline[]>> {
           const built = apps[which];
           if (!built) continue;
           loadAverages.push(Math.round(loadavg()[0] * 100) / 100);
-          out[which].push(await runJourney(built, song.file, options));
-          console.log(`  ${kind} visit ${i + 1}/${runs} of ${built.label} done (load ${loadAverages.at(-1)})`);
+          const timeline = await runJourney(built, song.file, options);
+          out[which].push(timeline);
+          console.log(`  ${kind} visit ${i + 1}/${runs} of ${built.label} (load ${loadAverages.at(-1)}): ${summary(timeline)}`);
         }
       }
       return out;
@@ -66,6 +67,16 @@ function journeys(kind: Kind): Promise<Record<Build, JourneyTimeline[]>> {
     visits.set(kind, found);
   }
   return found;
+}
+
+/** The headline figures of one visit, logged as it ends (a run cut short still tells). */
+function summary(t: JourneyTimeline): string {
+  const s = (ms: number | undefined): string => (ms === undefined || Number.isNaN(ms) ? '–' : `${(ms / 1000).toFixed(2)} s`);
+  const mark = (name: string, n = 0): number | undefined => t.marks.get(name)?.[n];
+  const since = (a: number | undefined, b: number | undefined): number | undefined => (a === undefined || b === undefined ? undefined : a - b);
+  const songs = (t.marks.get('song:given') ?? []).map((_, n) =>
+    `song ${n + 1}: Play ${s(since(mark('song:play-shown', n), mark('song:given', n)))}, dance ${s(since(mark('song:complete', n), mark('song:given', n)))}`);
+  return [`load ${s(t.loadEventMs)}`, `engine ready ${s(since(mark('engine:ready'), t.loadEventMs))} after load`, ...songs].join(', ');
 }
 
 /** A mark's `occurrence`-th time (0-based), ms since navigation; a missing mark says which. */
