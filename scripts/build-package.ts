@@ -5,7 +5,8 @@
 //   dance-anyway.d.ts       the element's types (packages/dance-anyway/dance-anyway.d.ts)
 //   generation.worker.js    the networks' worker, onnxruntime-web inside
 //   analysis.worker.js      the audio analysis worker
-//   ort-wasm-simd-threaded.jsep.wasm   onnxruntime's WebAssembly (WASM and WebGPU)
+//   ort-wasm-simd-threaded.jsep.wasm   onnxruntime's WebAssembly with WebGPU (and WASM)
+//   ort-wasm-simd-threaded.wasm        onnxruntime's plain WASM build (no WebGPU adapter)
 //   models/                 spec.json, seeds.json and the three networks
 //   package.json README.md LICENSE CHANGELOG.md THIRD_PARTY_LICENSES.md
 //
@@ -22,7 +23,17 @@ import { fileURLToPath } from 'node:url';
 
 const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const packageSource = path.join(repoRoot, 'packages/dance-anyway');
-const WASM_FILE = 'ort-wasm-simd-threaded.jsep.wasm';
+/**
+ * onnxruntime-web's bundles (onnx.ts imports the plain one when WebGPU is not used: a
+ * third of the JSEP one's compile, docs/JOURNEY.md) and the .wasm each loads.
+ */
+const ORT_BUNDLES = Object.freeze([
+  { bundle: 'ort.bundle.min.mjs', wasm: 'ort-wasm-simd-threaded.jsep.wasm' },
+  { bundle: 'ort.wasm.bundle.min.mjs', wasm: 'ort-wasm-simd-threaded.wasm' },
+]);
+const WASM_FILES = ORT_BUNDLES.map((b) => b.wasm);
+/** `text` as a regular expression source that matches it literally. */
+const literal = (text: string): string => text.replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
 /** The widget's workers: source (the URL its client writes) → file in the package. */
 const WORKERS = Object.freeze({
   'generation.worker': 'web/generation/generation.worker.ts',
@@ -58,39 +69,28 @@ const workerUrls: Plugin = {
 };
 
 /**
- * onnxruntime-web's bundle asks `import.meta.url > "file:"` to tell Node, where it names
+ * onnxruntime-web's bundles ask `import.meta.url > "file:"` to tell Node, where each names
  * its own file in `new URL("ort.bundle.min.mjs", import.meta.url)`. In a browser package
  * that is dead code, but a site's bundler still sees the URL and fails to resolve it
  * (webpack), and webpack's build-time file: import.meta.url would even take the branch.
  * So the test becomes false and the dead self-reference a plain import.meta.url.
  */
-const ORT_PATCHES = Object.freeze([
+const ortPatches = (bundle: string): readonly { pattern: RegExp; replacement: string; count: number }[] => [
   { pattern: /import\.meta\.url>"file:"&&import\.meta\.url<"file;"/g, replacement: 'false', count: 2 },
-  { pattern: /(new [\w$]{1,3}\()"ort\.bundle\.min\.mjs",(import\.meta\.url\))/g, replacement: '$1$2', count: 2 },
-]);
+  { pattern: new RegExp(`(new [\\w$]{1,3}\\()"${literal(bundle)}",(import\\.meta\\.url\\))`, 'g'), replacement: '$1$2', count: 2 },
+];
 const browserOnlyOrt: Plugin = {
   name: 'browser-only-ort',
   setup(b) {
-    b.onLoad({ filter: /[\\/]onnxruntime-web[\\/]dist[\\/]ort\.bundle\.min\.mjs$/ }, async (args) => {
+    b.onLoad({ filter: /[\\/]onnxruntime-web[\\/]dist[\\/]ort(\.wasm)?\.bundle\.min\.mjs$/ }, async (args) => {
       let contents = await readFile(args.path, 'utf8');
-      for (const { pattern, replacement, count } of ORT_PATCHES) {
+      for (const { pattern, replacement, count } of ortPatches(path.basename(args.path))) {
         const found = contents.match(pattern)?.length ?? 0;
         if (found !== count) throw new Error(`${args.path}: expected ${count} matches of ${pattern}, found ${found}: onnxruntime-web changed; check build-package.ts`);
         contents = contents.replace(pattern, replacement);
       }
       return { contents, loader: 'js' };
     });
-  },
-};
-
-/**
- * onnx.ts imports 'onnxruntime-web/wasm' (the plain WASM build) when WebGPU is not used.
- * The package ships one .wasm, the JSEP one, which runs WASM too: both imports are its bundle.
- */
-const oneOrtBuild: Plugin = {
-  name: 'one-ort-build',
-  setup(b) {
-    b.onResolve({ filter: /^onnxruntime-web\/wasm$/ }, (args) => b.resolve('onnxruntime-web', { kind: args.kind, resolveDir: args.resolveDir }));
   },
 };
 
@@ -175,10 +175,10 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
     minifySyntax: true,
     legalComments: 'eof',
     define: { 'process.env.NODE_ENV': '"production"' },
-    plugins: [inlineCss, workerUrls, oneOrtBuild, browserOnlyOrt, packageWasmLocation],
+    plugins: [inlineCss, workerUrls, browserOnlyOrt, packageWasmLocation],
     logLevel: 'warning',
   });
-  await copyFile(path.join(repoRoot, 'node_modules/onnxruntime-web/dist', WASM_FILE), path.join(outDir, WASM_FILE));
+  for (const wasm of WASM_FILES) await copyFile(path.join(repoRoot, 'node_modules/onnxruntime-web/dist', wasm), path.join(outDir, wasm));
   for (const file of models) await copyFile(path.join(repoRoot, 'public/models', file), path.join(outDir, 'models', file));
   await copyFile(path.join(packageSource, 'dance-anyway.d.ts'), path.join(outDir, 'dance-anyway.d.ts'));
   await copyFile(path.join(packageSource, 'README.md'), path.join(outDir, 'README.md'));
@@ -194,12 +194,14 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
   }
   if (/\.worker\.ts/.test(entry)) throw new Error('dance-anyway.js still names a .worker.ts source');
   const worker = await readFile(path.join(outDir, 'generation.worker.js'), 'utf8');
-  // As a URL, not the module's name in esbuild's wrapper for the runtime's dynamic import.
-  if (/"ort\.bundle\.min\.mjs",\s*import\.meta\.url/.test(worker)) throw new Error('generation.worker.js still names ort.bundle.min.mjs in code: a site bundler would try to resolve it');
-  if (!worker.includes(`new URL("./${WASM_FILE}", import.meta.url)`)) throw new Error(`generation.worker.js does not set wasmPaths to ./${WASM_FILE} (wasm-location.package.ts)`);
-  if (!worker.includes(`new URL("${WASM_FILE}", import.meta.url)`)) throw new Error(`generation.worker.js no longer loads ${WASM_FILE} with new URL(): onnxruntime-web changed; check the package`);
+  for (const { bundle, wasm } of ORT_BUNDLES) {
+    // As a URL, not the module's name in esbuild's wrapper for the runtime's dynamic import.
+    if (new RegExp(`"${literal(bundle)}",\\s*import\\.meta\\.url`).test(worker)) throw new Error(`generation.worker.js still names ${bundle} in code: a site bundler would try to resolve it`);
+    if (!worker.includes(`new URL("./${wasm}", import.meta.url)`)) throw new Error(`generation.worker.js does not set wasmPaths to ./${wasm} (wasm-location.package.ts)`);
+    if (!worker.includes(`new URL("${wasm}", import.meta.url)`)) throw new Error(`generation.worker.js no longer loads ${wasm} with new URL(): onnxruntime-web changed; check the package`);
+  }
 
-  const names = ['package.json', 'README.md', 'LICENSE', 'CHANGELOG.md', 'THIRD_PARTY_LICENSES.md', 'dance-anyway.js', 'dance-anyway.d.ts', WASM_FILE, ...Object.keys(WORKERS).map((n) => `${n}.js`), ...models.map((m) => `models/${m}`)];
+  const names = ['package.json', 'README.md', 'LICENSE', 'CHANGELOG.md', 'THIRD_PARTY_LICENSES.md', 'dance-anyway.js', 'dance-anyway.d.ts', ...WASM_FILES, ...Object.keys(WORKERS).map((n) => `${n}.js`), ...models.map((m) => `models/${m}`)];
   const files = await Promise.all(names.map(async (name) => ({ path: name, bytes: (await stat(path.join(outDir, name))).size })));
   return { outDir, files };
 }

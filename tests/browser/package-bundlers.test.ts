@@ -5,7 +5,7 @@
 // no console error, no CSP violation and no request off the site's origin: the workers,
 // onnxruntime's .wasm and the models all came out of the site's own build.
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { mkdtemp, readFile, readdir, rm } from 'node:fs/promises';
+import { mkdtemp, readFile, readdir, rm, stat } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import ts from 'typescript';
@@ -17,8 +17,8 @@ import { tarballName } from '../../web/embed/snippets.ts';
 import { largestJointMoveMetres, waitForWidgetPose } from './embed-page-probes.ts';
 
 /**
- * Ceiling for the widget to get ready (or fail): the models stage (onnxruntime's 27 MiB
- * .wasm compiled, three sessions made) is nearly all of it. Measured at 110-130 s with a
+ * Ceiling for the widget to get ready (or fail): the models stage (onnxruntime's .wasm
+ * compiled, three sessions made) is nearly all of it. Measured at 110-130 s with a
  * two-thread training job on this 2-core machine (and main's dist/lib CSP test failing at
  * its 110 s there too). A ceiling, not a wait: an idle machine is ready far sooner.
  */
@@ -45,7 +45,7 @@ afterAll(async () => {
 });
 
 describe('the npm package', () => {
-  it('npm pack holds the entry, its types, the workers, the .wasm, each model once, README, licences and changelog; nothing else', async () => {
+  it('npm pack holds the entry, its types, the workers, both onnxruntime .wasm builds, each model once, README, licences and changelog; nothing else', async () => {
     const root = JSON.parse(await readFile(path.join(repoRoot, 'package.json'), 'utf8')) as { version: string };
     const spec = JSON.parse(await readFile(path.join(repoRoot, 'public/models/spec.json'), 'utf8')) as { models: Record<string, { file: string; bytes: number }> };
     expect(packed.version).toBe(root.version);
@@ -65,6 +65,7 @@ describe('the npm package', () => {
         'models/seeds.json',
         'models/spec.json',
         'ort-wasm-simd-threaded.jsep.wasm',
+        'ort-wasm-simd-threaded.wasm',
         'package.json',
         ...networks,
       ].sort(),
@@ -126,9 +127,9 @@ el.pose = null;`,
       const warnings = bundler === 'vite' ? await buildWithVite(siteDir, outDir) : await buildWithWebpack(siteDir, outDir);
       console.log(`${bundler} build: ${((performance.now() - buildStarted) / 1000).toFixed(1)} s`);
       expect(warnings).toEqual([]);
-      // The bundler emitted the workers, the .wasm and the networks into the site's build.
+      // The bundler emitted the workers, both .wasm builds and the networks into the site's build.
       const emitted = await readdir(outDir, { recursive: true });
-      expect(emitted.filter((f) => f.endsWith('.wasm'))).toHaveLength(1);
+      expect(emitted.filter((f) => f.endsWith('.wasm'))).toHaveLength(2);
       expect(emitted.filter((f) => f.endsWith('.onnx'))).toHaveLength(3);
 
       const server = await serveWithCsp(outDir);
@@ -147,7 +148,8 @@ el.pose = null;`,
           });
         console.log(`${bundler} site: ${(await events()).map((e) => `${e.type === 'progress' ? String(e.detail) : e.type} ${e.atMs} ms`).join(', ')}`);
         expect((await events()).filter((e) => e.type === 'error')).toEqual([]);
-        expect((await events()).find((e) => e.type === 'ready')?.detail).toMatchObject({ durationSeconds: 8, seed: 5, backend: expect.stringMatching(/^(wasm|webgpu)$/) });
+        const ready = (await events()).find((e) => e.type === 'ready')?.detail as { backend?: string } | undefined;
+        expect(ready).toMatchObject({ durationSeconds: 8, seed: 5, backend: expect.stringMatching(/^(wasm|webgpu)$/) });
 
         // It dances: a joint moves while the song plays (the element's pose, as drawn).
         await page.evaluate(async () => {
@@ -170,7 +172,13 @@ el.pose = null;`,
         // The networks and the .wasm were fetched from the build's own files.
         const fetched = policy.requests.map((url) => new URL(url).pathname);
         expect(fetched.filter((p) => p.endsWith('.onnx'))).toHaveLength(3);
-        expect(fetched.filter((p) => p.endsWith('.wasm'))).toHaveLength(1);
+        // One .wasm, the build the backend needs: the plain WASM one without WebGPU (known by
+        // its size: webpack names emitted files by hash).
+        const wasmFetched = fetched.filter((p) => p.endsWith('.wasm'));
+        expect(wasmFetched).toHaveLength(1);
+        const wanted = ready?.backend === 'webgpu' ? 'ort-wasm-simd-threaded.jsep.wasm' : 'ort-wasm-simd-threaded.wasm';
+        const wantedBytes = (await stat(path.join(repoRoot, 'node_modules/onnxruntime-web/dist', wanted))).size;
+        expect((await stat(path.join(outDir, decodeURIComponent(wasmFetched[0])))).size, `${wasmFetched[0]} is ${wanted}`).toBe(wantedBytes);
       } finally {
         await context.close();
         await server.close();

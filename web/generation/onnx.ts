@@ -5,7 +5,7 @@
 // resolves to the package's Node build of the WASM backend.
 import type * as Ort from 'onnxruntime-web';
 import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
-import { ORT_WASM_URL } from './wasm-location.ts';
+import { ORT_WASM_URLS, type OrtBuild } from './wasm-location.ts';
 import { markJourney } from '../util/journey-marks.ts';
 
 export type BackendName = 'webgpu' | 'wasm';
@@ -78,11 +78,19 @@ type OrtModule = typeof Ort;
 
 const underNode = (): boolean => typeof process !== 'undefined' && Boolean(process.versions?.node) && typeof window === 'undefined';
 
-/** The runtime build for `backend`; one already loaded is reused (the JSEP build runs WASM too). */
-async function loadRuntime(backend: BackendName, loaded: OrtModule | null): Promise<OrtModule> {
-  if (loaded) return loaded;
-  const runtime = backend === 'webgpu' || underNode() ? await import('onnxruntime-web') : await import('onnxruntime-web/wasm');
+/**
+ * The runtime build for `backend`, set up: the JSEP bundle for WebGPU (it runs WASM too, so
+ * a WebGPU failure falls back on it), the plain WASM bundle otherwise.
+ */
+async function loadRuntime(backend: BackendName, wasmThreads: number): Promise<OrtModule> {
+  const build: OrtBuild = backend === 'webgpu' ? 'jsep' : 'plain';
+  // Under Node 'onnxruntime-web' is the package's Node build; its /wasm export is the browser's.
+  const runtime = build === 'jsep' || underNode() ? await import('onnxruntime-web') : await import('onnxruntime-web/wasm');
   markJourney('gen:runtime-loaded');
+  runtime.env.wasm.numThreads = wasmThreads;
+  const wasmUrl = ORT_WASM_URLS[build];
+  if (wasmUrl) runtime.env.wasm.wasmPaths = { wasm: wasmUrl };
+  runtime.env.logLevel = 'error';
   return runtime;
 }
 
@@ -192,12 +200,7 @@ export class OnnxRuntime {
       // Named in the reason: "Can't create a session" alone does not say which file is broken.
       let current = '';
       try {
-        if (!ort) {
-          ort = await loadRuntime(backend, ort);
-          ort.env.wasm.numThreads = options.wasmThreads ?? 1;
-          if (ORT_WASM_URL) ort.env.wasm.wasmPaths = { wasm: ORT_WASM_URL };
-          ort.env.logLevel = 'error';
-        }
+        ort ??= await loadRuntime(backend, options.wasmThreads ?? 1);
         for (const m of models) {
           current = m.label;
           const session = await ort.InferenceSession.create(m.bytes, {
