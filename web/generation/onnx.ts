@@ -1,10 +1,12 @@
-// The only module of the project that imports onnxruntime-web. One specifier,
-// 'onnxruntime-web': in the browser its package exports give the bundle with the
-// WebGPU (JSEP) and WASM backends in one .wasm file; under Node the same specifier
-// resolves to onnxruntime-web's Node build of the WASM backend.
-import * as ort from 'onnxruntime-web';
+// The only module of the project that imports onnxruntime-web, and only once it knows
+// which backend will run: for WebGPU the 'onnxruntime-web' bundle (WebGPU (JSEP) and WASM
+// in one 28 MB .wasm), for WASM alone 'onnxruntime-web/wasm' (14 MB, and about a third of
+// the other's compile time: measured in docs/JOURNEY.md). Under Node 'onnxruntime-web'
+// resolves to the package's Node build of the WASM backend.
+import type * as Ort from 'onnxruntime-web';
 import type { Dim, TensorDtype, TensorSpec } from './spec.ts';
-import { ORT_WASM_URL } from './wasm-location.ts';
+import { ORT_WASM_URLS, type OrtBuild } from './wasm-location.ts';
+import { markJourney } from '../util/journey-marks.ts';
 
 export type BackendName = 'webgpu' | 'wasm';
 export const BACKEND_NAMES: readonly BackendName[] = Object.freeze(['webgpu', 'wasm']);
@@ -72,7 +74,27 @@ async function webgpuUnavailableReason(allowSoftware: boolean): Promise<string |
   return null;
 }
 
-function readMetadata(list: readonly ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
+type OrtModule = typeof Ort;
+
+const underNode = (): boolean => typeof process !== 'undefined' && Boolean(process.versions?.node) && typeof window === 'undefined';
+
+/**
+ * The runtime build for `backend`, set up: the JSEP bundle for WebGPU (it runs WASM too, so
+ * a WebGPU failure falls back on it), the plain WASM bundle otherwise.
+ */
+async function loadRuntime(backend: BackendName, wasmThreads: number): Promise<OrtModule> {
+  const build: OrtBuild = backend === 'webgpu' ? 'jsep' : 'plain';
+  // Under Node 'onnxruntime-web' is the package's Node build; its /wasm export is the browser's.
+  const runtime = build === 'jsep' || underNode() ? await import('onnxruntime-web') : await import('onnxruntime-web/wasm');
+  markJourney('gen:runtime-loaded');
+  runtime.env.wasm.numThreads = wasmThreads;
+  const wasmUrl = ORT_WASM_URLS[build];
+  if (wasmUrl) runtime.env.wasm.wasmPaths = { wasm: wasmUrl };
+  runtime.env.logLevel = 'error';
+  return runtime;
+}
+
+function readMetadata(list: readonly Ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
   return list.map((m) => {
     if (!m.isTensor) throw new Error(`${label}: value "${m.name}" is not a tensor`);
     const dtype = m.type as string;
@@ -83,11 +105,12 @@ function readMetadata(list: readonly ort.InferenceSession.ValueMetadata[], label
 class OrtModelSession implements ModelSession {
   readonly inputs: readonly TensorSpec[];
   readonly outputs: readonly TensorSpec[];
-  private session: ort.InferenceSession | null;
+  private session: Ort.InferenceSession | null;
 
   constructor(
     readonly label: string,
-    session: ort.InferenceSession,
+    session: Ort.InferenceSession,
+    private readonly ort: OrtModule,
   ) {
     this.session = session;
     this.inputs = readMetadata(session.inputMetadata, label);
@@ -96,14 +119,12 @@ class OrtModelSession implements ModelSession {
 
   async run(feeds: Readonly<Record<string, HostTensor>>): Promise<Record<string, Float32Array>> {
     if (!this.session) throw new Error(`${this.label}: session already disposed`);
-    const tensors: Record<string, ort.Tensor> = {};
+    const { Tensor } = this.ort;
+    const tensors: Record<string, Ort.Tensor> = {};
     for (const [name, t] of Object.entries(feeds)) {
-      tensors[name] =
-        t.data instanceof BigInt64Array
-          ? new ort.Tensor('int64', t.data, t.dims)
-          : new ort.Tensor('float32', t.data, t.dims);
+      tensors[name] = t.data instanceof BigInt64Array ? new Tensor('int64', t.data, t.dims) : new Tensor('float32', t.data, t.dims);
     }
-    let results: ort.InferenceSession.OnnxValueMapType | null = null;
+    let results: Ort.InferenceSession.OnnxValueMapType | null = null;
     try {
       results = await this.session.run(tensors);
       const out: Record<string, Float32Array> = {};
@@ -141,6 +162,7 @@ export class OnnxRuntime {
   private constructor(
     readonly report: BackendReport,
     private readonly executionProvider: BackendName,
+    private readonly ort: OrtModule,
   ) {}
 
   /**
@@ -163,13 +185,12 @@ export class OnnxRuntime {
     for (const b of order) {
       if (!BACKEND_NAMES.includes(b)) throw new Error(`Unsupported backend: ${String(b)}. Should be one of: ${BACKEND_NAMES.join(', ')}`);
     }
-    ort.env.wasm.numThreads = options.wasmThreads ?? 1;
-    if (ORT_WASM_URL) ort.env.wasm.wasmPaths = { wasm: ORT_WASM_URL };
-    ort.env.logLevel = 'error';
+    let ort: OrtModule | null = null;
     const fallbacks: { backend: BackendName; reason: string }[] = [];
     for (const backend of order) {
       if (backend === 'webgpu') {
         const reason = await webgpuUnavailableReason(options.allowSoftwareWebGPU ?? false);
+        markJourney('gen:probe-done');
         if (reason) {
           fallbacks.push({ backend, reason });
           continue;
@@ -179,6 +200,7 @@ export class OnnxRuntime {
       // Named in the reason: "Can't create a session" alone does not say which file is broken.
       let current = '';
       try {
+        ort ??= await loadRuntime(backend, options.wasmThreads ?? 1);
         for (const m of models) {
           current = m.label;
           const session = await ort.InferenceSession.create(m.bytes, {
@@ -187,7 +209,8 @@ export class OnnxRuntime {
             // Warnings (e.g. shape ops placed on the CPU) would reach the page as console errors.
             logSeverityLevel: 3,
           });
-          const wrapped = new OrtModelSession(m.label, session);
+          markJourney(`gen:session:${m.label}`);
+          const wrapped = new OrtModelSession(m.label, session, ort);
           sessions.push(wrapped);
           try {
             m.verify(wrapped);
@@ -195,8 +218,9 @@ export class OnnxRuntime {
             throw new ContractError(error);
           }
           await wrapped.run(m.warmup);
+          markJourney(`gen:warmup:${m.label}`);
         }
-        return { runtime: new OnnxRuntime({ backend, fallbacks }, backend), sessions };
+        return { runtime: new OnnxRuntime({ backend, fallbacks }, backend, ort), sessions };
       } catch (error) {
         await Promise.all(sessions.map((s) => s.dispose()));
         if (error instanceof ContractError) throw error.cause;
@@ -210,7 +234,7 @@ export class OnnxRuntime {
 
   /** Opens one more model on the chosen backend. */
   async createSession(label: string, bytes: Uint8Array): Promise<ModelSession> {
-    const session = await ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
-    return new OrtModelSession(label, session);
+    const session = await this.ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
+    return new OrtModelSession(label, session, this.ort);
   }
 }

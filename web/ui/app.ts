@@ -17,6 +17,7 @@ import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
 import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { computePeaks, mixToMono } from './waveform.ts';
+import { markJourney } from '../util/journey-marks.ts';
 
 export interface AppServices {
   readonly analyzer: SongAnalyzer;
@@ -75,6 +76,7 @@ export class App {
   private recording = false;
   private frameRequest = 0;
   private lastClockText = '';
+  private firstFrameMarked = false;
   private readonly cleanups: Array<() => void> = [];
 
   constructor(private readonly services: AppServices) {
@@ -94,6 +96,7 @@ export class App {
     });
     this.editor.setPendingFromUrl(share.edits);
     byId('viewport', HTMLDivElement).append(services.stage.canvas);
+    markJourney('app:stage-created');
     this.exports = new ExportPanel({
       stage: services.stage,
       writers: services.writers,
@@ -121,6 +124,7 @@ export class App {
   /** Starts a song from a file or the demo; any song in progress is cancelled first. */
   async loadSong(source: SongSource): Promise<void> {
     void this.services.live?.stop();
+    markJourney('song:given');
     this.cancel(false);
     this.alert.clear();
     const name = source.kind === 'demo' ? this.services.demoSongName : source.file.name;
@@ -137,6 +141,7 @@ export class App {
       const buffer = await this.services.analyzer.decode(bytes, name, signal);
       signal.throwIfAborted();
       song.buffer = buffer;
+      markJourney('song:decoded');
       this.progress.update('decoding', 1);
       const peaks = computePeaks(mixToMono(Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c))), TIMELINE_PEAK_BINS);
       this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: new Float32Array(0) });
@@ -144,6 +149,7 @@ export class App {
       const analysis = await this.services.analyzer.analyze(buffer, signal, (f) => this.progress.update('analysing', f));
       signal.throwIfAborted();
       song.analysis = analysis;
+      markJourney('song:analysed');
       this.progress.update('analysing', 1);
       this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: analysis.beatTimesSeconds });
       this.showFacts(analysis.durationSeconds, analysis);
@@ -250,22 +256,33 @@ export class App {
       if (signal.aborted) return;
       const fraction = p.windowCount > 0 ? p.windowsDone / p.windowCount : 0;
       this.progress.update('generating', fraction);
-      if (song.motion) this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
-      this.needsRender = true;
+      if (!song.motion) return;
+      this.progress.showPill(`Generating the rest of the dance… ${Math.round(fraction * 100)}%`);
+      // A window changes the picture only if the shown pose reaches into its frames (a
+      // paused view before them keeps its pose): no 3D redraw per window message otherwise.
+      if (this.timeSeconds * song.motion.fps + 1 >= p.startFrame) this.needsRender = true;
     }, { edits: this.editor.takePending(), editable: true });
     signal.throwIfAborted();
+    markJourney('song:first-window');
     song.motion = motion;
     this.services.stage.setMotion(motion);
     this.emptyState.hidden = true;
     this.setPlayable(true);
+    markJourney('song:playable');
     this.progress.showPill('Generating the rest of the dance…');
-    this.needsRender = true;
+    // The enabled Play button paints in the next frame, the first 3D frame of the dance in
+    // the one after: its render (seconds on a software GPU) would hold the button back.
+    requestAnimationFrame(() => {
+      this.needsRender = true;
+      setTimeout(() => markJourney('song:play-shown'), 0);
+    });
     await finished;
     signal.throwIfAborted();
     // The view sized its floor and scale from the first window; now that the whole dance
     // is here it measures again, as the exports (built on the complete dance) do.
     this.services.stage.setMotion(motion);
     this.needsRender = true;
+    markJourney('song:complete');
     this.progress.hide();
     this.exports.setAvailable(true);
     this.editor.attach({ motion, editing, seed, songName: song.name });
@@ -341,6 +358,10 @@ export class App {
     if (playing || this.needsRender) {
       this.needsRender = false;
       this.services.stage.renderAt(t);
+      if (!this.firstFrameMarked) {
+        this.firstFrameMarked = true;
+        markJourney('app:first-frame');
+      }
     }
     const generated = motion ? motion.frameCount / motion.fps : 0;
     this.timeline.update(t, generated);

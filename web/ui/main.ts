@@ -7,11 +7,20 @@ import { WorkerGenerationService } from './generation-service.ts';
 import { DanceViewStage } from './stage-service.ts';
 import { ListenService } from './listen-service.ts';
 import { byId } from './elements.ts';
+import { markJourney } from '../util/journey-marks.ts';
+
+markJourney('app:start');
 
 const base = import.meta.env.BASE_URL;
 
 const analyzer = new WorkerSongAnalyzer();
 const generator = new WorkerGenerationService(new URL(`${base}models/`, location.href).href);
+// Both workers start before the 3D stage is set up: their scripts, the models and the
+// runtime load while WebGL starts. The App reports how they end (prepare is shared).
+analyzer.prepare().catch(() => undefined);
+generator.prepare().catch(() => undefined);
+markJourney('app:workers-created');
+
 const stage = new DanceViewStage();
 const live = new ListenService(
   {
