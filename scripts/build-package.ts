@@ -40,6 +40,10 @@ const WORKERS = Object.freeze({
   'analysis.worker': 'web/audio/analysis.worker.ts',
 });
 const WORKER_URL = /new URL\((['"])\.\/([\w-]+\.worker)\.ts\1, import\.meta\.url\)/g;
+/** Modules the page loads by URL (Vite's `./x.ts?worker&url`): source → file in the package. */
+const URL_MODULES = Object.freeze({
+  'live-capture.worklet': 'web/audio/live-capture.worklet.ts',
+});
 
 /** `./widget.css?inline` (a Vite import) as the stylesheet's text. */
 const inlineCss: Plugin = {
@@ -47,6 +51,26 @@ const inlineCss: Plugin = {
   setup(b) {
     b.onResolve({ filter: /\.css\?inline$/ }, (args) => ({ path: path.resolve(args.resolveDir, args.path.replace(/\?inline$/, '')), namespace: 'inline-css' }));
     b.onLoad({ filter: /.*/, namespace: 'inline-css' }, async (args) => ({ contents: await readFile(args.path, 'utf8'), loader: 'text' }));
+  },
+};
+
+/**
+ * `import url from './x.ts?worker&url'` (the live mode's AudioWorklet) becomes the URL of
+ * './x.js', built beside the entry, written as `new URL('./x.js', import.meta.url)` so the
+ * site's bundler emits it as it emits the workers.
+ */
+const moduleUrls: Plugin = {
+  name: 'module-urls',
+  setup(b) {
+    b.onResolve({ filter: /\?worker&url$/ }, (args) => {
+      const name = path.basename(args.path.replace(/\?worker&url$/, ''), '.ts');
+      if (!(name in URL_MODULES)) throw new Error(`${args.importer}: ${args.path} is not in build-package.ts URL_MODULES`);
+      return { path: name, namespace: 'module-url' };
+    });
+    b.onLoad({ filter: /.*/, namespace: 'module-url' }, (args) => ({
+      contents: `export default new URL('./${args.path}.js', import.meta.url).href;`,
+      loader: 'js',
+    }));
   },
 };
 
@@ -164,7 +188,7 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
   const result = await build({
     absWorkingDir: repoRoot,
     metafile: true,
-    entryPoints: { 'dance-anyway': 'web/embed/package-entry.ts', ...WORKERS },
+    entryPoints: { 'dance-anyway': 'web/embed/package-entry.ts', ...WORKERS, ...URL_MODULES },
     outdir: outDir,
     bundle: true,
     format: 'esm',
@@ -175,7 +199,7 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
     minifySyntax: true,
     legalComments: 'eof',
     define: { 'process.env.NODE_ENV': '"production"' },
-    plugins: [inlineCss, workerUrls, browserOnlyOrt, packageWasmLocation],
+    plugins: [inlineCss, moduleUrls, workerUrls, browserOnlyOrt, packageWasmLocation],
     logLevel: 'warning',
   });
   for (const wasm of WASM_FILES) await copyFile(path.join(repoRoot, 'node_modules/onnxruntime-web/dist', wasm), path.join(outDir, wasm));
@@ -193,6 +217,9 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
     if (!entry.includes(`new Worker(new URL("./${name}.js", import.meta.url)`)) throw new Error(`dance-anyway.js does not start ./${name}.js as new Worker(new URL(...))`);
   }
   if (/\.worker\.ts/.test(entry)) throw new Error('dance-anyway.js still names a .worker.ts source');
+  for (const name of Object.keys(URL_MODULES)) {
+    if (!entry.includes(`new URL("./${name}.js", import.meta.url)`)) throw new Error(`dance-anyway.js does not name ./${name}.js as new URL(...)`);
+  }
   const worker = await readFile(path.join(outDir, 'generation.worker.js'), 'utf8');
   for (const { bundle, wasm } of ORT_BUNDLES) {
     // As a URL, not the module's name in esbuild's wrapper for the runtime's dynamic import.

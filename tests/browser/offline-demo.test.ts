@@ -164,7 +164,9 @@ describe('offline demo', () => {
       for (const name of (await ourCaches(page)).filter((n) => n.startsWith(PRECACHE_PREFIX))) {
         expect(await cacheHolds(page, name, '/models/traj.onnx')).toBe(false);
       }
-      await context.unroute('**/models/traj.onnx');
+      // The page's own model fetch may still be in the handler (the models are fetched side
+      // by side now): it no longer matters, and fulfilling it after unrouting would throw.
+      await context.unrouteAll({ behavior: 'ignoreErrors' });
       await page.close();
       const clean = await firstVisit(context, '/');
       const installed = (await ourCaches(clean)).filter((n) => n.startsWith(PRECACHE_PREFIX));

@@ -62,6 +62,7 @@ describe('the npm package', () => {
         'dance-anyway.d.ts',
         'dance-anyway.js',
         'generation.worker.js',
+        'live-capture.worklet.js',
         'models/seeds.json',
         'models/spec.json',
         'ort-wasm-simd-threaded.jsep.wasm',
