@@ -234,8 +234,13 @@ describe('a song of the user\'s own, start to finish', () => {
       const travelled = glbHips(t2).sub(glbHips(t1));
       const expected = midHips(t2).sub(midHips(t1));
       // The default dancer is built to the motion's size (scale 1); hips bone vs mid-hips
-      // differ by a few centimetres that turn with the pelvis.
-      expect(travelled.distanceTo(expected)).toBeLessThan(0.15);
+      // differ by a few centimetres that turn with the pelvis: across the floor they
+      // travel alike (Node, 40 random seeds of this song: at most 2.2 cm apart).
+      expect(Math.hypot(travelled.x - expected.x, travelled.z - expected.z)).toBeLessThan(0.06);
+      // Up and down the rig is put on the floor by its soles (SoleGrounding): its legs
+      // keep their lengths where the network's joints do not, so its hips may rise or
+      // sink against the joints' (same 40 seeds: up to 21 cm). Bounded, not equal.
+      expect(Math.abs(travelled.y - expected.y)).toBeLessThan(0.35);
     }
     expect(glbHips(3).distanceTo(glbHips(4))).toBeGreaterThan(0);
   }, 120_000);
