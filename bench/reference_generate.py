@@ -1,7 +1,7 @@
 """Python reference of the whole-song generation engine (web/generation/engine.ts).
 
 Same windowing, the same seeded noise (mulberry32 + Box-Muller, bit for bit), the same
-networks run by onnxruntime (CPU), the same feet on the floor (web/motion/grounding.ts). Used by the parity test (TypeScript engines against
+networks run by onnxruntime (CPU), the same feet on the floor (web/motion/grounding.ts) and foot shape (web/motion/foot-shape.ts). Used by the parity test (TypeScript engines against
 this) and by the generation benchmark (the same song, in the same run).
 
   reference_generate.py --models DIR --features DIR --out FILE.f32 [--seed N] [--seed-index I]
@@ -26,6 +26,10 @@ from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
+
+# The foot shaping is the evaluation's own (models/danceanyway/eval/foot_shape.py, numpy only).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models"))
+from danceanyway.eval.foot_shape import FootShape, foot_bones, shape_feet  # noqa: E402
 
 M32 = 0xFFFFFFFF
 
@@ -146,6 +150,8 @@ class ReferenceEngine:
         self.sessions = {name: ort.InferenceSession(str(models / self.spec["models"][name]["file"]), opts,
                                                      providers=["CPUExecutionProvider"])
                          for name in ("bps", "rps", "traj")}
+        self.foot_shape = FootShape.from_spec(self.spec)
+        self.feet = foot_bones(self.spec["joints"], self.spec["boneChildren"], self.spec["boneLengths"]) if self.foot_shape else []
 
     def generate(self, motion: np.ndarray, beat_times, seed: int = 0, seed_index: int | None = None,
                  silence: np.ndarray | None = None, max_windows: int | None = None):
@@ -195,6 +201,8 @@ class ReferenceEngine:
             (poses,) = self.sessions["rps"].run(None, {"audio": audio[None], "poses": X[None],
                                                        "pose_mask": mask[None], "noise": rps_noise})
             poses = normalize(poses[0], seed_poses[S - 1])
+            if self.foot_shape is not None:  # web/motion/foot-shape.ts
+                poses = shape_feet(poses, self.feet, self.foot_shape)
             (disp,) = self.sessions["traj"].run(None, {"poses": poses[None]})
             disp = disp[0]
             first = 0 if k == 0 else S

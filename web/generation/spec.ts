@@ -2,6 +2,8 @@
 // "Models"). Everything that comes in is `unknown` and is checked here, with errors that
 // name the file, the field, what was expected and what was found.
 
+import type { FootShapeSpec } from '../motion/foot-shape.ts';
+
 export type ModelName = 'bps' | 'rps' | 'traj';
 export const MODEL_NAMES: readonly ModelName[] = Object.freeze(['bps', 'rps', 'traj']);
 
@@ -51,6 +53,8 @@ export interface GenerationSpec {
   readonly noise: { readonly bps: number; readonly rps: number };
   readonly models: Readonly<Record<ModelName, ModelFileSpec>>;
   readonly training: unknown;
+  /** The capture's foot ranges the engine keeps the feet in (motion/foot-shape.ts); absent: feet as predicted. */
+  readonly footShape?: FootShapeSpec;
 }
 
 /** Raised for any spec, seed bank or model file that does not match the contract. */
@@ -234,6 +238,14 @@ export function checkTensorList(
   });
 }
 
+function readFootShape(r: FieldReader): FootShapeSpec {
+  const [least, most] = r.numbers('footAngleDeg', 2);
+  if (!(least > 0 && least <= most && most < 180)) r.fail(`${r.path}.footAngleDeg`, 'degrees [least, most] with 0 < least ≤ most < 180', `[${least}, ${most}]`);
+  const minShinSoleDeg = r.number('minShinSoleDeg', { min: 0 });
+  if (minShinSoleDeg >= 180) r.fail(`${r.path}.minShinSoleDeg`, 'degrees below 180', minShinSoleDeg);
+  return { footAngleDeg: [least, most], minShinSoleDeg };
+}
+
 /** Parses and checks spec.json. `file` names the source in error messages. */
 export function parseGenerationSpec(json: unknown, file = 'spec.json'): GenerationSpec {
   const r = new FieldReader(file, json);
@@ -298,6 +310,7 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
     noise: { bps: nr.number('bps', { integer: true, min: 1 }), rps: nr.number('rps', { integer: true, min: 1 }) },
     models,
     training: r.raw('training'),
+    ...(r.raw('footShape') === undefined ? {} : { footShape: readFootShape(r.object('footShape')) }),
   };
   // Windows tile the song only if each new window adds exactly its non-seed frames.
   if (spec.hopFrames !== spec.windowFrames - spec.seedFrames) {

@@ -1,5 +1,6 @@
 // One generation window, BPS → RPS → trajectory, with the inputs built from the song
-// (window.ts), then put on the floor (motion/grounding.ts). The engine runs it once per
+// (window.ts), feet in the capture's shape (motion/foot-shape.ts, when the spec says), then
+// put on the floor (motion/grounding.ts). The engine runs it once per
 // window for the dance; an edit runs it again on the windows the edit touches
 // (edited-dance.ts), with some beat poses replaced and, on the window after an edit, the
 // last seed-length of frames held to the old dance. Live mode (live-session.ts) runs the
@@ -8,6 +9,7 @@ import type { HostTensor, ModelSession } from './onnx.ts';
 import type { GenerationSpec, ModelName } from './spec.ts';
 import type { SongFeatures, WindowTimings } from './engine.ts';
 import type { ForwardKinematics } from '../motion/fk.ts';
+import { footBones, shapeFeet, type FootBones } from '../motion/foot-shape.ts';
 import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
 import { GaussianNoise, type NoiseSnapshot } from './prng.ts';
 import { beatsInWindow, fillBeatTokens, fillRepletionInput, fillWindowAudio, normalizeBones, type WindowGeometry } from './window.ts';
@@ -74,6 +76,8 @@ export class WindowPipeline {
   private readonly mask: Float32Array;
   private readonly fallback: Float32Array;
   private readonly feet: number[];
+  /** Both feet's bones, when the spec asks for the capture's foot shape. */
+  private readonly footBones: FootBones[] | null;
 
   constructor(
     readonly spec: GenerationSpec,
@@ -94,6 +98,7 @@ export class WindowPipeline {
     this.mask = new Float32Array(T);
     this.fallback = new Float32Array(this.boneCount * 3);
     this.feet = footPointIndices({ jointNames: spec.joints });
+    this.footBones = spec.footShape ? footBones(spec.joints, spec.boneChildren, spec.boneLengths) : null;
   }
 
   /** The root joint's index in a frame of positions. */
@@ -160,6 +165,7 @@ export class WindowPipeline {
     });
     this.fallback.set(start.seedPoses.subarray((Ts - 1) * P));
     normalizeBones(poses, this.fallback);
+    if (this.footBones && this.spec.footShape) shapeFeet(poses, this.boneCount, this.footBones, this.spec.footShape);
     if (hold) poses.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
     const t2 = performance.now();
     const { root_disp: rootDisp } = await this.sessions.traj.run({ poses: { data: poses, dims: [1, T, this.boneCount, 3] } });

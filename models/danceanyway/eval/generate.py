@@ -10,7 +10,9 @@ Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
   0; over 20 beats keeps every ceil(n/20)-th, as the TS engine; `seed_beat_mask` = 1
   for beats before frame 20), then RPS on X
   (seed at frames 0–19, BPS poses at the beat frames ≥ 20, zeros elsewhere; mask m),
-  then the trajectory model on RPS's poses;
+  then, when spec.json has `footShape`, both feet are put back in the capture's
+  shape (foot_shape.py, as web/motion/foot-shape.ts), then the trajectory model on
+  RPS's poses;
 - window 0 keeps all its 70 frames (its frames 0–19 are RPS's rendering of the seed);
   window k > 0 keeps frames 20–69; the root path continues by summing the kept root
   displacements from the last kept root position; then, as web/motion/grounding.ts,
@@ -38,6 +40,7 @@ from typing import Protocol
 import numpy as np
 
 from ..data.skeleton import NUM_BONES, ROOT_JOINT
+from . import foot_shape as FS
 from .features import world_positions
 from .floor import ground_shifts, lowest_foot, stance_corrections
 from .noise import GaussianNoise
@@ -176,6 +179,10 @@ class DanceModel:
             if inputs != expected:
                 raise ValueError(f"{model_path}: inputs {sorted(inputs)}, expected {sorted(expected)}")
             self.sessions[name] = session
+        # The engine's foot shaping (web/motion/foot-shape.ts), when the spec carries it.
+        self.foot_shape = FS.FootShape.from_spec(self.spec)
+        self.feet = (FS.foot_bones(self.spec["joints"], self.spec["boneChildren"], self.spec_bone_lengths_m)
+                     if self.foot_shape else [])
         self.seed_bank = load_seed_bank(folder / "seeds.json", self.seed_frames)
         raw_seeds = json.loads((folder / "seeds.json").read_text())
         entries = raw_seeds.get("seeds", []) if isinstance(raw_seeds, dict) else []
@@ -273,5 +280,7 @@ class DanceModel:
                     mask[0, frame] = 1.0
         out = _unit(self._run("rps", {"audio": audio[None], "poses": x, "pose_mask": mask, "noise": rps_noise}),
                     fallback)
+        if self.foot_shape is not None:
+            out[0] = FS.shape_feet(out[0], self.feet, self.foot_shape)
         disp = self._run("traj", {"poses": out.astype(np.float32)})
         return out[0], disp[0].astype(np.float64)

@@ -14,7 +14,7 @@ from danceanyway.train.configs import PRESETS
 from danceanyway.train.data import DEFAULT_DATASET
 from danceanyway.train.loop import DEFAULT_RUNS
 
-from .pipeline import export_set, fixture_window, load_trained, seed_bank, untrained
+from .pipeline import export_set, fixture_window, foot_shape, load_trained, seed_bank, untrained
 
 REPO_MODELS = Path(__file__).resolve().parents[3] / "public" / "models"
 
@@ -31,6 +31,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--config", default="cpu", choices=sorted(PRESETS), help="with --untrained")
     p.add_argument("--data", type=Path, default=DEFAULT_DATASET, help="dataset build for seeds and the fixture")
     p.add_argument("--no-data", action="store_true", help="synthetic seeds and placeholder bone lengths")
+    p.add_argument("--foot-shape", action="store_true",
+                   help="write the train split's foot ranges to spec.json (footShape): the engine then keeps "
+                        "every foot in the capture's shape (eval/foot_shape.py); without it the feet are as predicted")
     p.add_argument("--out", type=Path, default=REPO_MODELS)
     return p.parse_args(argv)
 
@@ -42,11 +45,15 @@ def main(argv: list[str] | None = None) -> None:
     nets = untrained(args.config, data_root) if args.untrained else load_trained(args.runs_dir, args.run_name, args.rps_run, args.allow_unfinished, args.bps_run)
     data_root = nets.data_root if not args.no_data else None
     seeds, source = seed_bank(data_root)
-    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root))
+    feet = foot_shape(data_root, nets.skeleton) if args.foot_shape else None
+    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root), feet)
     total = sum(m["bytes"] for m in spec["models"].values())
     for name, m in spec["models"].items():
         print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")
     print(f"total {total / 1e6:.2f} MB; {len(seeds)} seeds ({source}); training: {spec['training']['data']}")
+    if "footShape" in spec:
+        f = spec["footShape"]
+        print(f"feet: foot angle {f['footAngleDeg'][0]}–{f['footAngleDeg'][1]}°, shin–sole ≥ {f['minShinSoleDeg']}° ({f['source']})")
 
 
 if __name__ == "__main__":

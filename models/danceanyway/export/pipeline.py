@@ -25,6 +25,9 @@ from danceanyway.train.data import load_dataset
 from danceanyway.train.stages import set_audio_stats
 from danceanyway.train.synthetic import synthetic_windows
 
+from danceanyway.eval import foot_shape as FS
+from danceanyway.eval.sequences import open_dataset
+
 from . import artifacts as A
 from .onnx_export import export_onnx, inference_module, model_signatures
 
@@ -155,13 +158,26 @@ def fixture_window(data_root: Path | None) -> A.FixtureWindow:
                            torch.from_numpy(w["beat_frames"]), int(w["beat_count"][0]))
 
 
+def foot_shape(data_root: Path | None, skeleton: Skeleton) -> dict | None:
+    """spec.json's `footShape`: the capture's foot ranges on the train split (eval/foot_shape.py),
+    or None without a dataset (the engine then leaves the feet as the networks predict them)."""
+    if data_root is None:
+        return None
+    dataset = open_dataset(data_root)
+    feet = FS.foot_bones(skeleton.names, skeleton.bone_children, skeleton.bone_lengths)
+    shape = FS.measure((dataset.load(name).poses for name in dataset.names("train")), feet)
+    return shape.to_dict(f"train split of {Path(dataset.root).name}")
+
+
 def ort_run(path: Path, inputs: dict[str, torch.Tensor]) -> list[np.ndarray]:
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     return session.run(None, {k: v.numpy() for k, v in inputs.items()})
 
 
-def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow) -> dict:
-    """Export, check parity on the fixture, write every file; returns the spec.
+def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
+               feet: dict | None = None) -> dict:
+    """Export, check parity on the fixture, write every file; returns the spec (with
+    `feet` as its footShape, when given).
 
     Everything is written to a scratch folder beside `out` first and moved in only when
     every check has passed, so a failed export leaves the previous set whole (a set with
@@ -169,7 +185,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-export-", dir=out.parent))
     try:
-        spec = _export_into(nets, scratch, seeds, seed_source, window)
+        spec = _export_into(nets, scratch, seeds, seed_source, window, feet)
         for path in sorted(scratch.iterdir()):
             os.replace(path, out / path.name)
     finally:
@@ -177,7 +193,8 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
     return spec
 
 
-def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow) -> dict:
+def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
+                 feet: dict | None) -> dict:
     A.check_same_feature_stats(nets.bps, nets.rps)
     sigs = model_signatures(nets.bps, nets.rps)
     inputs = A.fixture_inputs(window, nets.bps, nets.rps, nets.traj)
@@ -195,6 +212,8 @@ def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: 
         files[name] = path
         outputs[name] = {sigs[name].outputs[0].name: expected}
     spec = A.build_spec(nets.skeleton, nets.bps, nets.rps, files, sigs, nets.training)
+    if feet is not None:
+        spec["footShape"] = feet
     A.write_json(out / "spec.json", spec)
     A.write_json(out / "seeds.json", A.seeds_json(seeds, seed_source))
     A.write_json(out / "fixture.json", A.fixture_json(inputs, outputs, TOLERANCE))
