@@ -171,6 +171,19 @@ def test_rps_trained_through_the_best_of_several_noise_draws(dataset_root: Path,
         loop.train_stage("rps", cfg, data, "none", tmp_path, max_steps=1, progress_bar=False)
 
 
+def test_rps_with_the_foot_shape_term(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.foot_shape_weight=1: the stage measures the train windows' foot ranges,
+    logs the term and trains."""
+    train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "feet", "--set", "loss.foot_shape_weight=1.0", "--epochs", "2", "--no-progress"])
+    rows = _rows(tmp_path / "feet" / "rps" / "train_losses.csv")
+    assert rows and all(np.isfinite(float(r["foot"])) and float(r["foot"]) >= 0 for r in rows)
+    ckpt = loop.load_checkpoint(tmp_path / "feet" / "rps" / "ckpt.pt")
+    stage = STAGE_TYPES["rps"](ckpt["config"], load_dataset(dataset_root))
+    lo_cos, hi_cos, flex_cos = stage.foot_cosines
+    assert -1 <= lo_cos < hi_cos <= 1 and -1 <= flex_cos <= 1
+
+
 def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:
     from danceanyway.train.__main__ import override
 

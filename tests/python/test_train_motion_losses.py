@@ -145,3 +145,24 @@ def test_moment_loss_per_window_for_best_of_draws():
     per = M.moment_loss(pred, tgt, kin, segment=10, per_sample=True)
     assert per.shape == (2,) and per[0] > 3 * per[1]
     assert torch.isclose(per.mean(), M.moment_loss(pred, tgt, kin, segment=10))
+
+
+def test_foot_shape_loss_is_zero_for_real_feet_and_sees_a_folded_foot():
+    """The synthetic dancer's feet are rigid (in shape: 0); folding one foot's heel→toe bone
+    onto its ankle→heel bone (a stick pointing down) gives a positive, differentiable term."""
+    from danceanyway.eval import foot_shape as FS
+
+    poses, _ = _dance()
+    feet = FS.foot_bones(SKELETON.names, SKELETON.bone_children, SKELETON.bone_lengths)
+    shape = FS.measure([poses[0].numpy()], feet)
+    wide = FS.FootShape((shape.foot_angle_deg[0] - 1, shape.foot_angle_deg[1] + 1), shape.min_shin_sole_deg - 1)
+    cosines = M.foot_cosines(wide)
+    assert M.foot_shape_loss(poses, feet, cosines).item() == 0.0
+    folded = poses.clone().requires_grad_(False)
+    f = feet[0]
+    folded[:, :, f.toe] = folded[:, :, f.heel]
+    folded.requires_grad_(True)
+    loss = M.foot_shape_loss(folded, feet, cosines, per_sample=True)
+    assert loss.shape == (1,) and loss.item() > 0.1
+    loss.sum().backward()
+    assert torch.isfinite(folded.grad).all() and folded.grad[:, :, f.toe].abs().sum() > 0

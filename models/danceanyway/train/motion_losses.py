@@ -20,6 +20,10 @@
   carry it. Regression alone shrinks the root speed (0.32 m/s predicted from true poses
   against 0.52 m/s).
 - `root_speed_loss` (trajectory): the window's mean horizontal root speed against the target's.
+- `foot_shape_loss` (RPS): how far each foot is outside the capture's shape (the angle
+  between ankle→heel and heel→toe, and between shin and sole, eval/foot_shape.py), in
+  cosines: the networks fold the foot into a stick in 45 % of the val frames, a shape no
+  real foot takes, which the engine can correct (`export --foot-shape`) only after the fact.
 
 Every term is a LossConfig switch (weight 0 = the paper's configuration).
 """
@@ -152,3 +156,27 @@ def root_speed_loss(pred_disp: torch.Tensor, root_disp: torch.Tensor, disp_std: 
     speed_p = pred_disp[:, 1:, [0, 2]].norm(dim=-1).mean(1)
     speed_t = root_disp[:, 1:, [0, 2]].norm(dim=-1).mean(1)
     return (speed_p - speed_t).abs().mean() / scale
+
+
+def foot_cosines(shape) -> tuple[float, float, float]:
+    """(cos of the most foot angle, cos of the least, cos of the least shin–sole angle) of an
+    eval.foot_shape.FootShape: a foot is in shape when its cosines lie inside them."""
+    import math
+    lo, hi = shape.foot_angle_deg
+    return math.cos(math.radians(hi)), math.cos(math.radians(lo)), math.cos(math.radians(shape.min_shin_sole_deg))
+
+
+def foot_shape_loss(pred: torch.Tensor, feet: list, cosines: tuple[float, float, float],
+                    per_sample: bool = False) -> torch.Tensor:
+    """Mean over frames and both feet of how far the foot's cosines leave the capture's
+    ranges (0 inside): relu(cos − cos least angle) + relu(cos most angle − cos) for the
+    ankle→heel/heel→toe angle, relu(cos − cos least) for shin–sole; poses (B, T, bones, 3);
+    ×10 so the term is O(0.1–1) for folded feet; scalar or (B,)."""
+    cos_hi, cos_lo, cos_flex = cosines
+    gap = pred.new_zeros(pred.shape[:2])
+    for f in feet:
+        u, v, shin = (torch.nn.functional.normalize(pred[:, :, b], dim=-1) for b in (f.heel, f.toe, f.shin))
+        c = (u * v).sum(-1)
+        gap = gap + torch.relu(c - cos_lo) + torch.relu(cos_hi - c) + torch.relu((shin * v).sum(-1) - cos_flex)
+    gap = gap * (10.0 / len(feet))
+    return gap.mean(1) if per_sample else gap.mean()

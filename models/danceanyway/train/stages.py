@@ -13,6 +13,7 @@ import dataclasses
 import torch
 from torch import nn
 
+from danceanyway.eval import foot_shape as FS
 from danceanyway.nets import BeatPoseSynthesis, Discriminator, RepletionGenerator, TrajectoryPredictor
 from danceanyway.nets.layers import FeatureNorm, hip_heading, turn_about_up
 
@@ -157,6 +158,13 @@ class RpsStage(Stage):
         self.models = {"rps": self.gen, "disc": self.disc}
         self.optimizers = {"rps": _adam(self.gen, self.optim_cfg), "disc": _adam(self.disc, self.optim_cfg)}
         self.last_d_loss = float("nan")  # logged on the steps without a discriminator update
+        self.feet, self.foot_cosines = [], (0.0, 0.0, 0.0)
+        if self._weight("foot_shape_weight"):
+            # The capture's foot ranges from the train windows (eval/foot_shape.py, as the export's).
+            sk = data.skeleton
+            self.feet = FS.foot_bones(sk.names, sk.bone_children, sk.bone_lengths)
+            shape = FS.measure([data.train.poses.reshape(-1, sk.num_bones, 3).numpy()], self.feet)
+            self.foot_cosines = M.foot_cosines(shape)
 
     def _generate(self, w: Windows) -> tuple[torch.Tensor, torch.Tensor]:
         x, m = sparse_poses(w, self.cfg.bps.seed_frames, with_beats=self.cfg.ablation.use_bps)
@@ -183,13 +191,15 @@ class RpsStage(Stage):
             terms["fk"] = M.fk_position_loss(pred, w.poses, every, self.kin, per_sample)
         if self._weight("moment_weight"):
             terms["moment"] = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "moment_segment", 0)), per_sample)
+        if self._weight("foot_shape_weight"):
+            terms["foot"] = M.foot_shape_loss(pred, self.feet, self.foot_cosines, per_sample)
         return terms
 
     def _weighted(self, terms: dict[str, torch.Tensor]) -> torch.Tensor:
         weights = {"rec": self.cfg.loss.rec_weight, "fk": self._weight("fk_weight"),
-                   "moment": self._weight("moment_weight")}
+                   "moment": self._weight("moment_weight"), "foot": self._weight("foot_shape_weight")}
         total = weights["rec"] * terms["rec"]
-        for name in ("fk", "moment"):
+        for name in ("fk", "moment", "foot"):
             if name in terms:
                 total = total + weights[name] * terms[name]
         return total
