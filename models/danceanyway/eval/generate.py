@@ -224,8 +224,8 @@ class DanceModel:
         starts = [k * hop for k in range(windows)]
         for k, start in enumerate(starts):
             seed = self.seed_bank[seed_index] if k == 0 else poses[start : start + s]
-            out_poses, disp = self._window(song[start : start + w], beats_in_window(beats, start, w, self.max_beats),
-                                           seed, noise, cfg)
+            out_poses, disp = self.run_window(song[start : start + w], beats_in_window(beats, start, w, self.max_beats),
+                                              seed, noise, cfg)
             first = 0 if k == 0 else s
             poses[start + first : start + w] = out_poses[first:]
             for t in range(max(first, 1), w):
@@ -248,8 +248,12 @@ class DanceModel:
         root[lo:end, 0] += np.cumsum(held[:, 0])
         root[lo:end, 2] += np.cumsum(held[:, 1])
 
-    def _window(self, audio: np.ndarray, local_beats: np.ndarray, seed: np.ndarray,
-                noise: GaussianNoise, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:
+    def run_window(self, audio: np.ndarray, local_beats: np.ndarray, seed: np.ndarray,
+                   noise: GaussianNoise, cfg: GenerationConfig) -> tuple[np.ndarray, np.ndarray]:
+        """One window, BPS → RPS (→ foot shape) → trajectory: `audio` (T, 73) raw features,
+        `local_beats` beat frames in [0, T), `seed` (T_S, bones, 3) the seed poses; returns
+        the window's unit-bone poses (T, bones, 3) and root displacements (T, 3), metres.
+        generate() chains these; where_lost.py runs single windows from the data's seeds."""
         w, s, kmax = self.window, self.seed_frames, self.max_beats
         n = len(local_beats)
         fallback = seed[s - 1]

@@ -122,9 +122,9 @@ def song_report(model: DanceModel, sequences: list, noise_seed: int = 0) -> dict
         noise, beats, s = GaussianNoise(noise_seed), np.unique(sq.beat_frames), model.seed_frames
         rows = {"truth": [], "seeded": [], "free": []}
         for start in range(0, frames - model.window + 1, model.hop):
-            out, _ = model._window(sq.audio[start:start + model.window],
-                                   beats_in_window(beats, start, model.window, model.max_beats),
-                                   sq.poses[start:start + s].astype(np.float32), noise, GenerationConfig())
+            out, _ = model.run_window(sq.audio[start:start + model.window],
+                                      beats_in_window(beats, start, model.window, model.max_beats),
+                                      sq.poses[start:start + s].astype(np.float32), noise, GenerationConfig())
             rows["seeded"].append(joint_speed(world_positions(out, zero, model.bone_lengths_m))[s:].mean())
             rows["truth"].append(truth[start + s:start + model.window - 1].mean())
             rows["free"].append(free[start + s:start + model.window - 1].mean())
