@@ -10,6 +10,7 @@
 //
 // A run's result depends only on the base and the edits inside it, so applying edits
 // one at a time (the app) and all at once (the CLI, a link) give the same dance.
+import type { BeatPoses } from './protocol.ts';
 import type { DanceMotion } from '../motion/types.ts';
 import type { NoiseSnapshot } from './prng.ts';
 import { GaussianNoise } from './prng.ts';
@@ -27,17 +28,7 @@ export interface FrameRange {
 }
 
 /** The poses offered at a beat, as bone vectors (bones × 3) each. */
-export interface BeatAlternatives {
-  readonly beatFrame: number;
-  readonly window: number;
-  /** What the dance shows at the beat now. */
-  readonly current: Float32Array;
-  /** BPS's own pose (the dance's noise draw): the pose with no edit at this beat. */
-  readonly generated: Float32Array;
-  /** BPS with each of `drawSeeds`' noise draws, in order. */
-  readonly draws: readonly Float32Array[];
-  readonly mirror: Float32Array;
-}
+export type BeatAlternatives = BeatPoses<Float32Array>;
 
 /** BPS results kept for edits: the app asks for a beat's draws, then applies one of them. */
 const BPS_CACHE_ENTRIES = 256;

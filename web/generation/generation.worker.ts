@@ -7,7 +7,7 @@ import { fixtureDifferences, parseFixture } from './fixture.ts';
 import { httpModelSource, loadModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import { LiveDanceSession } from './live-session.ts';
-import type { FromWorker, ToWorker } from './protocol.ts';
+import { mapBeatPoses, type FromWorker, type ToWorker } from './protocol.ts';
 import type { EditableDance } from './edited-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
@@ -119,17 +119,7 @@ async function alternatives(message: Extract<ToWorker, { type: 'alternatives' }>
   const alt = await dance.alternatives(message.beatFrame, message.drawSeeds);
   const e = await engine!;
   const pose = (bones: Float32Array): Float32Array => e.standingPose(bones);
-  post({
-    type: 'alternatives',
-    requestId: message.requestId,
-    beatFrame: alt.beatFrame,
-    window: alt.window,
-    current: pose(alt.current),
-    generated: pose(alt.generated),
-    draws: alt.draws.map(pose),
-    mirror: pose(alt.mirror),
-    currentBones: alt.current,
-  });
+  post({ type: 'alternatives', requestId: message.requestId, ...mapBeatPoses(alt, pose), currentBones: alt.current });
 }
 
 async function liveWindow(message: Extract<ToWorker, { type: 'live-window' }>): Promise<void> {

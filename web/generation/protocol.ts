@@ -79,16 +79,37 @@ export interface EditedRange {
   readonly positions: Float32Array;
 }
 
-export interface AlternativesInfo {
+/**
+ * The poses offered at a beat, each a `P`: bone vectors (bones × 3) where the dance is
+ * edited (edited-dance.ts), joint positions for the page's thumbnails (AlternativesInfo).
+ */
+export interface BeatPoses<P> {
   readonly beatFrame: number;
   readonly window: number;
-  /** Each pose as joint positions (joints × 3), standing on y = 0 above the origin. */
-  readonly current: Float32Array;
-  /** BPS's own pose: what the beat shows with no edit. */
-  readonly generated: Float32Array;
-  readonly draws: readonly Float32Array[];
-  readonly mirror: Float32Array;
-  /** The same poses as bone vectors (bones × 3): what a locked edit keeps. */
+  /** What the dance shows at the beat now. */
+  readonly current: P;
+  /** BPS's own pose (the dance's noise draw): what the beat shows with no edit. */
+  readonly generated: P;
+  /** BPS with each of the asked draw seeds' noise, in order. */
+  readonly draws: readonly P[];
+  readonly mirror: P;
+}
+
+/** The same poses with another representation of each. */
+export function mapBeatPoses<A, B>(poses: BeatPoses<A>, f: (pose: A) => B): BeatPoses<B> {
+  return {
+    beatFrame: poses.beatFrame,
+    window: poses.window,
+    current: f(poses.current),
+    generated: f(poses.generated),
+    draws: poses.draws.map(f),
+    mirror: f(poses.mirror),
+  };
+}
+
+/** Each pose as joint positions (joints × 3), standing on y = 0 above the origin. */
+export interface AlternativesInfo extends BeatPoses<Float32Array> {
+  /** The current pose as bone vectors (bones × 3): what a locked edit keeps. */
   readonly currentBones: Float32Array;
 }
 
