@@ -1,6 +1,7 @@
 // The app page's controller: a song goes decode → analyse → generate, each stage with
 // progress and cancellable; playback follows the audio clock; the seed lives in the URL.
-// It composes the services (services.ts) and the page's static elements (index.html).
+// It composes the services (services.ts), the song pipeline (song-pipeline.ts: bytes →
+// decoded → analysed) and the page's static elements (index.html, song-panel.ts).
 import type { DanceMotion } from '../motion/types.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
 import { BeatEditor } from './beat-editor.ts';
@@ -9,14 +10,15 @@ import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
 import { formatClock } from './format.ts';
 import { ProgressCard } from './progress-card.ts';
+import { SongPanel } from './song-panel.ts';
+import { decodeAndAnalyse, type SongSource } from './song-pipeline.ts';
 import type { DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
 import { installShortcuts } from './shortcuts.ts';
 import { startEngine } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
-import { Timeline, TIMELINE_PEAK_BINS } from './timeline.ts';
+import { Timeline } from './timeline.ts';
 import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
-import { computePeaks, mixToMono } from './waveform.ts';
 import { markJourney } from '../util/journey-marks.ts';
 
 export interface AppServices {
@@ -30,8 +32,6 @@ export interface AppServices {
   /** Live mode (listen-service.ts): while active it draws the dancer on its own clock. */
   readonly live?: { readonly active: boolean; stop(): Promise<void>; dispose(): void };
 }
-
-export type SongSource = { readonly kind: 'file'; readonly file: File } | { readonly kind: 'demo' };
 
 /** The song being worked on; replaced (and its work aborted) when another arrives. */
 interface SongState {
@@ -53,6 +53,7 @@ export class App {
     byId('generating-pill', HTMLDivElement),
     byId('progress-live', HTMLParagraphElement),
   );
+  private readonly songPanel = new SongPanel();
   private readonly timeline: Timeline;
   private readonly exports: ExportPanel;
   private readonly view: ViewPanel;
@@ -134,25 +135,19 @@ export class App {
     this.resetView(name);
     this.updateUrl();
     try {
-      this.progress.update('decoding', 0.05);
-      const bytes = source.kind === 'demo' ? await this.fetchDemo(signal) : await source.file.arrayBuffer();
-      signal.throwIfAborted();
-      this.progress.update('decoding', 0.4);
-      const buffer = await this.services.analyzer.decode(bytes, name, signal);
-      signal.throwIfAborted();
-      song.buffer = buffer;
-      markJourney('song:decoded');
-      this.progress.update('decoding', 1);
-      const peaks = computePeaks(mixToMono(Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c))), TIMELINE_PEAK_BINS);
-      this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: new Float32Array(0) });
-      this.showFacts(buffer.duration, null);
-      const analysis = await this.services.analyzer.analyze(buffer, signal, (f) => this.progress.update('analysing', f));
-      signal.throwIfAborted();
+      let peaks: Float32Array = new Float32Array(0);
+      const { buffer, analysis } = await decodeAndAnalyse(source, name, this.services.analyzer, this.services.demoSongUrl, signal, {
+        progress: (stage, fraction) => this.progress.update(stage, fraction),
+        decoded: (decoded, wave) => {
+          song.buffer = decoded;
+          peaks = wave;
+          this.timeline.setData({ durationSeconds: decoded.duration, peaks, beatTimesSeconds: new Float32Array(0) });
+          this.songPanel.facts(decoded.duration, null);
+        },
+      });
       song.analysis = analysis;
-      markJourney('song:analysed');
-      this.progress.update('analysing', 1);
       this.timeline.setData({ durationSeconds: buffer.duration, peaks, beatTimesSeconds: analysis.beatTimesSeconds });
-      this.showFacts(analysis.durationSeconds, analysis);
+      this.songPanel.facts(analysis.durationSeconds, analysis);
       if (analysis.warnings.length > 0) this.exports.announce(analysis.warnings.join(' '));
       await this.generate(song);
     } catch (error) {
@@ -194,9 +189,7 @@ export class App {
     this.progress.hide();
     this.exports.setAvailable(false);
     this.setPlayable(false);
-    this.showFacts(null, null);
-    byId('song-title', HTMLParagraphElement).textContent = 'No song yet';
-    byId('change-song', HTMLButtonElement).textContent = 'Choose a song…';
+    this.songPanel.clear();
     this.emptyState.hidden = false;
     this.needsRender = true;
     if (announce) this.exports.announce('Cancelled. Drop a song or play the demo to start again.');
@@ -301,12 +294,6 @@ export class App {
     this.cancel(false);
   }
 
-  private async fetchDemo(signal: AbortSignal): Promise<ArrayBuffer> {
-    const response = await fetch(this.services.demoSongUrl, { signal });
-    if (!response.ok) throw new Error(`The demo song could not be loaded (HTTP ${response.status}). Reload the page, or drop a song of your own.`);
-    return response.arrayBuffer();
-  }
-
   private resetView(name: string): void {
     this.transport.reset();
     this.services.stage.setMotion(null);
@@ -317,21 +304,13 @@ export class App {
     this.setPlayable(false);
     this.emptyState.hidden = true;
     this.progress.start(name);
-    byId('song-title', HTMLParagraphElement).textContent = name;
-    byId('change-song', HTMLButtonElement).textContent = 'Choose another song…';
-    this.showFacts(null, null);
+    this.songPanel.start(name);
   }
 
   private setPlayable(playable: boolean): void {
     this.playButton.disabled = !playable;
     this.newDanceButton.disabled = !playable;
     this.copyLinkButton.disabled = !playable;
-  }
-
-  private showFacts(durationSeconds: number | null, analysis: SongAnalysis | null): void {
-    byId('fact-duration', HTMLElement).textContent = durationSeconds === null ? '–' : formatClock(durationSeconds);
-    byId('fact-tempo', HTMLElement).textContent = analysis && analysis.tempoBpm > 0 ? `${Math.round(analysis.tempoBpm)} BPM` : '–';
-    byId('fact-beats', HTMLElement).textContent = analysis ? String(analysis.beatTimesSeconds.length) : '–';
   }
 
   private showSeed(): void {
