@@ -87,3 +87,21 @@ def test_floor_summary_pools_songs_and_names_every_variant():
     sunk = summary["models"]["sinking"]
     assert sunk["worstBlockMeanM"] < -0.2 and 0.3 < sunk["nearFloorShare"] < 0.5  # pooled over 320 frames
     assert set(summary["goal"]) == {"nearFloorShare", "worstBlockMeanM", "contactSlidingMps"}
+
+
+def test_feet_folded_into_a_stick_are_out_of_the_capture_shape_and_stand_tall():
+    from danceanyway.eval.floor import foot_shape_measures
+
+    pos = standing(20)
+    a, h, t = (JOINT_NAMES.index(f"left_{n}") for n in ("ankle", "heel", "toe"))
+    inside, above = foot_shape_measures(pos, (0.0, 180.0))
+    assert inside.all()
+    # Fold the left foot: heel straight below the ankle, toe straight below the heel.
+    folded = pos.copy()
+    folded[:, h] = folded[:, a] - np.array([0.0, 0.1, 0.0])
+    folded[:, t] = folded[:, h] - np.array([0.0, 0.2, 0.0])
+    inside, above = foot_shape_measures(folded, (100.0, 150.0))
+    assert not inside[:20].any()  # the left foot's frames come first
+    assert above[:20] == pytest.approx(0.3)
+    summary = floor_summary([pos], {"full": [folded]}, foot_angle_deg=(100.0, 150.0))
+    assert summary["models"]["full"]["footShapeShare"] <= 0.5

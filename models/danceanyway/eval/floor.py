@@ -148,12 +148,37 @@ def floor_report(positions: np.ndarray, floor_y: float | np.ndarray = 0.0,
                        sliding_mps=sliding, contact_sliding_mps=creep, contact_share=float(contact.mean()))
 
 
+def foot_shape_measures(positions: np.ndarray, foot_angle_deg: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame and foot (T·2,): whether the angle between ankle→heel and heel→toe is
+    inside `foot_angle_deg` (the capture's, eval/foot_shape.py), and how high the ankle is
+    above its own foot's lowest point (metres): a foot folded into a stick stands tall."""
+    inside, above = [], []
+    for side in ("left", "right"):
+        a, h, t = (positions[:, JOINT_NAMES.index(f"{side}_{n}")] for n in ("ankle", "heel", "toe"))
+        u, v = h - a, t - h
+        cos = (u * v).sum(-1) / np.maximum(np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), 1e-9)
+        angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        inside.append((angle >= foot_angle_deg[0] - 0.01) & (angle <= foot_angle_deg[1] + 0.01))
+        above.append(a[:, UP] - np.minimum(h[:, UP], t[:, UP]))
+    return np.concatenate(inside), np.concatenate(above)
+
+
 def floor_summary(truth: list[np.ndarray], dances: dict[str, list[np.ndarray]],
-                  cfg: FloorConfig = FloorConfig()) -> dict:
+                  cfg: FloorConfig = FloorConfig(), foot_angle_deg: tuple[float, float] | None = None) -> dict:
     """Issue 16 item 4 over a split: per variant (and the ground truth, whose floor the
     dataset build levelled to y = 0) the share of frames near the floor, the worst 10 s
-    mean and the sliding of feet on the floor, frames of all songs pooled."""
+    mean and the sliding of feet on the floor, frames of all songs pooled; with
+    `foot_angle_deg` (the train split's foot range) also the share of feet in that shape
+    and the median height of an ankle above its own foot."""
     def pooled(motions: list[np.ndarray]) -> dict:
+        out = floor_measures(motions)
+        if foot_angle_deg is not None:
+            inside, above = zip(*(foot_shape_measures(m, foot_angle_deg) for m in motions))
+            out["footShapeShare"] = float(np.concatenate(inside).mean())
+            out["ankleAboveFootMedianM"] = float(np.median(np.concatenate(above)))
+        return out
+
+    def floor_measures(motions: list[np.ndarray]) -> dict:
         reports = [floor_report(m, cfg=cfg) for m in motions]
         frames = np.array([r.frames for r in reports], dtype=np.float64)
         contact = np.array([r.contact_share * (r.frames - 1) for r in reports])

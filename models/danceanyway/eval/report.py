@@ -195,11 +195,16 @@ def floor_markdown(results: dict) -> list[str]:
              "build's levelled floor): lowest foot within 3 cm of the floor, the 10 s mean farthest from it, "
              "and the horizontal speed of foot points on the floor (all, and planted: slower than 0.3 m/s):", "",
              "| | within 3 cm (goal ≥ 90 %) | worst 10 s mean (goal ±3 cm) | sliding m/s | planted sliding m/s "
-             "(goal ≤ ground truth) |", "|---|---|---|---|---|"]
+             "(goal ≤ ground truth) | feet in the capture's shape | ankle above its foot (median) |",
+             "|---|---|---|---|---|---|---|"]
     named = [("Ground truth", floor["groundTruth"])] + [(v, r) for v, r in floor["models"].items()]
     for name, r in named:
+        shape = f"{r['footShapeShare']:.1%}" if "footShapeShare" in r else "–"
+        above = f"{r['ankleAboveFootMedianM'] * 100:.1f} cm" if "ankleAboveFootMedianM" in r else "–"
         lines.append(f"| {name} | {r['nearFloorShare']:.1%} | {r['worstBlockMeanM'] * 100:+.1f} cm | "
-                     f"{_fmt(r['slidingMps'])} | {_fmt(r['contactSlidingMps'])} |")
+                     f"{_fmt(r['slidingMps'])} | {_fmt(r['contactSlidingMps'])} | {shape} | {above} |")
+    lines += ["", "Feet in the capture's shape: the angle between ankle→heel and heel→toe inside the train "
+              "split's 0.5th–99.5th percentile (`eval/foot_shape.py`; MODEL_CARD.md \"Foot shape\")."]
     return lines
 
 
