@@ -6,6 +6,11 @@
 //     ─ LivePlanner ─ generation worker (one window at a time) ─ live DanceMotion ─ view
 //
 // Stop listening (or leaving the page, or loading a song) ends the microphone track.
+//
+// What it measures is on the readout's data attributes (live clock seconds, ms): the
+// analysis' lag and compute time, the window times and lead, when the dance for the
+// music was asked for, arrived and went on screen; the live dance itself is handed out
+// once, in a `livemotion` event on the readout (bench/live.bench.ts reads both).
 import type { LiveBeatState } from '../audio/live-beats.ts';
 import type { LiveAnalysisBatch, LiveAnalysisHandle } from '../audio/client.ts';
 import { openMicrophone, microphoneError, type MicrophoneCapture } from '../audio/live-capture.ts';
@@ -45,6 +50,8 @@ interface Listening {
   dancingSince: number;
   firstMusicFrame: number;
   stageHasMotion: boolean;
+  /** Analysis worker compute time, ms, and the audio it covered, s (its CPU share). */
+  analysisComputeMs: number;
 }
 
 export class ListenService {
@@ -103,7 +110,7 @@ export class ListenService {
       });
       this.listening = {
         capture, analysis, dance: opened.dance, planner, motion, beats: [], state: null, inFlight: false, windowMs: [],
-        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false,
+        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false, analysisComputeMs: 0,
       };
       this.panel.hidden = false;
       this.button.setAttribute('aria-pressed', 'true');
@@ -144,6 +151,9 @@ export class ListenService {
     const l = this.listening;
     if (!l) return;
     l.planner.addRows(batch.firstMotionFrame, batch.motion);
+    l.analysisComputeMs += batch.computeMs;
+    this.readout.dataset.analysisComputeMs = l.analysisComputeMs.toFixed(1);
+    this.readout.dataset.analysedSeconds = batch.analysedSeconds.toFixed(3);
     if (batch.beats) {
       // How far the analysis runs behind the microphone (it should keep up: well under a second).
       this.readout.dataset.analysisLagSeconds = (l.capture.nowSeconds() - batch.beats.nowSeconds).toFixed(2);
@@ -168,6 +178,8 @@ export class ListenService {
     if (!plan) return;
     l.inFlight = true;
     const t0 = performance.now();
+    const firstDance = plan.mode === 'dance' && l.firstMusicFrame < 0;
+    if (firstDance) this.readout.dataset.danceAskedSeconds = now.toFixed(3);
     l.dance.window({ firstNewFrame: plan.firstNewFrame, audio: plan.audio, beats: plan.beats }).then(
       (result) => {
         if (this.listening !== l) return;
@@ -175,6 +187,7 @@ export class ListenService {
         l.windowMs.push(performance.now() - t0);
         if (l.windowMs.length > 9) l.windowMs.shift();
         this.place(l, result.startFrame, result.frameCount, result.positions);
+        if (firstDance) this.readout.dataset.danceReadySeconds = l.capture.nowSeconds().toFixed(3);
         if (plan.mode === 'dance' && l.firstMusicFrame < 0) l.firstMusicFrame = result.startFrame;
         if (plan.mode === 'idle') l.firstMusicFrame = -1;
         this.requestWindow(l);
@@ -205,6 +218,7 @@ export class ListenService {
     if (!l.stageHasMotion) {
       l.stageHasMotion = true;
       this.services.stage.setMotion(m);
+      this.readout.dispatchEvent(new CustomEvent<DanceMotion>('livemotion', { detail: m }));
     }
   }
 
@@ -236,7 +250,7 @@ export class ListenService {
     const beats = l.state?.mode === 'dancing' ? [...(l.state.recentBeatsSeconds ?? []), ...l.state.nextBeatsSeconds] : [];
     const lit = beats.some((b) => now >= b && now < b + 0.1);
     if (this.dot.classList.contains('on') !== lit) this.dot.classList.toggle('on', lit);
-    this.readout.dataset.liveSeconds = now.toFixed(2);
+    this.readout.dataset.liveSeconds = now.toFixed(4);
   };
 
   dispose(): void {
