@@ -2,16 +2,18 @@
 // whole-song rules run over the most recent stretch of the onset envelope only (the last
 // 8 s, never further back than the music's start): librosa's tempo rule (tempo.ts), then
 // the DP beat tracker at that tempo (beats.ts). Its last beat and the tempo give the next
-// beats ahead. A beat is committed when its time comes: the committed beats are exactly
+// beats ahead. In the first seconds of music (1.2 to 3.5 s) the tempo comes from a short
+// autocorrelation instead (provisionalTempo), so the dancer starts on it and the
+// whole-song rule refines it. A beat is committed when its time comes: the committed beats are exactly
 // what was predicted before the audio of that moment was heard (what the dancer used).
 //
 // Tempo hysteresis: the estimate flips between metrical levels (×2, ×½) in real music,
 // so such a flip is ignored; any other change of more than 4% must persist for two
 // updates. Silence (the level under SILENCE_DB for SILENCE_SECONDS) clears the estimate:
-// the dancer idles, and starts again MIN_MUSIC_SECONDS after the music returns.
+// the dancer idles, and starts again PROVISIONAL_MUSIC_SECONDS after the music returns.
 import { ANALYSIS_SAMPLE_RATE_HZ, HOP } from './constants.ts';
 import { trackBeats } from './beats.ts';
-import { estimateTempo } from './tempo.ts';
+import { estimateTempo, lagToBpm } from './tempo.ts';
 
 export const FRAME_SECONDS = HOP / ANALYSIS_SAMPLE_RATE_HZ;
 const FRAME_RATE = 1 / FRAME_SECONDS;
@@ -19,8 +21,10 @@ export const UPDATE_FRAMES = 8;
 /** The stretch of envelope each estimate looks at, and the history kept for it. */
 export const WINDOW_SECONDS = 8;
 const WINDOW_FRAMES = Math.round(WINDOW_SECONDS * FRAME_RATE);
-/** Music this long before a first estimate (the tempogram needs a few beats). */
-export const MIN_MUSIC_SECONDS = 2.5;
+/** Music this long before the whole-song tempo rule runs (its tempogram needs a few beats). */
+export const MIN_MUSIC_SECONDS = 3.5;
+/** Music this long before a provisional tempo (provisionalTempo), which the dancer starts on. */
+export const PROVISIONAL_MUSIC_SECONDS = 1.2;
 /** Frame level (dB re full scale) under which the room counts as silent. */
 export const SILENCE_DB = -60;
 export const SILENCE_SECONDS = 1;
@@ -114,10 +118,13 @@ export class LiveBeatTracker {
     const silent = now - this.lastLoudFrame > SILENCE_FRAMES;
     if (silent || this.musicStartFrame < 0) return this.publish('idle', nowSeconds);
     const from = Math.max(this.musicStartFrame, this.frames - WINDOW_FRAMES);
-    if ((this.frames - this.musicStartFrame) * FRAME_SECONDS < MIN_MUSIC_SECONDS) return this.publish('listening', nowSeconds);
+    const musicSeconds = (this.frames - this.musicStartFrame) * FRAME_SECONDS;
+    if (musicSeconds < PROVISIONAL_MUSIC_SECONDS) return this.publish('listening', nowSeconds);
     const envelope = new Float32Array(this.frames - from);
     for (let f = from; f < this.frames; f++) envelope[f - from] = this.onset[f % WINDOW_FRAMES];
-    const estimate = estimateTempo(envelope).globalBpm;
+    // The same hysteresis holds between the two rules: a whole-song estimate that is a
+    // metrical flip of a good provisional one (seen at 3.5 s on tempo-jump) must persist.
+    const estimate = musicSeconds < MIN_MUSIC_SECONDS ? provisionalTempo(envelope) : estimateTempo(envelope).globalBpm;
     if (!(estimate > 0)) return this.publish('listening', nowSeconds);
     this.chooseTempo(estimate);
     const beats = trackBeats(envelope, [{ startFrame: 0, bpm: this.tempoBpm }]);
@@ -196,4 +203,54 @@ function beatPhase(beats: Int32Array, from: number, periodSeconds: number): numb
   const mid = offsets.length >> 1;
   const median = offsets.length % 2 ? offsets[mid] : 0.5 * (offsets[mid - 1] + offsets[mid]);
   return last + median;
+}
+
+/** The slowest and fastest tempo provisionalTempo looks for, BPM. */
+const PROVISIONAL_BPM = { min: 70, max: 200 } as const;
+/** Normalized autocorrelation a provisional tempo's peak must reach (a clear periodicity). */
+const PROVISIONAL_MIN_CORRELATION = 0.3;
+
+/**
+ * A tempo from the first second or two of music, before the whole-song rule can run:
+ * its tempogram's 8 s windows, padded by ramps, are mostly padding then, and its answer
+ * is the prior's (143–152 BPM whatever the music). Instead: the envelope's own
+ * autocorrelation (mean removed, each lag divided by its overlap), its strongest local
+ * peak between 70 and 200 BPM seen at least 1.5 times, weighted by the same prior
+ * around 120 BPM; 0 when no peak is clear. The dancer starts on it; the whole-song rule
+ * replaces it once MIN_MUSIC_SECONDS of music is in.
+ */
+export function provisionalTempo(envelope: Float32Array): number {
+  const n = envelope.length;
+  const minLag = Math.ceil(60 / (PROVISIONAL_BPM.max * FRAME_SECONDS));
+  const maxLag = Math.min(Math.floor(60 / (PROVISIONAL_BPM.min * FRAME_SECONDS)), Math.floor(n / 1.5));
+  if (maxLag < minLag + 2) return 0;
+  let mean = 0;
+  for (let i = 0; i < n; i++) mean += envelope[i];
+  mean /= n;
+  const x = Float64Array.from(envelope, (v) => v - mean);
+  const correlation = new Float64Array(maxLag + 2);
+  for (let lag = 0; lag <= maxLag + 1 && lag < n; lag++) {
+    let sum = 0;
+    for (let i = 0; i + lag < n; i++) sum += x[i] * x[i + lag];
+    correlation[lag] = sum / (n - lag);
+  }
+  if (!(correlation[0] > 0)) return 0;
+  let best = 0;
+  let bestScore = -Infinity;
+  for (let lag = minLag; lag <= maxLag; lag++) {
+    const r = correlation[lag] / correlation[0];
+    if (r < PROVISIONAL_MIN_CORRELATION || correlation[lag] < correlation[lag - 1] || correlation[lag] < correlation[lag + 1]) continue;
+    const score = r * Math.exp(-0.5 * Math.log2(lagToBpm(lag) / 120) ** 2);
+    if (score > bestScore) {
+      bestScore = score;
+      best = lag;
+    }
+  }
+  if (best === 0) return 0;
+  const a = correlation[best - 1];
+  const b = correlation[best];
+  const c = correlation[best + 1];
+  const curvature = a - 2 * b + c;
+  const offset = curvature < 0 ? (0.5 * (a - c)) / curvature : 0;
+  return lagToBpm(best + (Math.abs(offset) <= 0.5 ? offset : 0));
 }

@@ -5,7 +5,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMono } from '../../../web/audio/analyze.ts';
 import { ANALYSIS_SAMPLE_RATE_HZ } from '../../../web/audio/constants.ts';
 import { LiveFeatures } from '../../../web/audio/live-features.ts';
-import { LiveBeatTracker, type LiveBeatState } from '../../../web/audio/live-beats.ts';
+import { LiveBeatTracker, provisionalTempo, type LiveBeatState } from '../../../web/audio/live-beats.ts';
 import { resample } from '../../../web/audio/resample.ts';
 import { projectSong, renderSong } from '../../../scripts/songs/index.ts';
 import { beatFMeasure } from './beat-metrics.ts';
@@ -77,5 +77,28 @@ describe('live beats', () => {
     const again = states.find((s) => s.nowSeconds > musicBack && s.mode === 'dancing');
     console.info(`silence: idle at ${idle?.nowSeconds.toFixed(2)} s (silence from ${silenceStart.toFixed(2)}), dancing again at ${again?.nowSeconds.toFixed(2)} s (music from ${musicBack.toFixed(2)})`);
     expect(again?.nowSeconds).toBeLessThan(musicBack + 4);
+  });
+
+  it.each(['groove-120', 'waltz-90', 'tempo-jump'])('%s: a provisional tempo within 1.5 s of the music, within 5 percent of the whole-song tempo, refined by 8 s', async (name) => {
+    const { samples } = render(name, 12);
+    const offline = await analyzeMono(samples.subarray(0, Math.round(12 * RATE)), 12);
+    const { states } = listen(samples);
+    const first = states.find((s) => s.mode === 'dancing');
+    console.info(`${name}: provisional ${first?.tempoBpm.toFixed(1)} BPM at ${first?.nowSeconds.toFixed(2)} s (whole song ${offline.tempoBpm.toFixed(1)})`);
+    // The music starts at 0.5 s.
+    expect(first?.nowSeconds).toBeLessThan(2);
+    expect(Math.abs(first!.tempoBpm / offline.tempoBpm - 1)).toBeLessThan(0.05);
+    expect(first!.nextBeatsSeconds.length).toBeGreaterThan(2);
+    const late = states.filter((s) => s.nowSeconds > 8);
+    expect(late.every((s) => Math.abs(s.tempoBpm / offline.tempoBpm - 1) < 0.03)).toBe(true);
+  });
+
+  it('provisional tempo: none without a clear periodicity (silence, a constant, too short)', () => {
+    expect(provisionalTempo(new Float32Array(60))).toBe(0);
+    expect(provisionalTempo(new Float32Array(60).fill(0.5))).toBe(0);
+    expect(provisionalTempo(Float32Array.from({ length: 20 }, (_, i) => (i % 10 === 0 ? 1 : 0)))).toBe(0);
+    // Clicks every 21.5 frames (120 BPM), 2 s of them: 120 BPM within 3%.
+    const clicks = Float32Array.from({ length: 86 }, (_, i) => (Math.abs(((i + 0.5) % 21.533) - 0.5) < 0.75 ? 1 : 0));
+    expect(Math.abs(provisionalTempo(clicks) / 120 - 1)).toBeLessThan(0.03);
   });
 });
