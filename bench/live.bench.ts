@@ -170,7 +170,7 @@ function figures(run: LiveRun, ref: Reference): RunFigures {
     framesPerSecond: (dancing.length - 1) / span,
     idleFramesPerSecond: run.idleFramesPerSecond,
     stages: { danceAsked: since('danceAskedSeconds'), danceReady: since('danceReadySeconds'), onScreen: since('dancingSince') },
-    readout: { windowMs: r.windowMs, leadSeconds: r.leadSeconds, analysisLagSeconds: r.analysisLagSeconds, tempoBpm: r.tempoBpm },
+    readout: { windowMs: r.windowMs, leadSeconds: r.leadSeconds, danceLeadSeconds: r.danceLeadSeconds, danceFirstFrame: r.danceFirstFrame, windowTimesMs: r.windowTimesMs, musicSince: r.musicSince, danceAskedSeconds: r.danceAskedSeconds, analysisLagSeconds: r.analysisLagSeconds, tempoBpm: r.tempoBpm },
     inputLatencyMs,
     loadAverage1m: loadavg()[0],
   };

@@ -31,11 +31,11 @@ export interface LiveWindowResult {
 
 /** The previous window, as far as the next one needs it. */
 interface PreviousWindow {
-  /** Absolute frame of its frame 0 (its seed's first frame, except for the first window). */
+  /** Absolute frame of its frame 0 (its seed's first frame; for the first window, the seed bank's). */
   readonly start: number;
-  /** Its window frame of positions' first frame: 0 for the first window, else T_S. */
+  /** Its window frame of positions' first frame: T_S. */
   readonly keptFrom: number;
-  /** (T × bones × 3) its poses. */
+  /** (T × bones × 3) its poses; the first window's with the seed bank's T_S poses in front. */
   readonly poses: Float32Array;
   /** (kept × joints × 3) the frames it showed, on the floor. */
   readonly positions: Float32Array;
@@ -89,7 +89,17 @@ export class LiveDanceSession {
     // The first window keeps all its frames and starts at firstNewFrame; later ones keep those after the seed.
     const keptFrom = previous ? TS : 0;
     const windowStart = previous ? request.firstNewFrame - TS : request.firstNewFrame;
-    this.previous = { start: windowStart, keptFrom, poses: state.poses, positions: state.positions, frameBefore: start.lastFrame };
+    if (previous) this.previous = { start: windowStart, keptFrom, poses: state.poses, positions: state.positions, frameBefore: start.lastFrame };
+    else {
+      // The first window continued the seed bank's poses: kept in front of its own, so a
+      // cut may come before its 2 s are through (the music starting just after Listen),
+      // seeded by the end of the seed bank's poses and the first window's frames so far.
+      const P = s.boneChildren.length * 3;
+      const poses = new Float32Array((TS + T) * P);
+      poses.set(this.seedPoses.subarray(this.seedPoses.length - TS * P));
+      poses.set(state.poses, TS * P);
+      this.previous = { start: windowStart - TS, keptFrom: TS, poses, positions: state.positions };
+    }
     return { startFrame: windowStart + keptFrom, frameCount: T - keptFrom, positions: state.positions.slice(), timings };
   }
 
@@ -105,7 +115,7 @@ export class LiveDanceSession {
     const TS = s.seedFrames;
     const P = s.boneChildren.length * 3;
     const J3 = s.joints.length * 3;
-    const cut = Math.max(TS, Math.min(T, firstNewFrame - previous.start));
+    const cut = Math.max(TS, Math.min(previous.poses.length / P, firstNewFrame - previous.start));
     const shown = cut - 1 - previous.keptFrom;
     const lastFrame = shown >= 0 ? previous.positions.slice(shown * J3, (shown + 1) * J3) : previous.frameBefore;
     if (!lastFrame) throw new Error('live window: no frame before the cut (the first window is cut before its first frame)');

@@ -179,7 +179,12 @@ export class ListenService {
     l.inFlight = true;
     const t0 = performance.now();
     const firstDance = plan.mode === 'dance' && l.firstMusicFrame < 0;
-    if (firstDance) this.readout.dataset.danceAskedSeconds = now.toFixed(3);
+    if (firstDance) {
+      this.readout.dataset.danceAskedSeconds = now.toFixed(3);
+      this.readout.dataset.danceLeadSeconds = lead.toFixed(3);
+      this.readout.dataset.danceFirstFrame = String(plan.firstNewFrame);
+      this.readout.dataset.windowTimesMs = l.windowMs.map((ms) => ms.toFixed(0)).join(' ');
+    }
     l.dance.window({ firstNewFrame: plan.firstNewFrame, audio: plan.audio, beats: plan.beats }).then(
       (result) => {
         if (this.listening !== l) return;

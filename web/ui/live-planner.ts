@@ -39,7 +39,7 @@ export class LivePlanner {
   private readonly rows = new Float32Array(RING_FRAMES * FEATURE_DIM);
   private knownFrames = 0;
   private beats: LiveBeatState | null = null;
-  private last: { start: number; end: number; firstNew: number; mode: 'idle' | 'dance'; tempoBpm: number } | null = null;
+  private last: { start: number; end: number; firstNew: number; mode: 'idle' | 'dance'; tempoBpm: number; first: boolean } | null = null;
 
   constructor(private readonly shape: WindowShape) {}
 
@@ -66,7 +66,11 @@ export class LivePlanner {
     if (!last) firstNew = ahead;
     else {
       const changed = mode !== last.mode || (mode === 'dance' && Math.abs(tempoBpm / last.tempoBpm - 1) > TEMPO_CUT);
-      if (changed) firstNew = Math.max(ahead, last.start + TS);
+      // The music starting while the first (idle) window plays may cut it after its first
+      // frame (the session seeds the next window with the seed bank's poses and the frames
+      // so far); any other cut comes after the window's own 2 s of seed.
+      const early = last.first && last.mode === 'idle';
+      if (changed) firstNew = Math.max(ahead, early ? last.firstNew + 1 : last.start + TS);
       else if (ahead >= last.end) firstNew = last.end > nowSeconds * LIVE_FPS ? last.end : ahead;
       else return null;
       // A cut before this window's own new frames would leave it no seed of its own.
@@ -75,7 +79,7 @@ export class LivePlanner {
     const windowStart = last ? firstNew - TS : firstNew;
     const audio = mode === 'dance' ? this.windowAudio(windowStart, T, tempoBpm) : null;
     const beats = mode === 'dance' && state ? danceBeats(state, windowStart, T) : idleBeats(windowStart, T);
-    this.last = { start: windowStart, end: windowStart + T, firstNew, mode, tempoBpm };
+    this.last = { start: windowStart, end: windowStart + T, firstNew, mode, tempoBpm, first: !last };
     return { firstNewFrame: firstNew, windowStart, mode, tempoBpm, audio, beats };
   }
 

@@ -77,6 +77,22 @@ describe('LiveDanceSession', () => {
     expect(other[2].positions).not.toEqual(cut.positions);
   }, 300_000);
 
+  test('a cut into the first window before its 2 s are through (music just after Listen): seeded by the seed bank and the frames so far, continuous', async () => {
+    const session = new LiveDanceSession(engine, 5, 0);
+    const first = await session.window({ firstNewFrame: 10, audio: features(1), beats: [3, 15, 27, 39, 51, 63] });
+    const cut = await session.window({ firstNewFrame: 14, audio: features(2), beats: [0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65] });
+    expect([cut.startFrame, cut.frameCount]).toEqual([14, 50]);
+    // The join moves like the first window's own steps there (random features: a lively start; measured 0.151 m against 0.117-0.236 m).
+    const ownSteps = [11, 12, 13, 14, 15].map((f) => jump(first, f - 1, first, f));
+    console.info(`cut 4 frames into the first window: join ${jump(first, 13, cut, 14).toFixed(3)} m; the first window's own steps there ${ownSteps.map((d) => d.toFixed(3)).join(' ')} m`);
+    expect(jump(first, 13, cut, 14)).toBeLessThan(Math.max(...ownSteps));
+    expect(Math.max(...lowestFoot(cut).slice(JOIN_EASE_FRAMES).map(Math.abs))).toBeLessThan(1e-5);
+    // The next window after the cut tiles on as usual.
+    const next = await session.window({ firstNewFrame: 64, audio: features(3), beats: [2, 7, 12] });
+    expect([next.startFrame, next.frameCount]).toEqual([64, 50]);
+    expect(jump(cut, 63, next, 64)).toBeLessThan(0.15);
+  }, 300_000);
+
   test('bad requests get a clear error', async () => {
     const session = new LiveDanceSession(engine, 0, 0);
     await expect(session.window({ firstNewFrame: 0, audio: new Float32Array(10), beats: [] })).rejects.toThrow(/70 × 73/);

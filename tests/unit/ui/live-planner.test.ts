@@ -58,6 +58,20 @@ describe('LivePlanner', () => {
     expect(plan.beats).toEqual([0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65]);
   });
 
+  it('music just after Listen: the dance cuts into the first window at LEAD ahead, not after its 2 s', () => {
+    const planner = new LivePlanner(shape);
+    expect(planner.plan(0.3, 0.8)).toMatchObject({ mode: 'idle', firstNewFrame: 11, windowStart: 11 });
+    planner.addRows(0, rows(0, 12));
+    planner.setBeats(dancing(120, 1.2));
+    const plan = planner.plan(1.2, 0.5)!;
+    expect(plan).toMatchObject({ mode: 'dance', firstNewFrame: 17, windowStart: -3 });
+    // Never at the first window's own first frame: the session needs a frame shown before the cut.
+    const early = new LivePlanner(shape);
+    early.plan(0.3, 0.8);
+    early.setBeats(dancing(120, 0.35));
+    expect(early.plan(0.35, 0.2)!.firstNewFrame).toBe(12);
+  });
+
   it('cuts when the tempo changes by more than 4%, not for a smaller drift', () => {
     const planner = new LivePlanner(shape);
     planner.addRows(0, rows(0, 40));
