@@ -127,6 +127,8 @@ describe('live mode (fake microphone)', () => {
       expect(f).toBeGreaterThanOrEqual(0.9);
       // Silence 20–27 s (file time): idle from 21.5 s on.
       const silent = run.samples.filter((s) => s.liveSeconds - shift > 21.5 && s.liveSeconds - shift < 27);
+      const notIdle = silent.filter((s) => s.mode !== 'idle');
+      console.info(`silence: ${notIdle.length} of ${silent.length} samples not idle: ${JSON.stringify(notIdle.slice(0, 5).map((s) => ({ ...s, fileSeconds: s.liveSeconds - shift })))}`);
       expect(silent.length).toBeGreaterThan(0);
       expect(silent.every((s) => s.mode === 'idle')).toBe(true);
       // The music returns at 27 s (+ lead-in): dancing again, on screen.
