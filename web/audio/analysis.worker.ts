@@ -16,17 +16,28 @@ interface WorkerScope {
 const scope = self as unknown as WorkerScope;
 const running = new Map<number, AbortController>();
 const listening = new Map<number, LiveAnalysis>();
+/** Each live analysis' port, on which the microphone's AudioWorklet posts its blocks. */
+const samplePorts = new Map<number, MessagePort>();
+
+function stopLive(id: number): void {
+  listening.delete(id);
+  samplePorts.get(id)?.close();
+  samplePorts.delete(id);
+}
 
 function live(message: LiveRequest): void {
   try {
-    if (message.type === 'live-start') listening.set(message.id, new LiveAnalysis(message.sampleRateHz));
-    else if (message.type === 'live-stop') listening.delete(message.id);
+    if (message.type === 'live-start') {
+      listening.set(message.id, new LiveAnalysis(message.sampleRateHz));
+      samplePorts.set(message.id, message.samples);
+      message.samples.onmessage = (event: MessageEvent<Float32Array>) => live({ type: 'live-samples', id: message.id, samples: event.data });
+    } else if (message.type === 'live-stop') stopLive(message.id);
     else {
       const batch = listening.get(message.id)?.push(message.samples);
       if (batch) scope.postMessage({ type: 'live-batch', id: message.id, batch }, [batch.motion.buffer] as Transferable[]);
     }
   } catch (error) {
-    listening.delete(message.id);
+    stopLive(message.id);
     const userMessage = isAudioAnalysisError(error) ? error.userMessage : `The live analysis failed unexpectedly (${error instanceof Error ? error.message : String(error)}). Press Listen to start again.`;
     scope.postMessage({ type: 'error', id: message.id, code: isAudioAnalysisError(error) ? error.code : 'internal', userMessage });
   }

@@ -10,7 +10,7 @@ export type { LiveAnalysisBatch } from './live-analysis.ts';
 
 /** A live analysis in the worker (AudioAnalyzerClient.openLive). */
 export interface LiveAnalysisHandle {
-  /** Microphone samples (mono, the rate given to openLive), transferred. */
+  /** Microphone samples (mono, the rate given to openLive), transferred (what the page itself has; the microphone's go through the port given to openLive). */
   push(samples: Float32Array): void;
   stop(): void;
 }
@@ -65,14 +65,15 @@ export class AudioAnalyzerClient {
   }
 
   /**
-   * Starts a live analysis in the worker (microphone samples at `sampleRateHz`); each
-   * pushed chunk's result comes to `onBatch`; errors to `onError` with a user message.
+   * Starts a live analysis in the worker (microphone samples at `sampleRateHz`, as
+   * Float32Array messages on `samples`, a port the worker takes over, or pushed); each
+   * chunk's result comes to `onBatch`; errors to `onError` with a user message.
    */
-  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle {
+  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void, samples: MessagePort): LiveAnalysisHandle {
     if (this.disposed) throw new Error('AudioAnalyzerClient is disposed');
     const id = this.nextId++;
     this.live.set(id, { onBatch, onError });
-    this.worker.postMessage({ type: 'live-start', id, sampleRateHz } satisfies WorkerRequest);
+    this.worker.postMessage({ type: 'live-start', id, sampleRateHz, samples } satisfies WorkerRequest, [samples]);
     return {
       push: (samples) => {
         if (this.live.has(id)) this.worker.postMessage({ type: 'live-samples', id, samples } satisfies WorkerRequest, [samples.buffer]);

@@ -1,6 +1,7 @@
 // The microphone for live mode: asks for it (no echo cancellation, noise suppression or
 // automatic gain: they would bend the music's dynamics, which the onset envelope reads),
-// taps it with an AudioWorklet, and hands mono blocks to the page. `stop()` ends the
+// taps it with an AudioWorklet, which posts mono blocks straight to the analysis worker
+// (a MessagePort of a channel whose other end the worker holds). `stop()` ends the
 // track, so the browser's recording indicator goes off. Nothing is recorded or sent:
 // each block goes to the analysis worker and is dropped there once analysed.
 import captureWorkletUrl from './live-capture.worklet.ts?worker&url';
@@ -33,13 +34,6 @@ export function microphoneError(error: unknown): MicrophoneError {
   return new MicrophoneError('failed', `Live mode could not start the microphone (${detail}). Reload the page and press Listen again. ${AFTER}`);
 }
 
-export interface MicrophoneBlock {
-  /** Mono samples at `sampleRateHz`. */
-  readonly samples: Float32Array;
-  /** Seconds of the live clock (0 = the first sample heard) at the block's first sample. */
-  readonly startSeconds: number;
-}
-
 export interface MicrophoneCapture {
   readonly sampleRateHz: number;
   /** The live clock now: seconds since the first sample heard (audio time, not wall time). */
@@ -54,8 +48,11 @@ export const MICROPHONE_CONSTRAINTS: MediaStreamConstraints = Object.freeze({
   video: false,
 });
 
-/** Asks for the microphone and starts the tap. Rejects with MicrophoneError. */
-export async function openMicrophone(onBlock: (block: MicrophoneBlock) => void, onEnded: () => void): Promise<MicrophoneCapture> {
+/**
+ * Asks for the microphone and starts the tap, whose mono blocks (Float32Array at the
+ * context's rate, transferred) go to `samplesTo`. Rejects with MicrophoneError.
+ */
+export async function openMicrophone(samplesTo: MessagePort, onEnded: () => void): Promise<MicrophoneCapture> {
   if (!navigator.mediaDevices?.getUserMedia || typeof AudioWorkletNode === 'undefined') {
     throw new MicrophoneError('unsupported', `This browser gives this page no access to a microphone (it needs a secure https:// page and a current browser). ${AFTER}`);
   }
@@ -78,10 +75,10 @@ export async function openMicrophone(onBlock: (block: MicrophoneBlock) => void, 
     await context.resume();
     let firstFrame: number | null = null;
     const rate = context.sampleRate;
-    tap.port.onmessage = (event: MessageEvent<{ samples: Float32Array; startFrame: number }>) => {
+    tap.port.onmessage = (event: MessageEvent<{ startFrame: number }>) => {
       firstFrame ??= event.data.startFrame;
-      onBlock({ samples: event.data.samples, startSeconds: (event.data.startFrame - firstFrame) / rate });
     };
+    tap.port.postMessage({ samplesTo }, [samplesTo]);
     const track = stream.getAudioTracks()[0];
     let live = true;
     track?.addEventListener('ended', () => {

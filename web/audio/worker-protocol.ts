@@ -22,7 +22,7 @@ export interface CancelRequest {
 
 /** Live mode (microphone): start, chunks of samples, stop; `id` names the Listen. */
 export type LiveRequest =
-  | { type: 'live-start'; id: number; sampleRateHz: number }
+  | { type: 'live-start'; id: number; sampleRateHz: number; samples: MessagePort }
   | { type: 'live-samples'; id: number; samples: Float32Array }
   | { type: 'live-stop'; id: number };
 

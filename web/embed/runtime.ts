@@ -72,7 +72,7 @@ export function leaseRuntime(modelsUrl: string, modelFiles?: ModelFileUrls): Run
     generator: current.service,
     prepared: current.prepared,
     live: {
-      openAnalysis: (sampleRateHz, onBatch, onError) => leasedAnalyzer.openLive(sampleRateHz, onBatch, onError),
+      openAnalysis: (sampleRateHz, onBatch, onError, samples) => leasedAnalyzer.openLive(sampleRateHz, onBatch, onError, samples),
       openDance: (seed) => current.service.openLive(seed),
     },
     audioContext: () => {

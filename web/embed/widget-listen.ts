@@ -51,7 +51,7 @@ function listenService(view: ShadowView, host: WidgetListenHost): ListenService 
       get stage() {
         return onPage(host.stage());
       },
-      openAnalysis: (sampleRateHz, onBatch, onError) => onPage(host.lease()).live.openAnalysis(sampleRateHz, onBatch, onError),
+      openAnalysis: (sampleRateHz, onBatch, onError, samples) => onPage(host.lease()).live.openAnalysis(sampleRateHz, onBatch, onError, samples),
       openDance: async (seed) => onPage(host.lease()).live.openDance(seed),
       beforeStart: () => host.beforeStart(),
       afterStop: () => host.afterStop(),

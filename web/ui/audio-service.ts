@@ -50,8 +50,8 @@ export class WorkerSongAnalyzer implements SongAnalyzer {
   }
 
   /** A live analysis in the same worker (live mode). */
-  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle {
-    return this.client.openLive(sampleRateHz, onBatch, onError);
+  openLive(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void, samples: MessagePort): LiveAnalysisHandle {
+    return this.client.openLive(sampleRateHz, onBatch, onError, samples);
   }
 
   dispose(): void {

@@ -2,7 +2,7 @@
 // analysis, the window planner and the generation worker's live dance, the dancer drawn
 // on the live clock, and a small readout (tempo, a dot that flashes on each beat).
 //
-//   microphone ─ AudioWorklet ─ page ─ analysis worker (features, tempo, beats) ─ page
+//   microphone ─ AudioWorklet ─ analysis worker (features, tempo, beats) ─ page
 //     ─ LivePlanner ─ generation worker (one window at a time) ─ live DanceMotion ─ view
 //
 // Stop listening (or leaving the page, or loading a song) ends the microphone track.
@@ -25,7 +25,8 @@ const MIN_LEAD_SECONDS = 0.5;
 
 export interface LiveModeServices {
   readonly stage: DanceStage;
-  openAnalysis(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle;
+  /** `samples`: the port the microphone's blocks arrive on (the worker takes it over). */
+  openAnalysis(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void, samples: MessagePort): LiveAnalysisHandle;
   openDance(seed: number): Promise<{ dance: LiveDance; skeleton: SkeletonDefinition; fps: number; windowFrames: number; seedFrames: number }>;
   /** Called before listening starts (the page drops its song). */
   beforeStart(): void;
@@ -86,8 +87,9 @@ export class ListenService {
     let capture: MicrophoneCapture | null = null;
     try {
       const opened = await this.services.openDance(seed);
-      const onBlock = (samples: Float32Array): void => this.listening?.analysis.push(samples);
-      capture = await openMicrophone((block) => onBlock(block.samples), () => {
+      // The microphone's blocks go from the AudioWorklet to the analysis worker directly.
+      const channel = new MessageChannel();
+      capture = await openMicrophone(channel.port1, () => {
         this.services.showError('The microphone stopped (it was unplugged or switched off). Press Listen to start again.');
         void this.stop();
       });
@@ -107,7 +109,7 @@ export class ListenService {
       const analysis = this.services.openAnalysis(capture.sampleRateHz, (batch) => this.onBatch(batch), (message) => {
         this.services.showError(message);
         void this.stop();
-      });
+      }, channel.port2);
       this.listening = {
         capture, analysis, dance: opened.dance, planner, motion, beats: [], state: null, inFlight: false, windowMs: [],
         dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false, analysisComputeMs: 0,

@@ -25,7 +25,7 @@ const stage = new DanceViewStage();
 const live = new ListenService(
   {
     stage,
-    openAnalysis: (rate, onBatch, onError) => analyzer.openLive(rate, onBatch, onError),
+    openAnalysis: (rate, onBatch, onError, samples) => analyzer.openLive(rate, onBatch, onError, samples),
     openDance: (seed) => generator.openLive(seed),
     beforeStart: () => {
       app.cancel(false);
