@@ -113,6 +113,8 @@ interface RunFigures {
   readonly analysisMsPerSecond: number;
   readonly longTasks: number;
   readonly longestTaskMs: number;
+  /** The 5 longest tasks: when (live clock, s after the music's start) and how long (ms). */
+  readonly worstTasks: readonly { readonly afterMusicSeconds: number; readonly ms: number }[];
   readonly frameIntervalMs: number;
   readonly framesPerSecond: number;
   readonly idleFramesPerSecond: number;
@@ -166,11 +168,15 @@ function figures(run: LiveRun, ref: Reference): RunFigures {
     analysisMsPerSecond: Number(r.analysisComputeMs) / Number(r.analysedSeconds),
     longTasks: run.longTasks.length,
     longestTaskMs: Math.max(0, ...run.longTasks.map(([, d]) => d)),
+    worstTasks: [...run.longTasks]
+      .sort((a, b) => b[1] - a[1])
+      .slice(0, 5)
+      .map(([start, d]) => ({ afterMusicSeconds: Math.round(((start - wallAtContextZero) / 1000 - contextMinusLive - musicLive) * 100) / 100, ms: Math.round(d) })),
     frameIntervalMs: median(intervals),
     framesPerSecond: (dancing.length - 1) / span,
     idleFramesPerSecond: run.idleFramesPerSecond,
     stages: { danceAsked: since('danceAskedSeconds'), danceReady: since('danceReadySeconds'), onScreen: since('dancingSince') },
-    readout: { windowMs: r.windowMs, leadSeconds: r.leadSeconds, danceLeadSeconds: r.danceLeadSeconds, danceFirstFrame: r.danceFirstFrame, windowTimesMs: r.windowTimesMs, musicSince: r.musicSince, danceAskedSeconds: r.danceAskedSeconds, analysisLagSeconds: r.analysisLagSeconds, tempoBpm: r.tempoBpm },
+    readout: { lateWindows: r.lateWindows ?? '0', windowMs: r.windowMs, leadSeconds: r.leadSeconds, danceLeadSeconds: r.danceLeadSeconds, danceFirstFrame: r.danceFirstFrame, windowTimesMs: r.windowTimesMs, musicSince: r.musicSince, danceAskedSeconds: r.danceAskedSeconds, analysisLagSeconds: r.analysisLagSeconds, tempoBpm: r.tempoBpm },
     inputLatencyMs,
     loadAverage1m: loadavg()[0],
   };
@@ -275,6 +281,7 @@ function summary(all: readonly RunFigures[]): Record<string, unknown> {
       wholeSong: r.offline,
       liveBeatF: r.liveBeatF,
       longTasks: r.longTasks,
+      worstTasks: r.worstTasks,
       framesPerSecond: r.framesPerSecond,
       idleFramesPerSecond: r.idleFramesPerSecond,
       readout: r.readout,

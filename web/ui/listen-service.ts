@@ -53,6 +53,8 @@ interface Listening {
   stageHasMotion: boolean;
   /** Analysis worker compute time, ms, and the audio it covered, s (its CPU share). */
   analysisComputeMs: number;
+  /** Windows that reached the page after their first new frame's time (those frames never shown). */
+  lateWindows: number;
 }
 
 export class ListenService {
@@ -112,7 +114,7 @@ export class ListenService {
       }, channel.port2);
       this.listening = {
         capture, analysis, dance: opened.dance, planner, motion, beats: [], state: null, inFlight: false, windowMs: [],
-        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false, analysisComputeMs: 0,
+        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false, analysisComputeMs: 0, lateWindows: 0,
       };
       this.panel.hidden = false;
       this.button.setAttribute('aria-pressed', 'true');
@@ -193,6 +195,7 @@ export class ListenService {
         l.inFlight = false;
         l.windowMs.push(performance.now() - t0);
         if (l.windowMs.length > 9) l.windowMs.shift();
+        if (result.startFrame < l.capture.nowSeconds() * LIVE_FPS) this.readout.dataset.lateWindows = String(++l.lateWindows);
         this.place(l, result.startFrame, result.frameCount, result.positions);
         if (firstDance) this.readout.dataset.danceReadySeconds = l.capture.nowSeconds().toFixed(3);
         if (plan.mode === 'dance' && l.firstMusicFrame < 0) l.firstMusicFrame = result.startFrame;
