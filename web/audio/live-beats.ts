@@ -124,7 +124,7 @@ export class LiveBeatTracker {
     for (let f = from; f < this.frames; f++) envelope[f - from] = this.onset[f % WINDOW_FRAMES];
     // The same hysteresis holds between the two rules: a whole-song estimate that is a
     // metrical flip of a good provisional one (seen at 3.5 s on tempo-jump) must persist.
-    const estimate = musicSeconds < MIN_MUSIC_SECONDS ? provisionalTempo(envelope) : estimateTempo(envelope).globalBpm;
+    const estimate = musicSeconds < MIN_MUSIC_SECONDS ? provisionalTempo(envelope.subarray(from === this.musicStartFrame ? ATTACK_FRAMES : 0)) : estimateTempo(envelope).globalBpm;
     if (!(estimate > 0)) return this.publish('listening', nowSeconds);
     this.chooseTempo(estimate);
     const beats = trackBeats(envelope, [{ startFrame: 0, bpm: this.tempoBpm }]);
@@ -205,6 +205,13 @@ function beatPhase(beats: Int32Array, from: number, periodSeconds: number): numb
   return last + median;
 }
 
+/**
+ * Envelope frames after the music's start left out of the provisional tempo: the attack
+ * out of silence peaks as soon as the first frame's window reaches it (~1 frame before
+ * the later beats' onsets peak, and 3-5 times as high), which tilted every lag to it by a
+ * frame: 2.5-3 % low tempi (116.7 for 120 BPM).
+ */
+const ATTACK_FRAMES = 3;
 /** The slowest and fastest tempo provisionalTempo looks for, BPM. */
 const PROVISIONAL_BPM = { min: 70, max: 200 } as const;
 /** Normalized autocorrelation a provisional tempo's peak must reach (a clear periodicity). */
@@ -228,18 +235,20 @@ export function provisionalTempo(envelope: Float32Array): number {
   for (let i = 0; i < n; i++) mean += envelope[i];
   mean /= n;
   const x = Float64Array.from(envelope, (v) => v - mean);
-  const correlation = new Float64Array(maxLag + 2);
-  for (let lag = 0; lag <= maxLag + 1 && lag < n; lag++) {
+  // Lags up to twice the longest looked for: the second peak (two beats) refines the period.
+  const correlation = new Float64Array(Math.min(n - 1, 2 * maxLag + 3) + 1);
+  for (let lag = 0; lag < correlation.length; lag++) {
     let sum = 0;
     for (let i = 0; i + lag < n; i++) sum += x[i] * x[i + lag];
     correlation[lag] = sum / (n - lag);
   }
   if (!(correlation[0] > 0)) return 0;
+  const isPeak = (lag: number): boolean => correlation[lag] >= correlation[lag - 1] && correlation[lag] >= correlation[lag + 1];
   let best = 0;
   let bestScore = -Infinity;
   for (let lag = minLag; lag <= maxLag; lag++) {
     const r = correlation[lag] / correlation[0];
-    if (r < PROVISIONAL_MIN_CORRELATION || correlation[lag] < correlation[lag - 1] || correlation[lag] < correlation[lag + 1]) continue;
+    if (r < PROVISIONAL_MIN_CORRELATION || !isPeak(lag)) continue;
     const score = r * Math.exp(-0.5 * Math.log2(lagToBpm(lag) / 120) ** 2);
     if (score > bestScore) {
       bestScore = score;
@@ -247,10 +256,20 @@ export function provisionalTempo(envelope: Float32Array): number {
     }
   }
   if (best === 0) return 0;
-  const a = correlation[best - 1];
-  const b = correlation[best];
-  const c = correlation[best + 1];
+  // Two beats' lag, where seen 1.5 times as well, halves the error of one frame's grid.
+  let second = 0;
+  for (let lag = 2 * best - 2; lag <= 2 * best + 2; lag++) {
+    if (lag + 1 < correlation.length && lag <= n / 1.5 && isPeak(lag) && (second === 0 || correlation[lag] > correlation[second])) second = lag;
+  }
+  return second > 0 && correlation[second] / correlation[0] >= PROVISIONAL_MIN_CORRELATION ? lagToBpm(refinePeak(correlation, second) / 2) : lagToBpm(refinePeak(correlation, best));
+}
+
+/** A peak's lag to a fraction of a frame: the parabola through it and its neighbours. */
+function refinePeak(correlation: Float64Array, lag: number): number {
+  const a = correlation[lag - 1];
+  const b = correlation[lag];
+  const c = correlation[lag + 1];
   const curvature = a - 2 * b + c;
   const offset = curvature < 0 ? (0.5 * (a - c)) / curvature : 0;
-  return lagToBpm(best + (Math.abs(offset) <= 0.5 ? offset : 0));
+  return lag + (Math.abs(offset) <= 0.5 ? offset : 0);
 }

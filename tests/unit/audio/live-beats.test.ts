@@ -79,15 +79,15 @@ describe('live beats', () => {
     expect(again?.nowSeconds).toBeLessThan(musicBack + 4);
   });
 
-  it.each(['groove-120', 'waltz-90', 'tempo-jump'])('%s: a provisional tempo within 1.5 s of the music, within 5 percent of the whole-song tempo, refined by 8 s', async (name) => {
+  it.each(['groove-120', 'waltz-90', 'tempo-jump'])('%s: a provisional tempo within 1.6 s of the music, within 2 percent of the whole-song tempo, refined by 8 s', async (name) => {
     const { samples } = render(name, 12);
     const offline = await analyzeMono(samples.subarray(0, Math.round(12 * RATE)), 12);
     const { states } = listen(samples);
     const first = states.find((s) => s.mode === 'dancing');
     console.info(`${name}: provisional ${first?.tempoBpm.toFixed(1)} BPM at ${first?.nowSeconds.toFixed(2)} s (whole song ${offline.tempoBpm.toFixed(1)})`);
     // The music starts at 0.5 s.
-    expect(first?.nowSeconds).toBeLessThan(2);
-    expect(Math.abs(first!.tempoBpm / offline.tempoBpm - 1)).toBeLessThan(0.05);
+    expect(first?.nowSeconds).toBeLessThan(2.1);
+    expect(Math.abs(first!.tempoBpm / offline.tempoBpm - 1)).toBeLessThan(0.02);
     expect(first!.nextBeatsSeconds.length).toBeGreaterThan(2);
     const late = states.filter((s) => s.nowSeconds > 8);
     expect(late.every((s) => Math.abs(s.tempoBpm / offline.tempoBpm - 1) < 0.03)).toBe(true);
