@@ -2,10 +2,15 @@
 // analysis, the window planner and the generation worker's live dance, the dancer drawn
 // on the live clock, and a small readout (tempo, a dot that flashes on each beat).
 //
-//   microphone ─ AudioWorklet ─ page ─ analysis worker (features, tempo, beats) ─ page
+//   microphone ─ AudioWorklet ─ analysis worker (features, tempo, beats) ─ page
 //     ─ LivePlanner ─ generation worker (one window at a time) ─ live DanceMotion ─ view
 //
 // Stop listening (or leaving the page, or loading a song) ends the microphone track.
+//
+// What it measures is on the readout's data attributes (live clock seconds, ms): the
+// analysis' lag and compute time, the window times and lead, when the dance for the
+// music was asked for, arrived and went on screen; the live dance itself is handed out
+// once, in a `livemotion` event on the readout (bench/live.bench.ts reads both).
 import type { LiveBeatState } from '../audio/live-beats.ts';
 import type { LiveAnalysisBatch, LiveAnalysisHandle } from '../audio/client.ts';
 import { openMicrophone, microphoneError, type MicrophoneCapture } from '../audio/live-capture.ts';
@@ -20,7 +25,8 @@ const MIN_LEAD_SECONDS = 0.5;
 
 export interface LiveModeServices {
   readonly stage: DanceStage;
-  openAnalysis(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void): LiveAnalysisHandle;
+  /** `samples`: the port the microphone's blocks arrive on (the worker takes it over). */
+  openAnalysis(sampleRateHz: number, onBatch: (batch: LiveAnalysisBatch) => void, onError: (userMessage: string) => void, samples: MessagePort): LiveAnalysisHandle;
   openDance(seed: number): Promise<{ dance: LiveDance; skeleton: SkeletonDefinition; fps: number; windowFrames: number; seedFrames: number }>;
   /** Called before listening starts (the page drops its song). */
   beforeStart(): void;
@@ -45,6 +51,10 @@ interface Listening {
   dancingSince: number;
   firstMusicFrame: number;
   stageHasMotion: boolean;
+  /** Analysis worker compute time, ms, and the audio it covered, s (its CPU share). */
+  analysisComputeMs: number;
+  /** Windows that reached the page after their first new frame's time (those frames never shown). */
+  lateWindows: number;
 }
 
 export class ListenService {
@@ -79,8 +89,9 @@ export class ListenService {
     let capture: MicrophoneCapture | null = null;
     try {
       const opened = await this.services.openDance(seed);
-      const onBlock = (samples: Float32Array): void => this.listening?.analysis.push(samples);
-      capture = await openMicrophone((block) => onBlock(block.samples), () => {
+      // The microphone's blocks go from the AudioWorklet to the analysis worker directly.
+      const channel = new MessageChannel();
+      capture = await openMicrophone(channel.port1, () => {
         this.services.showError('The microphone stopped (it was unplugged or switched off). Press Listen to start again.');
         void this.stop();
       });
@@ -100,10 +111,10 @@ export class ListenService {
       const analysis = this.services.openAnalysis(capture.sampleRateHz, (batch) => this.onBatch(batch), (message) => {
         this.services.showError(message);
         void this.stop();
-      });
+      }, channel.port2);
       this.listening = {
         capture, analysis, dance: opened.dance, planner, motion, beats: [], state: null, inFlight: false, windowMs: [],
-        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false,
+        dancingSince: Number.NaN, firstMusicFrame: -1, stageHasMotion: false, analysisComputeMs: 0, lateWindows: 0,
       };
       this.panel.hidden = false;
       this.button.setAttribute('aria-pressed', 'true');
@@ -144,6 +155,9 @@ export class ListenService {
     const l = this.listening;
     if (!l) return;
     l.planner.addRows(batch.firstMotionFrame, batch.motion);
+    l.analysisComputeMs += batch.computeMs;
+    this.readout.dataset.analysisComputeMs = l.analysisComputeMs.toFixed(1);
+    this.readout.dataset.analysedSeconds = batch.analysedSeconds.toFixed(3);
     if (batch.beats) {
       // How far the analysis runs behind the microphone (it should keep up: well under a second).
       this.readout.dataset.analysisLagSeconds = (l.capture.nowSeconds() - batch.beats.nowSeconds).toFixed(2);
@@ -168,13 +182,22 @@ export class ListenService {
     if (!plan) return;
     l.inFlight = true;
     const t0 = performance.now();
+    const firstDance = plan.mode === 'dance' && l.firstMusicFrame < 0;
+    if (firstDance) {
+      this.readout.dataset.danceAskedSeconds = now.toFixed(3);
+      this.readout.dataset.danceLeadSeconds = lead.toFixed(3);
+      this.readout.dataset.danceFirstFrame = String(plan.firstNewFrame);
+      this.readout.dataset.windowTimesMs = l.windowMs.map((ms) => ms.toFixed(0)).join(' ');
+    }
     l.dance.window({ firstNewFrame: plan.firstNewFrame, audio: plan.audio, beats: plan.beats }).then(
       (result) => {
         if (this.listening !== l) return;
         l.inFlight = false;
         l.windowMs.push(performance.now() - t0);
         if (l.windowMs.length > 9) l.windowMs.shift();
+        if (result.startFrame < l.capture.nowSeconds() * LIVE_FPS) this.readout.dataset.lateWindows = String(++l.lateWindows);
         this.place(l, result.startFrame, result.frameCount, result.positions);
+        if (firstDance) this.readout.dataset.danceReadySeconds = l.capture.nowSeconds().toFixed(3);
         if (plan.mode === 'dance' && l.firstMusicFrame < 0) l.firstMusicFrame = result.startFrame;
         if (plan.mode === 'idle') l.firstMusicFrame = -1;
         this.requestWindow(l);
@@ -205,6 +228,7 @@ export class ListenService {
     if (!l.stageHasMotion) {
       l.stageHasMotion = true;
       this.services.stage.setMotion(m);
+      this.readout.dispatchEvent(new CustomEvent<DanceMotion>('livemotion', { detail: m }));
     }
   }
 
@@ -236,7 +260,7 @@ export class ListenService {
     const beats = l.state?.mode === 'dancing' ? [...(l.state.recentBeatsSeconds ?? []), ...l.state.nextBeatsSeconds] : [];
     const lit = beats.some((b) => now >= b && now < b + 0.1);
     if (this.dot.classList.contains('on') !== lit) this.dot.classList.toggle('on', lit);
-    this.readout.dataset.liveSeconds = now.toFixed(2);
+    this.readout.dataset.liveSeconds = now.toFixed(4);
   };
 
   dispose(): void {
