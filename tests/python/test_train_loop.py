@@ -184,6 +184,17 @@ def test_rps_with_the_foot_shape_term(dataset_root: Path, tmp_path: Path) -> Non
     assert -1 <= lo_cos < hi_cos <= 1 and -1 <= flex_cos <= 1
 
 
+def test_rps_with_the_speed_profile_beside_the_moments(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.speed_profile_weight: a second moment term per 2 frames, logged beside
+    the per-stretch one."""
+    train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "profile", "--set", "loss.moment_weight=0.2", "--set", "loss.moment_segment=10",
+                "--set", "loss.speed_profile_weight=0.2", "--epochs", "2", "--no-progress"])
+    rows = _rows(tmp_path / "profile" / "rps" / "train_losses.csv")
+    assert rows and all(np.isfinite(float(r["profile"])) and float(r["profile"]) > 0 for r in rows)
+    assert all(float(r["profile"]) != float(r["moment"]) for r in rows)
+
+
 def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:
     from danceanyway.train.__main__ import override
 

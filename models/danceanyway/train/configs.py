@@ -64,6 +64,10 @@ class LossConfig:
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's
     moment_weight: float = 0.0  # RPS: per-joint RMS speed and mean |acceleration| vs the target's
     moment_segment: int = 0  # frames per stretch the moments are matched over; 0 = the whole window
+    # RPS: the moments again per `speed_profile_segment` frames, beside the per-stretch term
+    # above: when the frames are fast or slow (the beats' slow frames), not only how fast.
+    speed_profile_weight: float = 0.0
+    speed_profile_segment: int = 2
     foot_shape_weight: float = 0.0  # RPS: each foot inside the train windows' ankle-heel-toe and shin-sole ranges
     traj_contact_weight: float = 0.0  # trajectory: the stance foot does not slide at GT contacts
     traj_speed_weight: float = 0.0  # trajectory: mean horizontal root speed vs the target's

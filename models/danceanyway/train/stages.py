@@ -191,15 +191,18 @@ class RpsStage(Stage):
             terms["fk"] = M.fk_position_loss(pred, w.poses, every, self.kin, per_sample)
         if self._weight("moment_weight"):
             terms["moment"] = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "moment_segment", 0)), per_sample)
+        if self._weight("speed_profile_weight"):
+            terms["profile"] = M.moment_loss(pred, w.poses, self.kin, int(getattr(lc, "speed_profile_segment", 2)), per_sample)
         if self._weight("foot_shape_weight"):
             terms["foot"] = M.foot_shape_loss(pred, self.feet, self.foot_cosines, per_sample)
         return terms
 
     def _weighted(self, terms: dict[str, torch.Tensor]) -> torch.Tensor:
         weights = {"rec": self.cfg.loss.rec_weight, "fk": self._weight("fk_weight"),
-                   "moment": self._weight("moment_weight"), "foot": self._weight("foot_shape_weight")}
+                   "moment": self._weight("moment_weight"), "profile": self._weight("speed_profile_weight"),
+                   "foot": self._weight("foot_shape_weight")}
         total = weights["rec"] * terms["rec"]
-        for name in ("fk", "moment", "foot"):
+        for name in ("fk", "moment", "profile", "foot"):
             if name in terms:
                 total = total + weights[name] * terms[name]
         return total
