@@ -3,8 +3,8 @@
 // and our resampler in the worker does, as under Node. Only decoding runs on the UI
 // thread (decodeAudioData itself works off-thread); everything else runs in the worker.
 import { AUDIO_LIMITS, corruptError, emptyFileError, fileTooLargeError, notAudioError, sampleRateError, tooLongError } from './errors.ts';
-import { judgeDecode, judgeStructure, truncationWarnings } from './decode-judge.ts';
-import { declaredSampleCount, estimateDurationSeconds, sniffContainer, sniffSampleRateHz } from './sniff.ts';
+import { burstWarnings, judgeDecode, judgeStructure, silenceDecoderBursts, truncationWarnings } from './decode-judge.ts';
+import { declaredSampleCount, estimateDurationSeconds, isLossy, sniffContainer, sniffSampleRateHz } from './sniff.ts';
 import { censusOf } from './stream-census.ts';
 
 export interface DecodedChannels {
@@ -46,6 +46,7 @@ export async function decodeInBrowser(bytes: ArrayBuffer, name: string): Promise
   if (verdict.error) throw verdict.error;
   // Copies: the AudioBuffer keeps its own storage, ours is transferred to the worker.
   const channels = Array.from({ length: buffer.numberOfChannels }, (_, c) => buffer.getChannelData(c).slice());
-  const warnings = [...verdict.warnings, ...truncationWarnings(name, declaredSampleCount(head), buffer.length, buffer.sampleRate, verdict)];
+  const silenced = isLossy(container) ? silenceDecoderBursts(channels) : 0;
+  const warnings = [...verdict.warnings, ...truncationWarnings(name, declaredSampleCount(head), buffer.length, buffer.sampleRate, verdict), ...burstWarnings(name, silenced, buffer.sampleRate)];
   return { channels, sampleRateHz: buffer.sampleRate, warnings };
 }

@@ -76,3 +76,41 @@ export function truncationWarnings(name: string, declaredSamples: number | null,
     `"${name}" is truncated: its header promises ${(declaredSamples / rateHz).toFixed(1)} s but it holds ${(decodedSamples / rateHz).toFixed(1)} s; the part present was analysed.`,
   ];
 }
+
+/** Samples per block the burst gate judges at once. */
+const BURST_BLOCK = 1024;
+/** 12 dB over full scale: no valid lossy stream decodes to this; damaged ones do. */
+const BURST_PEAK = 4;
+
+/**
+ * Decoders of damaged lossy streams can put out bursts far beyond full scale (|x| up to
+ * 154 on an Ogg Vorbis file with 2 % of its bytes overwritten): one such burst swamps the
+ * onset envelope, and the beat tracker then found 1 beat in 8 s of a 120 BPM song. Every
+ * block of BURST_BLOCK samples whose peak (any channel, or not finite) exceeds BURST_PEAK
+ * is silenced in all channels, in place; returns how many samples per channel were.
+ * Only for lossy containers: a float WAV may hold loud audio as it is.
+ */
+export function silenceDecoderBursts(channels: readonly Float32Array[]): number {
+  if (channels.length === 0) return 0;
+  const length = Math.min(...channels.map((c) => c.length));
+  let silenced = 0;
+  for (let start = 0; start < length; start += BURST_BLOCK) {
+    const end = Math.min(length, start + BURST_BLOCK);
+    let burst = false;
+    for (const c of channels) {
+      for (let i = start; i < end && !burst; i++) if (!(Math.abs(c[i]) <= BURST_PEAK)) burst = true;
+      if (burst) break;
+    }
+    if (!burst) continue;
+    for (const c of channels) c.fill(0, start, end);
+    silenced += end - start;
+  }
+  return silenced;
+}
+
+/** The warning for samples silenced by silenceDecoderBursts (none when there were none). */
+export function burstWarnings(name: string, silencedSamples: number, rateHz: number): string[] {
+  if (silencedSamples === 0) return [];
+  const seconds = silencedSamples / rateHz;
+  return [`"${name}" is partly damaged: ${seconds < 0.1 ? 'a moment' : `${seconds.toFixed(1)} s`} of it decoded to noise far louder than any audio and was silenced; the rest was analysed.`];
+}

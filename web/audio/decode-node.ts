@@ -18,7 +18,7 @@ import {
   sampleRateError,
   tooLongError,
 } from './errors.ts';
-import { judgeDecode, truncationWarnings } from './decode-judge.ts';
+import { burstWarnings, judgeDecode, silenceDecoderBursts, truncationWarnings } from './decode-judge.ts';
 import { withDecoderMessages } from './decoder-messages.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
 import { StreamCensusBuilder } from './stream-census.ts';
@@ -110,6 +110,8 @@ async function decodeStream(
   let sourceRate = 0;
   let sourceChannels = 0;
   let sourceSamples = 0;
+  let silenced = 0;
+  const lossy = isLossy(container);
   try {
     for await (const chunk of decodeChunked(counted, container)) {
       const channels = chunk.channelData;
@@ -124,6 +126,7 @@ async function decodeStream(
         resampler = new StreamingResampler(sourceRate, ANALYSIS_SAMPLE_RATE_HZ);
       }
       sourceSamples += channels[0].length;
+      if (lossy) silenced += silenceDecoderBursts(channels);
       onProgress?.(stream.bytesRead / fileBytes);
       sink.append(sourceRate === ANALYSIS_SAMPLE_RATE_HZ ? downmixToMono(channels).slice() : resampler.push(downmixToMono(channels)));
       if (sink.length > maxOutput) throw tooLongError(null);
@@ -139,5 +142,5 @@ async function decodeStream(
     throw corruptError(name, new Error(`only ${durationSeconds.toFixed(2)} s decoded from ${fileBytes} bytes`));
   }
   if (sourceRate !== ANALYSIS_SAMPLE_RATE_HZ) sink.append(resampler.flush());
-  return { mono: { samples: sink.result(), sourceSampleRateHz: sourceRate, sourceChannels, durationSeconds, warnings: [] }, census };
+  return { mono: { samples: sink.result(), sourceSampleRateHz: sourceRate, sourceChannels, durationSeconds, warnings: burstWarnings(name, silenced, sourceRate) }, census };
 }

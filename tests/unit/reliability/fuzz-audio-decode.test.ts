@@ -11,6 +11,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { analyzeFile } from '../../../web/audio/analyze-file.ts';
 import { analyzeSamples } from '../../../web/audio/analyze.ts';
 import { AudioAnalysisError } from '../../../web/audio/errors.ts';
+import { burstWarnings, silenceDecoderBursts } from '../../../web/audio/decode-judge.ts';
 import { encodeFlac, encodeMp3, encodeOggVorbis, encodeWav, projectSong, renderSong } from '../../../scripts/songs/index.ts';
 import { MP4_FTYP, damagedMiddle, noiseBytes, within } from '../../helpers/bad-inputs.ts';
 
@@ -122,6 +123,34 @@ describe('the Node audio path (fuzzed)', () => {
       { numRuns: 16 },
     );
   }, 240_000);
+
+  it('a damaged Ogg whose decoder bursts far beyond full scale is silenced there and keeps its tempo', async () => {
+    // Found by the property above: 2 % of the bytes overwritten at 9 %, the Vorbis decoder
+    // put out |x| up to 154 for a moment, and the beat tracker found 1 beat in 8 s (60 BPM).
+    const file = path.join(dir, 'burst.ogg');
+    writeFileSync(file, damagedMiddle(songs[1].bytes, 0.0906230915853952, 0.1106230915853952, 0));
+    const outcome = await within(analyzeFile(file), 15_000, file);
+    expect(outcome.warnings.join(' ')).toMatch(/decoded to noise far louder than any audio and was silenced/);
+    expect(Math.abs(outcome.tempoBpm - 120)).toBeLessThan(3);
+    expect(outcome.beatTimesSeconds.length).toBeGreaterThan(12);
+  }, 60_000);
+
+  it('the burst gate silences whole blocks over 12 dB above full scale, in every channel, and nothing else', () => {
+    const left = Float32Array.from({ length: 4096 }, (_, i) => 0.9 * Math.sin(i / 7));
+    const right = left.slice();
+    right[2500] = 154; // a burst in block 2 (2048–3071) of one channel
+    left[100] = Number.NaN; // not finite: block 0
+    const silenced = silenceDecoderBursts([left, right]);
+    expect(silenced).toBe(2048);
+    for (const c of [left, right]) {
+      expect(c.subarray(0, 1024).every((v) => v === 0)).toBe(true);
+      expect(c.subarray(2048, 3072).every((v) => v === 0)).toBe(true);
+      expect(c[1500]).toBeCloseTo(0.9 * Math.sin(1500 / 7), 6);
+      expect(c[3500]).toBeCloseTo(0.9 * Math.sin(3500 / 7), 6);
+    }
+    expect(burstWarnings('x.ogg', 0, 22050)).toEqual([]);
+    expect(burstWarnings('x.ogg', 22050, 22050)[0]).toMatch(/1\.0 s of it decoded to noise/);
+  });
 
   it('any float32 samples (NaN, ±Infinity, huge, denormal) at any supported rate: analysed finitely or refused', async () => {
     const special = fc.constantFrom(Number.NaN, Infinity, -Infinity, 3.4e38, -3.4e38, 1e-45, 0, 1, -1);
