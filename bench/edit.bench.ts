@@ -9,7 +9,7 @@ import { benchCase } from './harness.ts';
 import { analyzeFile } from '../web/audio/analyze-file.ts';
 import type { AudioAnalysis } from '../web/audio/analyze.ts';
 import { GenerationEngine } from '../web/generation/engine.ts';
-import type { EditableDance } from '../web/generation/edited-dance.ts';
+import type { DanceEditing as EditableDance } from '../web/generation/warped-dance.ts';
 import { ownerWindow, type DanceEdits } from '../web/generation/edits.ts';
 import { loadModelSet } from '../web/generation/model-store.ts';
 import { folderModelSource } from '../web/generation/node-source.ts';

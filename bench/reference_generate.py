@@ -30,6 +30,7 @@ import onnxruntime as ort
 # The foot shaping is the evaluation's own (models/danceanyway/eval/foot_shape.py, numpy only).
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models"))
 from danceanyway.eval.foot_shape import FootShape, foot_bones, shape_feet  # noqa: E402
+from danceanyway.eval import tempo_warp as TW  # noqa: E402
 
 M32 = 0xFFFFFFFF
 
@@ -152,9 +153,42 @@ class ReferenceEngine:
                          for name in ("bps", "rps", "traj")}
         self.foot_shape = FootShape.from_spec(self.spec)
         self.feet = foot_bones(self.spec["joints"], self.spec["boneChildren"], self.spec["boneLengths"]) if self.foot_shape else []
+        self.tempo_warp = TW.TempoWarpSpec.from_spec(self.spec)
+
+    def generate_warped(self, motion: np.ndarray, beat_times, seed: int, seed_index: int | None,
+                        silence: np.ndarray | None):
+        """web/generation/warped-dance.ts: the dance of the tempo-warped song, read back at the
+        song's frames, feet in contact held again there; None when the warp is the identity."""
+        s = self.spec
+        total, fps = motion.shape[0], s["fps"]
+        beats = np.asarray(beat_frames_of(beat_times, fps, total), np.int64)
+        warp = TW.build(beats, total, fps, self.tempo_warp)
+        warped_beats = TW.warp_beat_frames(beats, warp)
+        if warp.identity or len(warped_beats) != len(beats):
+            return None
+        warped, count, first_s, total_s = self._generate(TW.warp_rows(motion, warp), [f / fps for f in warped_beats],
+                                                         seed, seed_index, silence, None)
+        feet = [s["joints"].index(name) for name in FOOT_POINTS]
+        raw = TW.unwarp_frames(warped, warp, s["parents"], s["boneChildren"], s["boneLengths"], feet).astype(np.float64)
+        root_joint = s["parents"].index(-1)
+        held = np.zeros((total, 2))
+        if total > 1:
+            steps = raw[1:, root_joint][:, [0, 2]] - raw[:-1, root_joint][:, [0, 2]]
+            held[1:] = np.cumsum(hold_stance(raw, steps, feet, root_joint, fps), axis=0)
+        raw[:, :, 0] += held[:, None, 0]
+        raw[:, :, 2] += held[:, None, 1]
+        return raw.astype(np.float32), count, first_s, total_s
 
     def generate(self, motion: np.ndarray, beat_times, seed: int = 0, seed_index: int | None = None,
                  silence: np.ndarray | None = None, max_windows: int | None = None):
+        if self.tempo_warp is not None and max_windows is None:
+            out = self.generate_warped(motion, beat_times, seed, seed_index, silence)
+            if out is not None:
+                return out
+        return self._generate(motion, beat_times, seed, seed_index, silence, max_windows)
+
+    def _generate(self, motion: np.ndarray, beat_times, seed: int, seed_index: int | None,
+                  silence: np.ndarray | None, max_windows: int | None):
         s = self.spec
         T, S, K, hop, fps = s["windowFrames"], s["seedFrames"], s["maxBeats"], s["hopFrames"], s["fps"]
         B = len(s["boneChildren"])

@@ -16,6 +16,7 @@ import { AnimationMixer, Vector3, type Object3D } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { bvhFramePositions, parseBvh } from '../../web/motion/bvh.ts';
 import { openPage, repoRoot, startAppServer, type BrowserSession } from '../helpers/browser.ts';
+import { WarpGrid } from '../helpers/warp-grid.ts';
 import { interactiveNames, timelineSeconds, waitForDance, waitForEngine } from './app-helpers.ts';
 
 const SONG = path.join(repoRoot, 'public/songs/groove-120.mp3');
@@ -135,14 +136,17 @@ describe('choreographing a dance beat by beat', () => {
   test('choosing another pose rewrites only its window and the next; undo and redo with the keyboard are exact', async () => {
     const { page } = session;
     const line = await edited(page, () => page.click('button[aria-label="Another draw 2"]'));
-    expect(line).toMatch(/^Another draw 2\. Regenerated 10 s of the dance in \d+ ms\.$/);
+    expect(line).toMatch(/^Another draw 2\. Regenerated (9|10) s of the dance in \d+ ms\.$/);
     expect(await page.getAttribute('button[aria-label="Another draw 2"]', 'aria-pressed')).toBe('true');
     after = await exportedFrames(page);
     const diff = changed(before, after);
-    // 12.0 s = frame 120, window 2 (keeps frames 120–169); the re-seeded window 3 keeps 170–219.
+    // 12.0 s = frame 120, window 2 (keeps frames 120–169); the re-seeded window 3 keeps 170–219
+    // (of the tempo-warped grid when the spec has one: tests/helpers/warp-grid.ts).
+    const json = JSON.parse((await download(page, 'button[data-export="json"]')).bytes.toString('utf8')) as { beats: number[]; positions: Frames };
+    const [from, to] = new WarpGrid(json.beats, json.positions.length).editSpan(120);
     expect(diff.length).toBeGreaterThan(10);
-    expect(Math.min(...diff)).toBeGreaterThanOrEqual(120);
-    expect(Math.max(...diff)).toBeLessThan(220);
+    expect(Math.min(...diff)).toBeGreaterThanOrEqual(from);
+    expect(Math.max(...diff)).toBeLessThan(to);
     expect(new URL(page.url()).searchParams.get('edits')).toMatch(/^120d\d+$/);
     await page.locator('body').press('Control+z');
     await page.waitForFunction(() => /^Undone\./.test(document.getElementById('editor-live')?.textContent ?? ''), undefined, { timeout: 60_000 });

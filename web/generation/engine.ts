@@ -13,6 +13,8 @@ import type { SeedBank } from './seeds.ts';
 import { beatFramesOf } from './window.ts';
 import { WindowPipeline, WindowRunner } from './window-runner.ts';
 import { EditableDance } from './edited-dance.ts';
+import { buildTempoWarp, warpBeatFrames, warpRows } from './tempo-warp.ts';
+import { TempoWarpedDance, type DanceEditing } from './warped-dance.ts';
 
 /** What generation needs from the audio analysis (web/audio `analyzeSamples`). */
 export interface SongFeatures {
@@ -134,7 +136,7 @@ export class GenerationEngine {
    * A dance of `features` that can be generated and then edited (edited-dance.ts): it
    * keeps each window's poses and frames. `motion` comes from `createMotion`.
    */
-  openDance(features: SongFeatures, motion: DanceMotion, options: GenerateOptions = {}): EditableDance {
+  openDance(features: SongFeatures, motion: DanceMotion, options: GenerateOptions = {}): DanceEditing {
     if (this.disposed) throw new Error('GenerationEngine: already disposed');
     const s = this.spec;
     const D = featureDim(s.feature);
@@ -149,6 +151,17 @@ export class GenerationEngine {
     const silence = options.silenceFeatures ?? new Float32Array(D);
     if (silence.length !== D) throw new Error(`silenceFeatures must have ${D} values, got ${silence.length}`);
     const beatFrames = beatFramesOf(features.beatTimesSeconds, s.fps, totalFrames);
+    if (s.tempoWarp) {
+      const warp = buildTempoWarp(beatFrames, totalFrames, s.fps, s.tempoWarp);
+      const warpedBeats = warpBeatFrames(beatFrames, warp);
+      if (!warp.identity && warpedBeats.length === beatFrames.length) {
+        const warped: SongFeatures = { durationSeconds: warp.warpedFrames / s.fps, beatTimesSeconds: Float32Array.from(warpedBeats, (f) => f / s.fps), motion: warpRows(features.motion, D, warp) };
+        const runner = new WindowRunner(s, this.sessions, this.fk, warped, warpedBeats, silence);
+        const inner = new EditableDance(runner, this.createMotion(warped), seed, seedEntry);
+        return new TempoWarpedDance(inner, motion, warp, beatFrames, warpedBeats, s, s.boneChildren.length * 3);
+      }
+      // r = 1 throughout (a song at the reference tempo), or two beats on one warped frame: no warp.
+    }
     const runner = new WindowRunner(s, this.sessions, this.fk, features, beatFrames, silence);
     return new EditableDance(runner, motion, seed, seedEntry);
   }

@@ -8,7 +8,7 @@ import { httpModelSource, loadModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import { LiveDanceSession } from './live-session.ts';
 import { mapBeatPoses, type FromWorker, type ToWorker } from './protocol.ts';
-import type { EditableDance } from './edited-dance.ts';
+import type { DanceEditing } from './warped-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
 import { markJourney } from '../util/journey-marks.ts';
@@ -21,7 +21,7 @@ let engine: Promise<GenerationEngine> | null = null;
 let silence: Promise<Float32Array> | null = null;
 const jobs = new Map<number, AbortController>();
 /** Finished dances kept for editing, by job id, until the page cancels (frees) them. */
-const dances = new Map<number, EditableDance>();
+const dances = new Map<number, DanceEditing>();
 /** Live-mode sessions (one per Listen), by job id. */
 const live = new Map<number, Promise<LiveDanceSession>>();
 /** Jobs cancelled while still waiting in the queue. */
@@ -98,7 +98,7 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
   }
 }
 
-function danceOf(jobId: number): EditableDance {
+function danceOf(jobId: number): DanceEditing {
   const dance = dances.get(jobId);
   if (!dance) throw new Error('This dance is no longer open for editing (a newer one replaced it). Make the edit again.');
   return dance;

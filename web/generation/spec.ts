@@ -3,6 +3,7 @@
 // name the file, the field, what was expected and what was found.
 
 import type { FootShapeSpec } from '../motion/foot-shape.ts';
+import { checkTempoWarp, type TempoWarpSpec } from './tempo-warp.ts';
 
 export type ModelName = 'bps' | 'rps' | 'traj';
 export const MODEL_NAMES: readonly ModelName[] = Object.freeze(['bps', 'rps', 'traj']);
@@ -55,6 +56,8 @@ export interface GenerationSpec {
   readonly training: unknown;
   /** The capture's foot ranges the engine keeps the feet in (motion/foot-shape.ts); absent: feet as predicted. */
   readonly footShape?: FootShapeSpec;
+  /** Run the networks at a reference tempo and play the motion at the song's (tempo-warp.ts); absent: no warp. */
+  readonly tempoWarp?: TempoWarpSpec;
 }
 
 /** Raised for any spec, seed bank or model file that does not match the contract. */
@@ -246,6 +249,21 @@ function readFootShape(r: FieldReader): FootShapeSpec {
   return { footAngleDeg: [least, most], minShinSoleDeg };
 }
 
+function readTempoWarp(r: FieldReader): TempoWarpSpec {
+  const w = {
+    referenceBpm: r.number('referenceBpm', { min: 1 }),
+    exponent: r.number('exponent', { min: 0 }),
+    minRate: r.number('minRate', { min: 0 }),
+    maxRate: r.number('maxRate', { min: 0 }),
+    spanBeats: r.number('spanBeats', { integer: true, min: 1 }),
+  };
+  try {
+    return checkTempoWarp(w, r.path);
+  } catch (error) {
+    return r.fail(r.path, 'a tempo warp with 0 < minRate ≤ 1 ≤ maxRate, exponent in [0, 2], spanBeats 1..16', (error as Error).message);
+  }
+}
+
 /** Parses and checks spec.json. `file` names the source in error messages. */
 export function parseGenerationSpec(json: unknown, file = 'spec.json'): GenerationSpec {
   const r = new FieldReader(file, json);
@@ -311,6 +329,7 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
     models,
     training: r.raw('training'),
     ...(r.raw('footShape') === undefined ? {} : { footShape: readFootShape(r.object('footShape')) }),
+    ...(r.raw('tempoWarp') === undefined ? {} : { tempoWarp: readTempoWarp(r.object('tempoWarp')) }),
   };
   // Windows tile the song only if each new window adds exactly its non-seed frames.
   if (spec.hopFrames !== spec.windowFrames - spec.seedFrames) {

@@ -76,6 +76,29 @@ export function contactWeight(heightMetres: number, speedMetresPerSecond: number
  * corrections summed from `start`; frame 0 has no step. `rootStepX/Z(f)`: the network's
  * root step into frame f. Returns the summed correction (x, z), to carry into the root path.
  */
+/**
+ * One step's correction c = −Σ w_p d_p / max(Σ w_p, ½) (see holdStance) between the frames
+ * at offsets `a` (f − 1) and `b` (f) of `positions`, the root's own step being (stepX, stepZ).
+ */
+export function stanceStep(
+  positions: Float32Array, a: number, b: number, rootJoint: number, feet: readonly number[], stepX: number, stepZ: number, fps: number,
+): [number, number] {
+  let weight = 0;
+  let cx = 0;
+  let cz = 0;
+  const r = rootJoint * 3;
+  for (const j of feet) {
+    const dx = stepX + (positions[b + j * 3] - positions[b + r]) - (positions[a + j * 3] - positions[a + r]);
+    const dz = stepZ + (positions[b + j * 3 + 2] - positions[b + r + 2]) - (positions[a + j * 3 + 2] - positions[a + r + 2]);
+    const w = contactWeight(Math.max(positions[a + j * 3 + 1], positions[b + j * 3 + 1]), Math.hypot(dx, dz) * fps);
+    weight += w;
+    cx += w * dx;
+    cz += w * dz;
+  }
+  const scale = -1 / Math.max(weight, 0.5);
+  return [scale * cx, scale * cz];
+}
+
 export function holdStance(
   positions: Float32Array, start: number, count: number, jointCount: number, rootJoint: number, feet: readonly number[],
   rootStepX: (f: number) => number, rootStepZ: (f: number) => number, fps: number,
@@ -87,22 +110,9 @@ export function holdStance(
     const a = (f - 1) * stride;
     const b = f * stride;
     // The previous frame is final (corrected); this frame's step is measured root-relative.
-    const stepX = rootStepX(f);
-    const stepZ = rootStepZ(f);
-    let weight = 0;
-    let cx = 0;
-    let cz = 0;
-    for (const j of feet) {
-      const dx = stepX + (positions[b + j * 3] - positions[b + rootJoint * 3]) - (positions[a + j * 3] - positions[a + rootJoint * 3]);
-      const dz = stepZ + (positions[b + j * 3 + 2] - positions[b + rootJoint * 3 + 2]) - (positions[a + j * 3 + 2] - positions[a + rootJoint * 3 + 2]);
-      const w = contactWeight(Math.max(positions[a + j * 3 + 1], positions[b + j * 3 + 1]), Math.hypot(dx, dz) * fps);
-      weight += w;
-      cx += w * dx;
-      cz += w * dz;
-    }
-    const scale = -1 / Math.max(weight, 0.5);
-    sumX += scale * cx;
-    sumZ += scale * cz;
+    const [cx, cz] = stanceStep(positions, a, b, rootJoint, feet, rootStepX(f), rootStepZ(f), fps);
+    sumX += cx;
+    sumZ += cz;
     for (let j = 0; j < jointCount; j++) {
       positions[b + j * 3] += sumX;
       positions[b + j * 3 + 2] += sumZ;

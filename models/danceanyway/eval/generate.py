@@ -24,7 +24,11 @@ Follows METHOD.md "Generating a whole song" and ARCHITECTURE.md "Models":
 - noise: the web app's mulberry32 + Box–Muller stream (noise.py) seeded with
   `noise_seed`, drawn window by window (BPS then RPS), and the seed-bank entry
   defaults to noise_seed mod the bank size, as in web/generation/engine.ts: the same
-  song + seed gives the same dance here and in the browser (up to float rounding).
+  song + seed gives the same dance here and in the browser (up to float rounding);
+- when spec.json has `tempoWarp`, dance() runs generate() on the tempo-warped features
+  and beats, reads the positions back at the song's frames (tempo_warp.unwarp_frames)
+  and holds feet in contact there again (hold_on_real_grid), as
+  web/generation/tempo-warp.ts and warped-dance.ts.
 
 Switches: `seed_conditioning=False` feeds no seed to any window (zeros, masks 0; BPS
 poses then go into X at every beat, also before frame 20), for the window-join test;
@@ -39,10 +43,11 @@ from typing import Protocol
 
 import numpy as np
 
-from ..data.skeleton import NUM_BONES, ROOT_JOINT
+from ..data.skeleton import BONE_CHILDREN, JOINT_NAMES, NUM_BONES, PARENTS, ROOT_JOINT
 from . import foot_shape as FS
+from . import tempo_warp as TW
 from .features import world_positions
-from .floor import ground_shifts, lowest_foot, stance_corrections
+from .floor import FOOT_POINTS, ground_shifts, lowest_foot, stance_corrections
 from .noise import GaussianNoise
 
 MODEL_INPUTS = {
@@ -93,6 +98,21 @@ def _unit(v: np.ndarray, fallback: np.ndarray | None = None) -> np.ndarray:
     out = v / np.where(ok, norm, 1.0)
     if fallback is not None:
         out = np.where(ok, out, np.broadcast_to(fallback, v.shape))
+    return out.astype(np.float32)
+
+
+def hold_on_real_grid(raw: np.ndarray) -> np.ndarray:
+    """Feet in contact held again on the song's grid after the tempo warp's interpolation
+    (web/generation/warped-dance.ts): each step's hold correction (floor.stance_corrections
+    on the interpolated frames, their own root steps) summed along the dance and added to x, z."""
+    pos = raw.astype(np.float64)
+    steps = pos[1:, ROOT_JOINT][:, [0, 2]] - pos[:-1, ROOT_JOINT][:, [0, 2]]
+    held = np.zeros((len(pos), 2))
+    if len(pos) > 1:
+        held[1:] = np.cumsum(stance_corrections(pos, steps, ROOT_JOINT), axis=0)
+    out = pos.copy()
+    out[:, :, 0] += held[:, None, 0]
+    out[:, :, 2] += held[:, None, 1]
     return out.astype(np.float32)
 
 
@@ -183,6 +203,7 @@ class DanceModel:
         self.foot_shape = FS.FootShape.from_spec(self.spec)
         self.feet = (FS.foot_bones(self.spec["joints"], self.spec["boneChildren"], self.spec_bone_lengths_m)
                      if self.foot_shape else [])
+        self.tempo_warp = TW.TempoWarpSpec.from_spec(self.spec)
         self.seed_bank = load_seed_bank(folder / "seeds.json", self.seed_frames)
         raw_seeds = json.loads((folder / "seeds.json").read_text())
         entries = raw_seeds.get("seeds", []) if isinstance(raw_seeds, dict) else []
@@ -190,7 +211,22 @@ class DanceModel:
 
     def dance(self, audio: np.ndarray, beat_frames: np.ndarray, noise_seed: int,
               cfg: GenerationConfig = GenerationConfig()) -> Dance:
-        """generate() rebuilt into joint positions with the spec's bone lengths."""
+        """generate() rebuilt into joint positions with the spec's bone lengths (tempo-warped
+        when the spec says so)."""
+        if self.tempo_warp is not None:
+            frames = audio.shape[0]
+            beats = np.asarray(beat_frames, dtype=np.int64)
+            beats = np.unique(beats[(beats >= 0) & (beats < frames)])
+            warp = TW.build(beats, frames, float(self.spec["fps"]), self.tempo_warp)
+            warped_beats = TW.warp_beat_frames(beats, warp)
+            if not warp.identity and len(warped_beats) == len(beats):
+                dance = self.generate(TW.warp_rows(audio, warp), warped_beats, noise_seed, cfg, silence=self.silence)
+                feet = [JOINT_NAMES.index(name) for name in FOOT_POINTS]
+                placed = world_positions(dance.poses, dance.root, self.bone_lengths_m)
+                positions = hold_on_real_grid(TW.unwarp_frames(placed, warp, list(PARENTS), list(BONE_CHILDREN),
+                                                               self.bone_lengths_m, feet))
+                joins = [int(np.searchsorted(warp.tau, f, side="left")) for f in dance.first_new_frames]
+                return Dance(positions, [f for f in joins if f < frames])
         dance = self.generate(audio, beat_frames, noise_seed, cfg, silence=self.silence)
         return Dance(world_positions(dance.poses, dance.root, self.bone_lengths_m),
                      [f for f in dance.first_new_frames if f < len(dance.poses)])

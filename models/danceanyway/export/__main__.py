@@ -14,6 +14,8 @@ from danceanyway.train.configs import PRESETS
 from danceanyway.train.data import DEFAULT_DATASET
 from danceanyway.train.loop import DEFAULT_RUNS
 
+from danceanyway.eval import tempo_warp as TW
+
 from .pipeline import export_set, fixture_window, foot_shape, load_trained, seed_bank, untrained
 
 REPO_MODELS = Path(__file__).resolve().parents[3] / "public" / "models"
@@ -34,6 +36,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--foot-shape", action="store_true",
                    help="write the train split's foot ranges to spec.json (footShape): the engine then keeps "
                         "every foot in the capture's shape (eval/foot_shape.py); without it the feet are as predicted")
+    p.add_argument("--tempo-warp", action="store_true",
+                   help="write tempoWarp to spec.json: the engine runs the networks at a reference tempo and plays "
+                        "the motion at the song's (web/generation/tempo-warp.ts, eval/tempo_warp.py)")
+    p.add_argument("--tempo-warp-bpm", type=float, default=TW.TempoWarpSpec.reference_bpm, help="its reference tempo")
+    p.add_argument("--tempo-warp-exponent", type=float, default=TW.TempoWarpSpec.exponent,
+                   help="its exponent (1: the dance's rate in proportion to the tempo)")
     p.add_argument("--out", type=Path, default=REPO_MODELS)
     return p.parse_args(argv)
 
@@ -46,7 +54,9 @@ def main(argv: list[str] | None = None) -> None:
     data_root = nets.data_root if not args.no_data else None
     seeds, source = seed_bank(data_root)
     feet = foot_shape(data_root, nets.skeleton) if args.foot_shape else None
-    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root), feet)
+    warp = (TW.TempoWarpSpec(reference_bpm=args.tempo_warp_bpm, exponent=args.tempo_warp_exponent).to_spec()
+            if args.tempo_warp else None)
+    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root), feet, warp)
     total = sum(m["bytes"] for m in spec["models"].values())
     for name, m in spec["models"].items():
         print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")
@@ -54,6 +64,9 @@ def main(argv: list[str] | None = None) -> None:
     if "footShape" in spec:
         f = spec["footShape"]
         print(f"feet: foot angle {f['footAngleDeg'][0]}–{f['footAngleDeg'][1]}°, shin–sole ≥ {f['minShinSoleDeg']}° ({f['source']})")
+    if "tempoWarp" in spec:
+        w = spec["tempoWarp"]
+        print(f"tempo warp: reference {w['referenceBpm']} BPM, exponent {w['exponent']}, rate {w['minRate']}–{w['maxRate']}")
 
 
 if __name__ == "__main__":

@@ -175,9 +175,9 @@ def ort_run(path: Path, inputs: dict[str, torch.Tensor]) -> list[np.ndarray]:
 
 
 def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-               feet: dict | None = None) -> dict:
+               feet: dict | None = None, tempo_warp: dict | None = None) -> dict:
     """Export, check parity on the fixture, write every file; returns the spec (with
-    `feet` as its footShape, when given).
+    `feet` as its footShape and `tempo_warp` as its tempoWarp, when given).
 
     Everything is written to a scratch folder beside `out` first and moved in only when
     every check has passed, so a failed export leaves the previous set whole (a set with
@@ -185,7 +185,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-export-", dir=out.parent))
     try:
-        spec = _export_into(nets, scratch, seeds, seed_source, window, feet)
+        spec = _export_into(nets, scratch, seeds, seed_source, window, feet, tempo_warp)
         for path in sorted(scratch.iterdir()):
             os.replace(path, out / path.name)
     finally:
@@ -194,7 +194,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
 
 
 def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-                 feet: dict | None) -> dict:
+                 feet: dict | None, tempo_warp: dict | None = None) -> dict:
     A.check_same_feature_stats(nets.bps, nets.rps)
     sigs = model_signatures(nets.bps, nets.rps)
     inputs = A.fixture_inputs(window, nets.bps, nets.rps, nets.traj)
@@ -214,6 +214,8 @@ def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: 
     spec = A.build_spec(nets.skeleton, nets.bps, nets.rps, files, sigs, nets.training)
     if feet is not None:
         spec["footShape"] = feet
+    if tempo_warp is not None:
+        spec["tempoWarp"] = tempo_warp
     A.write_json(out / "spec.json", spec)
     A.write_json(out / "seeds.json", A.seeds_json(seeds, seed_source))
     A.write_json(out / "fixture.json", A.fixture_json(inputs, outputs, TOLERANCE))

@@ -11,6 +11,9 @@ import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
 import { parseDanceArgs } from '../../../web/cli/dance.ts';
 import type { DanceJson } from '../../../web/motion/export-json.ts';
 
+import { buildTempoWarp, type TempoWarpSpec } from '../../../web/generation/tempo-warp.ts';
+import { beatFramesOf } from '../../../web/generation/window.ts';
+
 const run = promisify(execFile);
 const song = path.join(repoRoot, 'public/songs/groove-120.mp3');
 const tsx = path.join(repoRoot, 'node_modules/.bin/tsx');
@@ -45,6 +48,17 @@ test('BVH of the same song and seed reproduces the JSON positions', async () => 
   let worst = 0;
   let lowestWorst = 0;
   const feet = new Set(['left_heel', 'left_toe', 'right_heel', 'right_toe']);
+  // A window join is eased onto the floor over JOIN_EASE_FRAMES; with the shipped spec's
+  // tempo warp the windows join on the warped grid, and a real frame reads two warped ones.
+  const warpSpec = (JSON.parse(readFileSync(path.join(repoRoot, 'public/models/spec.json'), 'utf8')) as { tempoWarp?: TempoWarpSpec }).tempoWarp;
+  const frames = json.positions.length;
+  const warp = warpSpec ? buildTempoWarp(beatFramesOf(json.beats, 10, frames), frames, 10, warpSpec) : null;
+  const easingWarped = (w: number): boolean => w >= 70 && (w - 70) % 50 < JOIN_EASE_FRAMES;
+  const easing = (f: number): boolean => {
+    if (!warp || warp.identity) return easingWarped(f);
+    const w = Math.floor(warp.tau[f]);
+    return easingWarped(w) || easingWarped(w + 1);
+  };
   for (let f = 0; f < clip.frames.length; f += 10) {
     const world = bvhFramePositions(clip, f);
     let lowest = Infinity;
@@ -54,8 +68,7 @@ test('BVH of the same song and seed reproduces the JSON positions', async () => 
       for (let a = 0; a < 3; a++) worst = Math.max(worst, Math.abs(got[a] - json.positions[f][j][a]));
       if (feet.has(joint.name)) lowest = Math.min(lowest, got[1]);
     });
-    const easing = f >= 70 && (f - 70) % 50 < JOIN_EASE_FRAMES; // a window join, eased onto the floor
-    if (!easing) lowestWorst = Math.max(lowestWorst, Math.abs(lowest));
+    if (!easing(f)) lowestWorst = Math.max(lowestWorst, Math.abs(lowest));
   }
   expect(worst).toBeLessThan(1e-3);
   // What Blender imports stands on its floor (z = 0 there, y = 0 here) in every frame but

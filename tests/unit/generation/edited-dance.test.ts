@@ -11,7 +11,7 @@ import { promisify } from 'node:util';
 import { analyzeFile } from '../../../web/audio/analyze-file.ts';
 import type { AudioAnalysis } from '../../../web/audio/analyze.ts';
 import { GenerationEngine } from '../../../web/generation/engine.ts';
-import type { EditableDance } from '../../../web/generation/edited-dance.ts';
+import type { DanceEditing as EditableDance } from '../../../web/generation/warped-dance.ts';
 import { alternativeDrawSeeds, ownerWindow, quantizePose, withEdit, writeEditsFile, type BeatEdit, type DanceEdits } from '../../../web/generation/edits.ts';
 import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
@@ -22,6 +22,8 @@ import type { DanceJson } from '../../../web/motion/export-json.ts';
 import type { ModelSession } from '../../../web/generation/onnx.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { jointSpeeds } from './motion-stats.ts';
+import { buildTempoWarp, warpBeatFrames, type TempoWarp } from '../../../web/generation/tempo-warp.ts';
+import { beatFramesOf } from '../../../web/generation/window.ts';
 
 const SEED = 3;
 /** The join test's bound (shipped-motion.test.ts): per-phase mean joint speed max/median. */
@@ -32,6 +34,22 @@ let engine: GenerationEngine;
 let song: AudioAnalysis;
 let silence: Float32Array;
 let joints: number;
+/** The shipped spec's tempo warp of the song: its windows are on the warped grid (null: none). */
+let warp: TempoWarp | null = null;
+const warpedBeat = new Map<number, number>();
+
+/** The first real frame that reads warped frame w or later (w itself without a warp). */
+function real(w: number): number {
+  if (!warp) return w;
+  let n = 0;
+  while (n < warp.realFrames && warp.tau[n] < w) n++;
+  return n;
+}
+
+/** The window (of the grid the engine runs on) whose BPS token holds a beat. */
+function windowOf(beatFrame: number): number {
+  return ownerWindow(warpedBeat.get(beatFrame) ?? beatFrame, engine.spec);
+}
 
 beforeAll(async () => {
   const models = await loadModelSet(folderModelSource(path.join(repoRoot, 'public/models')));
@@ -39,6 +57,16 @@ beforeAll(async () => {
   joints = models.spec.joints.length;
   silence = await silenceFeatures();
   song = await analyzeFile(songFile);
+  const frames = song.motion.length / 73;
+  const beats = beatFramesOf(song.beatTimesSeconds, 10, frames);
+  if (models.spec.tempoWarp) {
+    const w = buildTempoWarp(beats, frames, 10, models.spec.tempoWarp);
+    const moved = warpBeatFrames(beats, w);
+    if (!w.identity && moved.length === beats.length) {
+      warp = w;
+      beats.forEach((b, i) => warpedBeat.set(b, moved[i]));
+    }
+  }
 }, 400_000);
 afterAll(async () => {
   await engine?.dispose();
@@ -101,12 +129,22 @@ describe('beat edits on the shipped models', () => {
     const offered = await dance.alternatives(beat, [drawSeed]);
     expect(meanBoneAngle(offered.current, offered.draws[0])).toBeGreaterThan(0.04);
     const ranges = await dance.setEdits([{ window: 2, beatFrame: beat, choice: { drawSeed }, locked: false }]);
-    // Window 2 keeps frames 120..169, window 3 (re-seeded) 170..219.
-    expect(ranges).toEqual([{ startFrame: 120, frameCount: 50 }, { startFrame: 170, frameCount: 50 }]);
+    // Window k keeps frames 50k + 20 … 50k + 69, window k + 1 (re-seeded) the next 50 (with
+    // the tempo warp, of the warped grid: the real frames reading them, one either side).
+    const k = windowOf(beat);
+    const [from, to] = warp ? [real(k * 50 + 20) - 1, real((k + 1) * 50 + 70) + 1] : [k * 50 + 20, (k + 1) * 50 + 70];
+    if (warp) {
+      expect(ranges.length).toBe(1);
+      expect(ranges[0].startFrame).toBeGreaterThanOrEqual(from);
+      expect(ranges[0].startFrame + ranges[0].frameCount).toBeLessThanOrEqual(to);
+    } else {
+      expect(ranges).toEqual([{ startFrame: from, frameCount: 50 }, { startFrame: from + 50, frameCount: 50 }]);
+    }
     const changed = changedFrames(baseline, motion.positions);
     expect(changed.length).toBeGreaterThan(20);
-    expect(Math.min(...changed)).toBeGreaterThanOrEqual(120);
-    expect(Math.max(...changed)).toBeLessThan(220);
+    expect(Math.min(...changed)).toBeGreaterThanOrEqual(from);
+    expect(Math.max(...changed)).toBeLessThan(to);
+    for (const f of changed) expect(ranges.some((r) => f >= r.startFrame && f < r.startFrame + r.frameCount)).toBe(true);
     // The dance now passes through the offered pose at the beat (RPS in-fills around it).
     const now = await dance.alternatives(beat, []);
     expect(meanBoneAngle(now.current, offered.draws[0])).toBeLessThan(meanBoneAngle(offered.current, offered.draws[0]) / 2);
@@ -160,8 +198,9 @@ describe('beat edits on the shipped models', () => {
     let edge = 0;
     let old = 0;
     for (const e of edits) {
-      const from = e.window === 0 ? 1 : e.window * hop + g.seedFrames;
-      const held = (e.window + 1) * hop + g.windowFrames - g.seedFrames;
+      const k = windowOf(e.beatFrame);
+      const from = k === 0 ? 1 : real(k * hop + g.seedFrames);
+      const held = real((k + 1) * hop + g.windowFrames - g.seedFrames);
       for (const t of [from - 1, from, from + 1, held - 1, held, held + 1]) {
         if (t < 1 || t >= motion.frameCount) continue;
         edge += speeds[t];
@@ -179,15 +218,17 @@ describe('beat edits on the shipped models', () => {
       const b = f * J3 + root * 3;
       return Math.hypot(motion.positions[b] - motion.positions[a], motion.positions[b + 1] - motion.positions[a + 1], motion.positions[b + 2] - motion.positions[a + 2]);
     };
-    const edges = new Set(edits.flatMap((e) => [e.window * hop + g.seedFrames, (e.window + 1) * hop + g.windowFrames - g.seedFrames]).filter((f) => f > 0 && f < motion.frameCount));
+    const edgesWarped = edits.flatMap((e) => [windowOf(e.beatFrame) * hop + g.seedFrames, (windowOf(e.beatFrame) + 1) * hop + g.windowFrames - g.seedFrames]);
+    const edges = new Set(edgesWarped.map(real).filter((f) => f > 0 && f < motion.frameCount));
     const elsewhere = Array.from({ length: motion.frameCount - 1 }, (_, i) => i + 1).filter((f) => !edges.has(f)).map(step);
     const atEdges = [...edges].map(step);
     console.log(`edited in every other window: phase ratio ${(Math.max(...profile) / median(profile)).toFixed(2)} (bound ${MAX_PHASE_RATIO}); ` +
       `joint speed at the edges ${(edge / old).toFixed(3)}× the unedited dance's (bound 1.25); root step at edges max ${Math.max(...atEdges).toFixed(4)} m, elsewhere max ${Math.max(...elsewhere).toFixed(4)} m`);
     expect(Math.max(...atEdges)).toBeLessThanOrEqual(Math.max(...elsewhere));
     const feet = ['left_heel', 'left_toe', 'right_heel', 'right_toe'].map((n) => engine.spec.joints.indexOf(n));
-    for (const f of edges) {
-      if (f + JOIN_EASE_FRAMES < motion.frameCount) expect(Math.min(...feet.map((j) => motion.positions[(f + JOIN_EASE_FRAMES) * J3 + j * 3 + 1]))).toBeCloseTo(0, 6);
+    for (const w of edgesWarped) {
+      const f = real(w + JOIN_EASE_FRAMES);
+      if (f + 1 < motion.frameCount) expect(Math.min(...feet.map((j) => motion.positions[f * J3 + j * 3 + 1]))).toBeCloseTo(0, 6);
     }
     await dance.setEdits([]);
   }, 300_000);

@@ -1,6 +1,6 @@
 // Test fixtures for generation: the tiny model set (tiny_models.py) and synthetic songs.
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { repoRoot } from '../../helpers/browser.ts';
@@ -56,4 +56,19 @@ export function writeFeatureFolder(song: SongFeatures, dims = 73): string {
     }),
   );
   return dir;
+}
+
+/** The Python reference engine's dance (bench/reference_generate.py) of `song` with the models in `folder`. */
+export function referencePositions(folder: string, song: SongFeatures, seed: number): Float32Array {
+  const out = path.join(mkdtempSync(path.join(tmpdir(), 'dance-ref-')), 'positions.f32');
+  execFileSync(requirePython(), [path.join(repoRoot, 'bench/reference_generate.py'), '--models', folder, '--features', writeFeatureFolder(song), '--out', out, '--seed', String(seed)]);
+  const buf = readFileSync(out);
+  return new Float32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4);
+}
+
+/** Largest |a[i] − b[i]|. */
+export function maxAbsDifference(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  let worst = 0;
+  for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i] - b[i]));
+  return worst;
 }

@@ -14,6 +14,8 @@ import { folderModelSource } from '../../../web/generation/node-source.ts';
 import { silenceFeatures } from '../../../web/generation/silence.ts';
 import { floorMetrics, lowestFootHeights } from '../../../web/motion/floor-metrics.ts';
 import { JOIN_EASE_FRAMES } from '../../../web/motion/grounding.ts';
+import { buildTempoWarp, type TempoWarp } from '../../../web/generation/tempo-warp.ts';
+import { beatFramesOf } from '../../../web/generation/window.ts';
 import type { DanceMotion } from '../../../web/motion/types.ts';
 import { longSong, renderSong } from '../../../scripts/songs/index.ts';
 import { repoRoot } from '../../helpers/browser.ts';
@@ -30,6 +32,8 @@ const DATA_CONTACT_SLIDING_MPS = 0.1;
 
 let engine: GenerationEngine;
 const dances: DanceMotion[] = [];
+/** The shipped spec's tempo warp of the song (null without one): windows join on its grid. */
+let warp: TempoWarp | null = null;
 
 beforeAll(async () => {
   const song = renderSong(longSong(SONG_SECONDS, { sampleRateHz: 22050, channelCount: 1 }));
@@ -40,7 +44,17 @@ beforeAll(async () => {
   ]);
   engine = await GenerationEngine.create(models);
   for (const seed of SEEDS) dances.push(await engine.generate(features, { seed, silenceFeatures: silence }));
+  const frames = dances[0].frameCount;
+  if (models.spec.tempoWarp) warp = buildTempoWarp(beatFramesOf(features.beatTimesSeconds, 10, frames), frames, 10, models.spec.tempoWarp);
 }, 300_000);
+
+/** The first real frame that reads warped frame w or later (w itself without a warp). */
+const realFrameOf = (w: number): number => {
+  if (!warp || warp.identity) return w;
+  let n = 0;
+  while (n < warp.realFrames && warp.tau[n] < w) n++;
+  return n;
+};
 afterAll(async () => {
   await engine?.dispose();
 });
@@ -72,9 +86,10 @@ describe('the shipped models over a 3-minute song: feet on the floor', () => {
       const b = (f * J + root) * 3;
       steps.push(Math.hypot(p[b] - p[a], p[b + 1] - p[a + 1], p[b + 2] - p[a + 2]));
     }
-    // Window k ≥ 1 keeps frames 50k + 20 onwards: the join is the step into frame 50k + 20.
+    // Window k ≥ 1 keeps frames 50k + 20 onwards: the join is the step into frame 50k + 20
+    // (of the tempo-warped grid, when the spec has one: the real frame that first reads it).
     const joins = new Set<number>();
-    for (let f = 70; f < dance.frameCount; f += 50) joins.add(f);
+    for (let w = 70; realFrameOf(w) < dance.frameCount; w += 50) joins.add(realFrameOf(w));
     const atJoins = [...joins].map((f) => steps[f - 1]);
     const elsewhere = steps.filter((_, i) => !joins.has(i + 1)).sort((x, y) => x - y);
     const p99 = elsewhere[Math.floor(0.99 * (elsewhere.length - 1))];
@@ -89,7 +104,9 @@ describe('the shipped models over a 3-minute song: feet on the floor', () => {
     // against 0.0039 m elsewhere. Eased in (JOIN_EASE_FRAMES), it steps like elsewhere.
     expect(riseAtJoins).toBeLessThan(1.5 * riseElsewhere);
     const heights = lowestFootHeights(dance);
-    for (const f of joins) expect(Math.abs(heights[f + JOIN_EASE_FRAMES])).toBeLessThan(1e-6);
+    for (let w = 70; realFrameOf(w + JOIN_EASE_FRAMES) + 1 < dance.frameCount; w += 50) {
+      expect(Math.abs(heights[realFrameOf(w + JOIN_EASE_FRAMES)])).toBeLessThan(1e-6);
+    }
   });
 
   test('the character stands on the stage floor (world y = 0) all song long, as the app, its shadow and the GLB show it', () => {

@@ -2,7 +2,6 @@
 // Node engine keeps every foot in the capture's shape, the rest of the dance is the same
 // networks' (the first window's upper body is identical), and the Python reference
 // engine (bench/reference_generate.py, the evaluation's twin) gives the same dance.
-import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
@@ -12,7 +11,7 @@ import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
 import type { DanceMotion } from '../../../web/motion/types.ts';
 import { repoRoot } from '../../helpers/browser.ts';
-import { requirePython, syntheticSong, writeFeatureFolder } from './fixtures.ts';
+import { maxAbsDifference, referencePositions, syntheticSong } from './fixtures.ts';
 
 const shipped = path.join(repoRoot, 'public/models');
 const SHAPE = { footAngleDeg: [104, 150], minShinSoleDeg: 43 };
@@ -26,9 +25,13 @@ beforeAll(async () => {
   for (const file of ['bps.onnx', 'rps.onnx', 'traj.onnx', 'seeds.json']) symlinkSync(path.join(shipped, file), path.join(folder, file));
   const spec = JSON.parse(readFileSync(path.join(shipped, 'spec.json'), 'utf8')) as Record<string, unknown>;
   delete spec.footShape;
+  delete spec.tempoWarp; // the feet alone (the warp's read-back interpolates between shaped frames)
   writeFileSync(path.join(folder, 'spec.json'), JSON.stringify({ ...spec, footShape: SHAPE }));
+  const plainFolder = mkdtempSync(path.join(tmpdir(), 'dance-plain-feet-'));
+  for (const file of ['bps.onnx', 'rps.onnx', 'traj.onnx', 'seeds.json']) symlinkSync(path.join(shipped, file), path.join(plainFolder, file));
+  writeFileSync(path.join(plainFolder, 'spec.json'), JSON.stringify(spec));
   [plain, shaped] = await Promise.all([
-    loadModelSet(folderModelSource(shipped)).then((m) => GenerationEngine.create(m)),
+    loadModelSet(folderModelSource(plainFolder)).then((m) => GenerationEngine.create(m)),
     loadModelSet(folderModelSource(folder)).then((m) => GenerationEngine.create(m)),
   ]);
 }, 120_000);
@@ -78,13 +81,9 @@ describe('foot shape in the engine (spec.json footShape)', () => {
 
   test('the Python reference engine gives the same shaped dance within 1e-3', async () => {
     const motion = await shaped.generate(song, { seed: 4 });
-    const out = path.join(mkdtempSync(path.join(tmpdir(), 'dance-ref-feet-')), 'positions.f32');
-    execFileSync(requirePython(), [path.join(repoRoot, 'bench/reference_generate.py'), '--models', folder, '--features', writeFeatureFolder(song), '--out', out, '--seed', '4']);
-    const buf = readFileSync(out);
-    const reference = new Float32Array(buf.buffer, buf.byteOffset, buf.byteLength / 4);
+    const reference = referencePositions(folder, song, 4);
     expect(reference.length).toBe(motion.positions.length);
-    let worst = 0;
-    for (let i = 0; i < reference.length; i++) worst = Math.max(worst, Math.abs(reference[i] - motion.positions[i]));
+    const worst = maxAbsDifference(reference, motion.positions);
     console.log(`shaped engine vs Python reference, max |Δ| = ${worst.toExponential(2)} m`);
     expect(worst).toBeLessThan(1e-3);
   });
