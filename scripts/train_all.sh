@@ -43,7 +43,7 @@ else
   stage rps
   stage traj
 fi
-"$PY" -m danceanyway.export --run-name "$RUN" --data "$DATA" --out "$OUT" --tempo-warp  # the engine switch the shipped set uses (MODEL_CARD.md "Tempo warp")
+"$PY" -m danceanyway.export --run-name "$RUN" --data "$DATA" --out "$OUT"
 echo "train_all: exported run $RUN to $OUT"
 
 # TRAJ_AR=1: the paper's autoregressive trajectory decoder too, for the model card's comparison.
@@ -62,6 +62,6 @@ if [ "${ABLATIONS:-0}" = "1" ]; then
   wait
   for variant in no-bps no-rtc no-rand; do
     "$PY" -m danceanyway.export --run-name "$RUN" --rps-run "$RUN-$variant" --data "$DATA" \
-      --out "models/eval/ablations/$variant" --tempo-warp
+      --out "models/eval/ablations/$variant"
   done
 fi
