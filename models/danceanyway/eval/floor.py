@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..data.skeleton import JOINT_NAMES
+from .foot_shape import angle_deg
 
 MOTION_FPS = 10.0
 FOOT_POINTS = ("left_heel", "left_toe", "right_heel", "right_toe")
@@ -155,9 +156,7 @@ def foot_shape_measures(positions: np.ndarray, foot_angle_deg: tuple[float, floa
     inside, above = [], []
     for side in ("left", "right"):
         a, h, t = (positions[:, JOINT_NAMES.index(f"{side}_{n}")] for n in ("ankle", "heel", "toe"))
-        u, v = h - a, t - h
-        cos = (u * v).sum(-1) / np.maximum(np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), 1e-9)
-        angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        angle = angle_deg(h - a, t - h)
         inside.append((angle >= foot_angle_deg[0] - 0.01) & (angle <= foot_angle_deg[1] + 0.01))
         above.append(a[:, UP] - np.minimum(h[:, UP], t[:, UP]))
     return np.concatenate(inside), np.concatenate(above)

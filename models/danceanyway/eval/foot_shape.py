@@ -81,7 +81,9 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), _EPS)
 
 
-def _angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Degrees between vectors a and b along the last axis (the foot angle between ankle→heel
+    and heel→toe, the shin–sole angle); floor.py measures generated feet with it too."""
     return np.degrees(np.arccos(np.clip((_unit(a) * _unit(b)).sum(-1), -1.0, 1.0)))
 
 
@@ -90,8 +92,8 @@ def measure(poses: Iterable[np.ndarray], feet: list[FootBones]) -> FootShape:
     angles, flex = [], []
     for p in poses:
         for f in feet:
-            angles.append(_angle_deg(p[:, f.heel], p[:, f.toe]))
-            flex.append(_angle_deg(p[:, f.shin], p[:, f.toe]))
+            angles.append(angle_deg(p[:, f.heel], p[:, f.toe]))
+            flex.append(angle_deg(p[:, f.shin], p[:, f.toe]))
     a, s = np.concatenate(angles), np.concatenate(flex)
     lo, hi = np.percentile(a, PERCENTILES)
     return FootShape((float(lo), float(hi)), float(np.percentile(s, PERCENTILES[0])))

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data.skeleton import JOINT_NAMES, PARENTS
+from ..data.skeleton import BONE_CHILDREN, JOINT_NAMES
 from . import foot_shape as FS
 from .baselines import random_training_clips, still_mean_pose, wrong_song_beats
 from .extras import ExtrasConfig
@@ -213,7 +213,7 @@ def evaluate(cfg: RunConfig) -> dict:
     silence = silence_row(cfg, log)
     models, infos, full, dances = model_rows(test, beats, reference, cfg, silence, dataset.bone_lengths_m, log)
     movement, figures = movement_and_figures(test, truth, dances, cfg, log)
-    feet = FS.foot_bones(JOINT_NAMES, [j for j, p in enumerate(PARENTS) if p >= 0], dataset.bone_lengths_m)
+    feet = FS.foot_bones(JOINT_NAMES, BONE_CHILDREN, dataset.bone_lengths_m)
     floor = floor_summary(truth, dances, foot_angle_deg=FS.measure((s.poses for s in train), feet).foot_angle_deg)
     phase = {v: window_phase(d, infos[v]["hopFrames"]) for v, d in dances.items()}
     rows += models + baseline_rows(test, train, dataset, reference, cfg)
