@@ -195,6 +195,19 @@ def test_rps_with_the_speed_profile_beside_the_moments(dataset_root: Path, tmp_p
     assert all(float(r["profile"]) != float(r["moment"]) for r in rows)
 
 
+def test_rps_diversity_term_spreads_two_draws(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.rps_diversity_weight (with rps_draws 2): the hinge on how far the two
+    draws of a window lie apart is logged, in [0, 1]; without two draws it is refused."""
+    train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                "--run-name", "diverse", "--set", "loss.rps_draws=2", "--set", "loss.rps_diversity_weight=1.0",
+                "--epochs", "2", "--no-progress"])
+    rows = _rows(tmp_path / "diverse" / "rps" / "train_losses.csv")
+    assert rows and all(0.0 <= float(r["diversity"]) <= 1.0 for r in rows)
+    with pytest.raises(ValueError, match="rps_draws"):
+        train_main(["--stage", "rps", "--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path),
+                    "--run-name", "one-draw", "--set", "loss.rps_diversity_weight=1.0", "--epochs", "1", "--no-progress"])
+
+
 def test_cli_overrides_config_fields_for_a_new_run(dataset_root: Path, tmp_path: Path) -> None:
     from danceanyway.train.__main__ import override
 

@@ -59,6 +59,11 @@ class LossConfig:
     # per-window generator loss (reconstruction + position terms); 1 = the paper's one draw.
     rps_draws: int = 1
     rps_draw_relax: float = 0.05
+    # RPS: with rps_draws ≥ 2, how far the first two draws of a window must lie apart (mean
+    # |difference| of the unit bone vectors; hinge relu(margin − d) / margin). The shipped RPS
+    # ignores its noise (two draws differ by 0.0002 on average): a mode-seeking term.
+    rps_diversity_weight: float = 0.0
+    rps_diversity_margin: float = 0.05
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's

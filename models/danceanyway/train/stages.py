@@ -223,6 +223,15 @@ class RpsStage(Stage):
             terms = {k: v.reshape(draws, len(w)).min(dim=0).values.mean() for k, v in terms.items()}
         else:
             total = self._weighted(terms)
+        if self._weight("rps_diversity_weight"):
+            if draws < 2:
+                raise ValueError("loss.rps_diversity_weight needs loss.rps_draws ≥ 2 (it spreads the draws apart)")
+            margin = float(getattr(lc, "rps_diversity_margin", 0.05))
+            pair = pred.reshape(draws, len(w), *pred.shape[1:])
+            spread = (pair[0] - pair[1]).abs().mean(dim=(1, 2, 3))  # (B,) per window
+            diversity = (torch.relu(margin - spread) / margin).mean()
+            total = total + self._weight("rps_diversity_weight") * diversity
+            terms["diversity"] = diversity
         out = {"rec": terms.pop("rec").item(), "adv": float("nan")}  # the CSV's column order
         out.update({name: value.item() for name, value in terms.items()})
         if adversarial:
