@@ -271,3 +271,40 @@ def test_position_loss_terms_train_every_stage(dataset_root: Path, tmp_path: Pat
         first = sum(float(r[column]) for r in rows[:3]) / 3
         last = sum(float(r[column]) for r in rows[-3:]) / 3
         assert np.isfinite(last) and last < first, (stage, first, last)
+
+
+def test_genre_balance_draws_each_genre_equally_often_and_resumes_exactly(dataset_root: Path, tmp_path: Path) -> None:
+    from danceanyway.train.data import sampling_weights
+
+    data = load_dataset(dataset_root)
+    genres = data.train_genres
+    assert genres is not None and sorted(set(genres.tolist())) == ["A", "B"]
+    assert (genres == "A").sum() == 8 and (genres == "B").sum() == 24  # 1 in 4 synthetic sequences is "A"
+    assert sampling_weights(genres, 0.0) is None
+    w = sampling_weights(genres, 1.0)
+    assert w is not None and abs(w[genres == "A"].sum() - 0.5) < 1e-12 and abs(w.sum() - 1) < 1e-12
+    half = sampling_weights(genres, 0.5)
+    assert half is not None and 0.25 < half[genres == "A"].sum() < 0.5  # 8^½ : 24^½ = 0.366
+    with pytest.raises(ValueError, match="genres"):
+        sampling_weights(None, 1.0)
+    ctx = loop.DistContext(rank=0, world=1, device=torch.device("cpu"))
+    uniform = loop._batches(32, ctx, 8, 0, 0)
+    drawn = [loop._batches(32, ctx, 8, 0, e, w) for e in range(40)]
+    assert all(len(b) == len(uniform) and all(len(x) == 8 for x in b) for b in drawn)
+    assert drawn[0] == loop._batches(32, ctx, 8, 0, 0, w) and drawn[0] != drawn[1]  # seeded by epoch alone
+    picks = np.asarray([i for b in drawn for x in b for i in x])
+    share_a = (genres[picks] == "A").mean()
+    assert 0.44 < share_a < 0.56, share_a  # uniform sampling would give 0.25
+
+    cfg = tiny()
+    cfg.sampling.genre_balance = 1.0
+    straight = loop.train_stage("bps", cfg, data, "gb-a", tmp_path, max_steps=6, progress_bar=False)
+    loop.train_stage("bps", cfg, data, "gb-b", tmp_path, max_steps=4, progress_bar=False)
+    resumed = loop.train_stage("bps", tiny(), data, "gb-b", tmp_path, max_steps=2, progress_bar=False)
+    a, b = loop.load_checkpoint(straight), loop.load_checkpoint(resumed)
+    assert b["config"].sampling.genre_balance == 1.0  # the run's own config wins on resume
+    for key, value in a["models"]["bps"].items():
+        assert torch.allclose(value.float(), b["models"]["bps"][key].float(), atol=1e-6), key
+    plain = loop.train_stage("bps", tiny(), data, "gb-c", tmp_path, max_steps=6, progress_bar=False)
+    c = loop.load_checkpoint(plain)
+    assert any(not torch.allclose(v.float(), c["models"]["bps"][k].float()) for k, v in a["models"]["bps"].items())

@@ -94,6 +94,15 @@ class AblationConfig:
 
 
 @dataclass
+class SamplingConfig:
+    # How often each training window is drawn: ∝ (windows of its genre)^−genre_balance.
+    # 0 = every window equally often (the paper's); 1 = every genre equally often. Our build
+    # is 62 % waltz (10 220 of 16 452 windows; cha-cha 9 %), so the networks learn the
+    # waltz's pace. Epochs keep their length; draws are with replacement, seeded per epoch.
+    genre_balance: float = 0.0
+
+
+@dataclass
 class RunConfig:
     seed: int = 0
     save_every_minutes: float = 10.0
@@ -113,6 +122,7 @@ class TrainConfig:
     traj_optim: OptimConfig
     loss: LossConfig = field(default_factory=LossConfig)
     ablation: AblationConfig = field(default_factory=AblationConfig)
+    sampling: SamplingConfig = field(default_factory=SamplingConfig)
     run: RunConfig = field(default_factory=RunConfig)
 
     def optim(self, stage: str) -> OptimConfig:

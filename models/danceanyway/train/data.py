@@ -55,6 +55,32 @@ class Dataset:
     disp_std: np.ndarray  # (3,) metres/frame, over the train split's frames ≥ 1
     train: Windows
     val: Windows
+    train_genres: np.ndarray | None = None  # (N,) str, each train window's genre (splits.json), if known
+
+
+def window_genres(build: Path, arrays: dict[str, np.ndarray]) -> np.ndarray | None:
+    """Each window's genre from splits.json's `genres` map and the window's sequence, else None."""
+    path = build / "splits.json"
+    genres = json.loads(path.read_text()).get("genres") if path.is_file() else None
+    if not isinstance(genres, dict) or "sequence_names" not in arrays or "seq_index" not in arrays:
+        return None
+    names = arrays["sequence_names"]
+    found = [genres.get(str(names[i])) for i in arrays["seq_index"]]
+    return None if any(g is None for g in found) else np.asarray(found, dtype=str)
+
+
+def sampling_weights(genres: np.ndarray | None, balance: float) -> np.ndarray | None:
+    """Per-window draw weights ∝ (windows of its genre)^−balance, summing to 1; None = uniform."""
+    if balance == 0.0:
+        return None
+    if genres is None:
+        raise ValueError("sampling.genre_balance needs each window's genre: the build's splits.json has no "
+                         "'genres' map for its sequences (rebuild it with `npm run dataset`)")
+    if not 0.0 < balance <= 1.0:
+        raise ValueError(f"sampling.genre_balance must lie in [0, 1], got {balance}")
+    _, index, counts = np.unique(genres, return_inverse=True, return_counts=True)
+    w = counts[index].astype(np.float64) ** -balance
+    return w / w.sum()
 
 
 def _stats(root: Path, key: str, dim: int, fallback: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -79,6 +105,7 @@ def load_dataset(root: str | Path | None) -> Dataset:
     return Dataset(
         root=build, skeleton=Skeleton.from_json(build / "skeleton.json"), audio_mean=mean, audio_std=std,
         disp_std=disp_std, train=Windows.from_arrays(train_arrays), val=Windows.from_arrays(val_arrays),
+        train_genres=window_genres(build, train_arrays),
     )
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
+import numpy as np
 import torch
 import torch.distributed as dist
 from torch.nn.parallel import DistributedDataParallel
@@ -26,7 +27,7 @@ from torch.utils.data import DistributedSampler
 from tqdm import tqdm
 
 from .configs import TrainConfig
-from .data import Dataset
+from .data import Dataset, sampling_weights
 from .stages import STAGE_TYPES, Stage
 
 DEFAULT_RUNS = Path("~/.cache/danceanyway/runs").expanduser()
@@ -149,10 +150,21 @@ def load_checkpoint(path: Path) -> dict:
     return torch.load(path, map_location="cpu", weights_only=False)
 
 
-def _batches(n: int, ctx: DistContext, batch_size: int, seed: int, epoch: int) -> list[list[int]]:
-    sampler = DistributedSampler(range(n), num_replicas=ctx.world, rank=ctx.rank, shuffle=True, seed=seed, drop_last=True)
-    sampler.set_epoch(epoch)
-    order = list(sampler)
+def _batches(n: int, ctx: DistContext, batch_size: int, seed: int, epoch: int,
+             weights: np.ndarray | None = None) -> list[list[int]]:
+    """One epoch's batches for this rank: a permutation of the windows, or (weights) n draws
+    with replacement, seeded by (seed, epoch) alone so a resumed run sees the same batches."""
+    if weights is None:
+        sampler = DistributedSampler(range(n), num_replicas=ctx.world, rank=ctx.rank, shuffle=True, seed=seed,
+                                     drop_last=True)
+        sampler.set_epoch(epoch)
+        order = list(sampler)
+    else:
+        per_rank = n // ctx.world
+        g = torch.Generator().manual_seed(seed * 100_003 + epoch)
+        draws = torch.multinomial(torch.as_tensor(weights, dtype=torch.float64), per_rank * ctx.world,
+                                  replacement=True, generator=g)
+        order = draws[ctx.rank * per_rank:(ctx.rank + 1) * per_rank].tolist()
     usable = len(order) - len(order) % batch_size
     return [order[i:i + batch_size] for i in range(0, usable, batch_size)]
 
@@ -240,7 +252,9 @@ def _train_stage(
     stage.run = dict(run_modules)
 
     optim = cfg.optim(stage_name)
-    per_epoch = len(_batches(len(data.train), ctx, optim.batch_size, cfg.run.seed, 0))
+    sampling = getattr(cfg, "sampling", None)  # checkpoints from before the switch have none
+    weights = sampling_weights(data.train_genres, sampling.genre_balance if sampling is not None else 0.0)
+    per_epoch = len(_batches(len(data.train), ctx, optim.batch_size, cfg.run.seed, 0, weights))
     if per_epoch == 0:
         raise ValueError(f"{stage_name}: {len(data.train)} windows give no batch of {optim.batch_size} per rank")
     train_log = CsvLog(out / "train_losses.csv", ctx.main)
@@ -260,7 +274,7 @@ def _train_stage(
 
     with stop.installed():
         while progress.epoch < optim.epochs:
-            batches = _batches(len(data.train), ctx, optim.batch_size, cfg.run.seed, progress.epoch)
+            batches = _batches(len(data.train), ctx, optim.batch_size, cfg.run.seed, progress.epoch, weights)
             stage.epoch = progress.epoch
             while progress.batch < len(batches):
                 started = time.monotonic()

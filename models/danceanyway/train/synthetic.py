@@ -87,15 +87,18 @@ def write_synthetic_dataset(root: str | Path, windows: dict[str, int] | None = N
     lengths = np.full(canon.NUM_BONES, 0.2)
     (root / "skeleton.json").write_text(json.dumps(canon.skeleton_dict(lengths)))
     train = None
+    genres: dict[str, str] = {}
     for split, n in counts.items():
         arrays = synthetic_windows(n, rng)
         train = arrays if split == "train" else train
         names = [f"synthetic_{split}_{i}" for i in range(int(arrays["seq_index"].max()) + 1 if n else 0)]
+        genres.update({name: "A" if i % 4 == 0 else "B" for i, name in enumerate(names)})  # 1 in 4 sequences is "A"
         save_windows(root / f"windows_{split}.npz", arrays, names)
     flat = train["audio"].reshape(-1, AUDIO_DIM)
     disp = train["root_disp"][:, 1:].reshape(-1, 3)
     (root / "stats.json").write_text(json.dumps({
         "feature": {"mean": flat.mean(0).tolist(), "std": flat.std(0).tolist()},
         "rootDisp": {"mean": disp.mean(0).tolist(), "std": disp.std(0).tolist()}}))
-    (root / "splits.json").write_text(json.dumps({split: [f"synthetic_{split}"] for split in counts}))
+    (root / "splits.json").write_text(json.dumps({**{split: [f"synthetic_{split}"] for split in counts},
+                                                  "genres": genres}))
     return root
