@@ -41,6 +41,12 @@ class LossConfig:
     rtc_segment: int = 25  # m
     rtc_stride: int = 5  # d
     disc_every: int = 2  # one discriminator step per this many generator steps
+    # The discriminator's data (train/augment.py): real and fake windows each mirrored,
+    # turned and cut by `disc_augment_shift` frames at random, in D's step and in G's
+    # adversarial term (DiffAugment); and R1 (γ/2 · |∇ D(real)|², Mescheder 2018). Off = the paper's.
+    disc_augment: bool = False
+    disc_augment_shift: int = 8
+    disc_r1_weight: float = 0.0  # γ
     # The last this-many RPS epochs train without the adversarial term (and no D steps).
     # After ~12 epochs against D our generator starts moving in bursts locked to window
     # positions (D's bidirectional GRU can locate them), while its val reconstruction

@@ -19,6 +19,7 @@ from danceanyway.nets.layers import FeatureNorm, hip_heading, turn_about_up
 
 from . import losses as L
 from . import motion_losses as M
+from .augment import MotionAugment, r1_penalty
 from .configs import OptimConfig, TrainConfig
 from .data import Dataset, Windows, beat_mask, beat_targets, sparse_poses
 
@@ -158,6 +159,11 @@ class RpsStage(Stage):
         self.models = {"rps": self.gen, "disc": self.disc}
         self.optimizers = {"rps": _adam(self.gen, self.optim_cfg), "disc": _adam(self.disc, self.optim_cfg)}
         self.last_d_loss = float("nan")  # logged on the steps without a discriminator update
+        self.last_r1 = float("nan")
+        lc = cfg.loss
+        self.augment = MotionAugment(data.skeleton, int(getattr(lc, "disc_augment_shift", 8))) \
+            if getattr(lc, "disc_augment", False) else None
+        self.r1_weight = float(getattr(lc, "disc_r1_weight", 0.0))
         self.feet, self.foot_cosines = [], (0.0, 0.0, 0.0)
         if self._weight("foot_shape_weight"):
             # The capture's foot ranges from the train windows (eval/foot_shape.py, as the export's).
@@ -235,7 +241,7 @@ class RpsStage(Stage):
         out = {"rec": terms.pop("rec").item(), "adv": float("nan")}  # the CSV's column order
         out.update({name: value.item() for name, value in terms.items()})
         if adversarial:
-            adv = L.generator_adv_loss(self.run["disc"](pred))
+            adv = L.generator_adv_loss(self.run["disc"](self._for_disc(pred)))
             total = total + lc.adv_weight * adv
             out["adv"] = adv.item()
         if ab.use_rtc:
@@ -246,12 +252,28 @@ class RpsStage(Stage):
         out["g_total"] = total.item()
         if adversarial and step % lc.disc_every == 0:
             # Real and fake in one forward pass: one DDP forward per backward.
-            logits = self.run["disc"](torch.cat([w.poses, pred[:len(w)].detach()]))  # one draw per window
+            real = self._for_disc(w.poses).requires_grad_(self.r1_weight > 0)
+            fake = self._for_disc(pred[:len(w)].detach())  # one draw per window
+            if self.r1_weight > 0:
+                with torch.backends.cudnn.flags(enabled=False):  # cuDNN's GRU has no double backward
+                    logits = self.run["disc"](torch.cat([real, fake]))
+            else:
+                logits = self.run["disc"](torch.cat([real, fake]))
             d_loss = L.discriminator_loss(logits[:len(w)], logits[len(w):])
+            if self.r1_weight > 0:
+                r1 = r1_penalty(logits[:len(w)], real)
+                d_loss = d_loss + 0.5 * self.r1_weight * r1
+                self.last_r1 = r1.item()
             _update(d_loss, self.disc, self.optimizers["disc"], self.optim_cfg.grad_clip)
             self.last_d_loss = d_loss.item()
         out["d"] = self.last_d_loss
+        if self.r1_weight > 0:
+            out["r1"] = self.last_r1
         return out
+
+    def _for_disc(self, poses: torch.Tensor) -> torch.Tensor:
+        """What the discriminator sees of a batch: augmented (loss.disc_augment) or as it is."""
+        return self.augment(poses) if self.augment is not None else poses
 
     def val_losses(self, w: Windows) -> dict[str, float]:
         pred, _ = self._generate(w)
