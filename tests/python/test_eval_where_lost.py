@@ -34,3 +34,29 @@ def test_a_dance_measured_against_itself_loses_nothing(tmp_path):
     fast /= np.linalg.norm(fast, axis=-1, keepdims=True)
     quick = song_report(model, [Sequence("FAST", fast.astype(np.float32), own.root, audio, beats)], noise_seed=0)
     assert 0.3 < quick["all"]["free"] < 0.8, quick
+
+
+def test_checkpoint_report_per_genre(tmp_path):
+    """From tiny trained checkpoints: the pooled rows and one set per genre of the val windows."""
+    import torch
+
+    from danceanyway.eval.where_lost import checkpoint_report
+    from danceanyway.train import loop
+    from danceanyway.train.configs import tiny
+    from danceanyway.train.data import load_dataset
+    from danceanyway.train.synthetic import write_synthetic_dataset
+
+    torch.set_num_threads(1)
+    root = write_synthetic_dataset(tmp_path / "data", {"train": 32, "val": 8, "test": 4})
+    data = load_dataset(root)
+    for stage in ("bps", "rps", "traj"):
+        loop.train_stage(stage, tiny(), data, "wl", tmp_path / "runs", max_steps=2, progress_bar=False)
+    report = checkpoint_report(tmp_path / "runs", "wl", "wl", "wl", root)
+    assert report["windows"] == 8 and sorted(report["byGenre"]) == ["A", "B"]
+    assert [report["byGenre"][g]["windows"] for g in ("A", "B")] == [4, 4]  # val sequence 0 is "A", 1 is "B"
+    for part in (report, *report["byGenre"].values()):
+        assert part["truthMps"] > 0 and np.isfinite(part["rpsTrueBeats"]["jointSpeed"])
+        assert np.isfinite(part["bpsBeatChange"]["ratio"]) and np.isfinite(part["trajFromTruePoses"]["rootSpeed"])
+    # The pooled data speed lies between the genres' (both have four windows of equal length).
+    a, b = report["byGenre"]["A"]["truthMps"], report["byGenre"]["B"]["truthMps"]
+    assert abs(report["truthMps"] - (a + b) / 2) < 1e-5

@@ -8,7 +8,9 @@ From the training checkpoints (`~/.cache/danceanyway/runs/<run>/<stage>/ckpt.pt`
 val windows of the dataset build:
 - BPS: the mean beat-to-beat joint change of its beat poses over the data's;
 - RPS given the true beat poses, and given BPS's: joint speed over the data's (legs too);
-- the trajectory network given the true poses: root speed and window travel over the data's.
+- the trajectory network given the true poses: root speed and window travel over the data's;
+- the same per genre (`byGenre`, up to `windows` val windows of each), where the build
+  knows each sequence's genre.
 From the exported models (what the app runs), per song of a split:
 - every window seeded with the data's own 20 frames before it (no error carried from
   window to window) against the free whole-song generation: if the two agree, the loss is
@@ -49,7 +51,7 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
 
     from ..nets import BeatPoseSynthesis, RepletionGenerator, TrajectoryPredictor
     from ..train import motion_losses as M
-    from ..train.data import beat_mask, beat_targets, load_dataset, sparse_poses
+    from ..train.data import load_dataset
     from ..train.loop import load_checkpoint
 
     torch.manual_seed(seed)
@@ -70,8 +72,6 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
     for net in (bps, rps, traj):
         net.eval()
     s = cb["config"].bps.seed_frames
-    n = min(len(data.val), windows)
-    w = data.val.take(list(range(n)), torch.device("cpu"))
     legs = [data.skeleton.joint(name) for name in LEG_JOINTS]
 
     def speeds(poses: torch.Tensor) -> tuple[float, float]:  # all joints, legs; frames ≥ seed
@@ -84,11 +84,30 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
         pair = mask[:, 1:] * mask[:, :-1]
         return ((step * pair).sum() / pair.sum()).item()
 
+    def measure(index: list[int]) -> dict:
+        return _measure(data.val.take(index, torch.device("cpu")), bps, rps, traj, cb["config"], cr["config"], s,
+                        speeds, beat_change)
+
+    report = {"runs": {"bps": bps_run, "rps": rps_run, "traj": traj_run}, "windows": min(len(data.val), windows),
+              **measure(list(range(min(len(data.val), windows))))}
+    if data.val_genres is not None:
+        report["byGenre"] = {str(g): {"windows": int(min((data.val_genres == g).sum(), windows)),
+                                      **measure(np.nonzero(data.val_genres == g)[0][:windows].tolist())}
+                             for g in sorted(set(data.val_genres.tolist()))}
+    return report
+
+
+def _measure(w, bps, rps, traj, cfg_b, cfg_r, s: int, speeds, beat_change) -> dict:
+    import torch
+
+    from ..train.data import beat_mask, beat_targets, sparse_poses
+
+    n = len(w)
     with torch.no_grad():
         truth, truth_legs = speeds(w.poses)
         x, m = sparse_poses(w, s, True)
         mask = beat_mask(w)
-        bn = torch.randn(n, cb["config"].bps.max_beats, cb["config"].bps.noise_dim)
+        bn = torch.randn(n, cfg_b.bps.max_beats, cfg_b.bps.noise_dim)
         beat_poses = bps(w.audio, w.beat_frames, mask, w.poses[:, :s], mask * (w.beat_frames < s).float(), bn)
         xb = x.clone()
         rows = torch.arange(n)[:, None].expand_as(w.beat_frames)
@@ -96,7 +115,7 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
         xb[rows[real], w.beat_frames[real]] = beat_poses[real]
         out = {}
         for name, given in (("rpsTrueBeats", x), ("rpsBpsBeats", xb)):
-            poses, _ = rps(w.audio, given, m, torch.randn(n, x.shape[1], cr["config"].rps.noise_dim))
+            poses, _ = rps(w.audio, given, m, torch.randn(n, x.shape[1], cfg_r.rps.noise_dim))
             speed, leg_speed = speeds(poses)
             out[name] = {"jointSpeed": speed / truth, "legs": leg_speed / truth_legs}
         gt_change, bps_change = beat_change(beat_targets(w), mask), beat_change(beat_poses, mask)
@@ -104,8 +123,7 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
         speed_ratio = (disp[:, 1:, [0, 2]].norm(dim=-1).mean() / w.root_disp[:, 1:, [0, 2]].norm(dim=-1).mean()).item()
         travel_ratio = (disp[:, 1:, [0, 2]].sum(1).norm(dim=-1).mean()
                         / w.root_disp[:, 1:, [0, 2]].sum(1).norm(dim=-1).mean()).item()
-    return {"runs": {"bps": bps_run, "rps": rps_run, "traj": traj_run}, "windows": n,
-            "bpsBeatChange": {"truthM": gt_change, "bpsM": bps_change, "ratio": bps_change / gt_change},
+    return {"truthMps": truth * 10, "bpsBeatChange": {"truthM": gt_change, "bpsM": bps_change, "ratio": bps_change / gt_change},
             **out, "trajFromTruePoses": {"rootSpeed": speed_ratio, "travel": travel_ratio}}
 
 
@@ -148,6 +166,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--runs-dir", type=Path, default=Path.home() / ".cache/danceanyway/runs")
     p.add_argument("--run", default=None, help="training run of all three stages (default: the models' own)")
     p.add_argument("--rps-run", default=None)
+    p.add_argument("--bps-run", default=None)
     p.add_argument("--out", type=Path, default=None)
     args = p.parse_args(argv)
     report: dict = {"models": str(args.models), "split": args.split}
@@ -155,7 +174,7 @@ def main(argv: list[str] | None = None) -> None:
     report["songs"] = song_report(model, open_dataset(args.data).load_split(args.split))
     run = args.run or model.spec.get("training", {}).get("config")  # train_all.sh: RUN defaults to CONFIG
     if run and (args.runs_dir / run / "bps" / "ckpt.pt").is_file():
-        report["checkpoints"] = checkpoint_report(args.runs_dir, run, args.rps_run or run, run, args.data)
+        report["checkpoints"] = checkpoint_report(args.runs_dir, args.bps_run or run, args.rps_run or run, run, args.data)
     else:
         report["checkpoints"] = None  # no training runs on this machine: run scripts/train_all.sh first
     text = json.dumps(report, indent=1)

@@ -56,6 +56,7 @@ class Dataset:
     train: Windows
     val: Windows
     train_genres: np.ndarray | None = None  # (N,) str, each train window's genre (splits.json), if known
+    val_genres: np.ndarray | None = None
 
 
 def window_genres(build: Path, arrays: dict[str, np.ndarray]) -> np.ndarray | None:
@@ -105,7 +106,7 @@ def load_dataset(root: str | Path | None) -> Dataset:
     return Dataset(
         root=build, skeleton=Skeleton.from_json(build / "skeleton.json"), audio_mean=mean, audio_std=std,
         disp_std=disp_std, train=Windows.from_arrays(train_arrays), val=Windows.from_arrays(val_arrays),
-        train_genres=window_genres(build, train_arrays),
+        train_genres=window_genres(build, train_arrays), val_genres=window_genres(build, val_arrays),
     )
 
 
