@@ -83,6 +83,15 @@ def beats_in_window(frames: list[int], start: int, T: int, K: int) -> list[int]:
     return inside[::stride]
 
 
+def key_frames(beats: list[int], subdivision: int) -> list[int]:
+    keys: list[int] = []
+    for i, b in enumerate(beats):
+        if subdivision == 2 and i > 0 and b - beats[i - 1] >= 2:
+            keys.append((beats[i - 1] + b) // 2)
+        keys.append(b)
+    return keys
+
+
 def normalize(poses: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(poses.astype(np.float64), axis=-1, keepdims=True)
     ok = (n > 1e-8) & np.isfinite(n)
@@ -214,7 +223,8 @@ class ReferenceEngine:
             audio = np.tile(silence, (T, 1)).astype(np.float32)
             rows = motion[start:min(start + T, total)]
             audio[: len(rows)] = rows
-            beats = beats_in_window(frames, start, T, K)
+            sub = int(s.get("keySubdivision", 1))
+            beats = key_frames(beats_in_window(frames, start, T, -(-K // sub)), sub)
             bf = np.zeros((1, K), np.int64)
             bm = np.zeros((1, K), np.float32)
             sbm = np.zeros((1, K), np.float32)

@@ -308,3 +308,24 @@ def test_genre_balance_draws_each_genre_equally_often_and_resumes_exactly(datase
     plain = loop.train_stage("bps", tiny(), data, "gb-c", tmp_path, max_steps=6, progress_bar=False)
     c = loop.load_checkpoint(plain)
     assert any(not torch.allclose(v.float(), c["models"]["bps"][k].float()) for k, v in a["models"]["bps"].items())
+
+
+def test_key_frames_half_way_between_beats_for_bps_and_rps(dataset_root: Path) -> None:
+    from danceanyway.train.data import with_key_frames
+
+    data = load_dataset(dataset_root)
+    keyed = with_key_frames(data, 2, 40)
+    assert keyed.train.beat_frames.shape == (32, 40) and data.train.beat_frames.shape == (32, 20)
+    for i in range(len(data.train)):
+        beats = data.train.beat_frames[i, :data.train.beat_count[i]].tolist()
+        keys = keyed.train.beat_frames[i, :keyed.train.beat_count[i]].tolist()
+        assert set(beats) <= set(keys) and keys == sorted(keys)
+        mids = [(a + b) // 2 for a, b in zip(beats, beats[1:]) if b - a >= 2]
+        assert sorted(beats + mids) == keys
+    # RPS is given a pose at every key frame (sparse_poses reads the keyed beat frames).
+    _, m_beats = sparse_poses(data.train.take([0], torch.device("cpu")), 20, True)
+    _, m_keys = sparse_poses(keyed.train.take([0], torch.device("cpu")), 20, True)
+    assert m_keys.sum() > m_beats.sum()
+    assert with_key_frames(data, 1, 20) is data
+    with pytest.raises(ValueError, match="max_beats"):
+        with_key_frames(data, 2, 20)

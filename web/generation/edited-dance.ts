@@ -80,7 +80,7 @@ export class EditableDance {
     this.windowCount = windowCount(runner.totalFrames, g);
     const editable = new Set<number>();
     for (let k = 0; k < this.windowCount; k++) {
-      for (const f of runner.beats(k)) {
+      for (const f of runner.musicBeats(k)) {
         const frame = k * g.hopFrames + f;
         if (f >= g.seedFrames && frame < runner.totalFrames && ownerWindow(frame, g) === k) editable.add(frame);
       }

@@ -58,6 +58,11 @@ export interface GenerationSpec {
   readonly footShape?: FootShapeSpec;
   /** Run the networks at a reference tempo and play the motion at the song's (tempo-warp.ts); absent: no warp. */
   readonly tempoWarp?: TempoWarpSpec;
+  /**
+   * Key poses per beat interval (window.ts keyFrames): 1 = at the beats (the paper's), 2 =
+   * at the beats and half-way between each two. Absent: 1.
+   */
+  readonly keySubdivision?: 1 | 2;
 }
 
 /** Raised for any spec, seed bank or model file that does not match the contract. */
@@ -330,6 +335,7 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
     training: r.raw('training'),
     ...(r.raw('footShape') === undefined ? {} : { footShape: readFootShape(r.object('footShape')) }),
     ...(r.raw('tempoWarp') === undefined ? {} : { tempoWarp: readTempoWarp(r.object('tempoWarp')) }),
+    ...(r.raw('keySubdivision') === undefined ? {} : { keySubdivision: readKeySubdivision(r) }),
   };
   // Windows tile the song only if each new window adds exactly its non-seed frames.
   if (spec.hopFrames !== spec.windowFrames - spec.seedFrames) {
@@ -341,6 +347,12 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
     checkTensorList(file, `models.${name}.outputs`, io[name].outputs, models[name].outputs);
   }
   return spec;
+}
+
+function readKeySubdivision(r: FieldReader): 1 | 2 {
+  const v = r.number('keySubdivision', { integer: true, min: 1 });
+  if (v > 2) r.fail('keySubdivision', '1 (key poses at the beats) or 2 (and half-way between them)', v);
+  return v as 1 | 2;
 }
 
 /** Lowercase hex SHA-256 of some bytes (Web Crypto: browsers, workers and Node ≥ 20). */

@@ -12,7 +12,7 @@ import type { ForwardKinematics } from '../motion/fk.ts';
 import { footBones, shapeFeet, type FootBones } from '../motion/foot-shape.ts';
 import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
 import { GaussianNoise, type NoiseSnapshot } from './prng.ts';
-import { beatsInWindow, fillBeatTokens, fillRepletionInput, fillWindowAudio, normalizeBones, type WindowGeometry } from './window.ts';
+import { beatCapOf, beatsInWindow, fillBeatTokens, keyFrames, fillRepletionInput, fillWindowAudio, normalizeBones, type WindowGeometry } from './window.ts';
 
 /** What a window produced: the poses it kept and the frames the dance shows. */
 export interface WindowState {
@@ -114,9 +114,11 @@ export class WindowPipeline {
     if (audio.length !== this.audio.length) throw new Error(`window audio must be ${this.spec.windowFrames} × ${this.D} values, got ${audio.length}`);
     this.audio.set(audio);
     const t0 = performance.now();
-    const beatPoses = await this.bps(beats, start.seedPoses, noise.bps);
+    const sub = this.spec.keySubdivision ?? 1;
+    const keys = sub === 1 ? beats : keyFrames(beats.slice(0, beatCapOf(this.spec.maxBeats, sub)), sub);
+    const beatPoses = await this.bps(keys, start.seedPoses, noise.bps);
     const kept = this.spec.windowFrames - (first ? 0 : this.spec.seedFrames);
-    return this.complete(t0, beats, beatPoses, start, noise.rps, first, kept);
+    return this.complete(t0, keys, beatPoses, start, noise.rps, first, kept);
   }
 
   /** BPS on the window audio in `this.audio`: normalized beat poses (K × bones × 3), a fresh array. */
@@ -254,9 +256,18 @@ export class WindowRunner extends WindowPipeline {
     this.totalFrames = features.motion.length / this.D;
   }
 
-  /** Beat frames inside window k (0..T−1), the BPS tokens in order. */
+  /**
+   * Key frames of window k (0..T−1), the BPS tokens in order: its beats, and with the
+   * spec's keySubdivision 2 the frames half-way between them (window.ts keyFrames).
+   */
   beats(k: number): number[] {
-    return beatsInWindow(this.beatFrames, k * this.g.hopFrames, this.g);
+    return keyFrames(this.musicBeats(k), this.spec.keySubdivision ?? 1);
+  }
+
+  /** The music's beat frames inside window k (0..T−1): the key frames a person can edit. */
+  musicBeats(k: number): number[] {
+    const sub = this.spec.keySubdivision ?? 1;
+    return beatsInWindow(this.beatFrames, k * this.g.hopFrames, { ...this.g, maxBeats: beatCapOf(this.g.maxBeats, sub) });
   }
 
   /** Draws window k's noise (BPS's, then RPS's) from the dance's stream position `at`. */

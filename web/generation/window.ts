@@ -53,6 +53,26 @@ export function beatsInWindow(beatFrames: Int32Array, start: number, g: WindowGe
 }
 
 /**
+ * The frames the networks put key poses at, from a window's beats (sorted): the beats
+ * themselves, and with `subdivision` 2 also ⌊(a + b) / 2⌋ between each two beats a, b that
+ * have a frame between them. Python: eval/generate.py `key_frames`.
+ */
+export function keyFrames(beats: readonly number[], subdivision: 1 | 2): number[] {
+  if (subdivision === 1) return beats.slice();
+  const keys: number[] = [];
+  beats.forEach((b, i) => {
+    if (i > 0 && b - beats[i - 1] >= 2) keys.push(Math.floor((beats[i - 1] + b) / 2));
+    keys.push(b);
+  });
+  return keys;
+}
+
+/** Beats a window may hold so that its key frames fit the BPS tokens: ⌈maxBeats / subdivision⌉. */
+export function beatCapOf(maxBeats: number, subdivision: 1 | 2): number {
+  return Math.ceil(maxBeats / subdivision);
+}
+
+/**
  * Copies song features rows [start, start + T) into `out` (T × D); rows past the song's
  * end get `silenceRow` (D), so the last window is padded with silence.
  */

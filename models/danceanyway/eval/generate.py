@@ -133,6 +133,41 @@ def beats_in_window(beat_frames: np.ndarray, start: int, window: int, max_beats:
     return inside[:: -(-len(inside) // max_beats)]
 
 
+def key_frames(beats: np.ndarray, subdivision: int) -> np.ndarray:
+    """A window's key-pose frames from its sorted beats (window.ts keyFrames): the beats, and
+    with subdivision 2 also ⌊(a + b) / 2⌋ between each two beats a, b with a frame between."""
+    beats = np.asarray(beats, dtype=np.int64)
+    if subdivision == 1 or len(beats) < 2:
+        return beats
+    if subdivision != 2:
+        raise ValueError(f"keySubdivision {subdivision}: should be 1 or 2")
+    gaps = np.diff(beats)
+    mids = ((beats[:-1] + beats[1:]) // 2)[gaps >= 2]
+    return np.sort(np.concatenate([beats, mids]))
+
+
+def key_frame_rows(beat_frames: np.ndarray, beat_count: np.ndarray, subdivision: int,
+                   max_keys: int) -> tuple[np.ndarray, np.ndarray]:
+    """Training windows' (N, K₀) beat frames and counts → (N, max_keys) key frames and counts
+    (key_frames of each row's real beats, zero-padded). A row whose keys would not fit raises."""
+    n = len(beat_frames)
+    frames = np.zeros((n, max_keys), np.int64)
+    counts = np.zeros(n, np.int64)
+    for i in range(n):
+        keys = key_frames(beat_frames[i, :int(beat_count[i])], subdivision)
+        if len(keys) > max_keys:
+            raise ValueError(f"window {i}: {len(keys)} key frames do not fit {max_keys} BPS tokens "
+                             f"(bps.max_beats should be at least 2 · beats − 1)")
+        frames[i, :len(keys)] = keys
+        counts[i] = len(keys)
+    return frames, counts
+
+
+def window_keys(beat_frames: np.ndarray, start: int, window: int, max_beats: int, subdivision: int) -> np.ndarray:
+    """The key frames of the window at `start`: its beats (at most ⌈max_beats / subdivision⌉), subdivided."""
+    return key_frames(beats_in_window(beat_frames, start, window, -(-max_beats // subdivision)), subdivision)
+
+
 def load_seed_bank(path: Path, seed_frames: int) -> np.ndarray:
     """seeds.json → (S, seed_frames, 22, 3) unit bones.
 
@@ -179,6 +214,7 @@ class DanceModel:
         self.seed_frames = int(self.spec["seedFrames"])
         self.hop = int(self.spec["hopFrames"])
         self.max_beats = int(self.spec["maxBeats"])
+        self.key_subdivision = int(self.spec.get("keySubdivision", 1))
         self.noise_dims = {"bps": int(self.spec["noise"]["bps"]), "rps": int(self.spec["noise"]["rps"])}
         self.spec_bone_lengths_m = np.asarray(self.spec["boneLengths"], dtype=np.float64)
         self.bone_lengths_m = self.spec_bone_lengths_m if bone_lengths_m is None else np.asarray(bone_lengths_m)
@@ -260,7 +296,7 @@ class DanceModel:
         starts = [k * hop for k in range(windows)]
         for k, start in enumerate(starts):
             seed = self.seed_bank[seed_index] if k == 0 else poses[start : start + s]
-            out_poses, disp = self.run_window(song[start : start + w], beats_in_window(beats, start, w, self.max_beats),
+            out_poses, disp = self.run_window(song[start : start + w], window_keys(beats, start, w, self.max_beats, self.key_subdivision),
                                               seed, noise, cfg)
             first = 0 if k == 0 else s
             poses[start + first : start + w] = out_poses[first:]

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..data.skeleton import ROOT_JOINT
 from .features import world_positions
-from .generate import DanceModel, GenerationConfig, beats_in_window
+from .generate import DanceModel, GenerationConfig, window_keys
 from .noise import GaussianNoise
 from .sequences import open_dataset
 
@@ -141,7 +141,7 @@ def song_report(model: DanceModel, sequences: list, noise_seed: int = 0) -> dict
         rows = {"truth": [], "seeded": [], "free": []}
         for start in range(0, frames - model.window + 1, model.hop):
             out, _ = model.run_window(sq.audio[start:start + model.window],
-                                      beats_in_window(beats, start, model.window, model.max_beats),
+                                      window_keys(beats, start, model.window, model.max_beats, model.key_subdivision),
                                       sq.poses[start:start + s].astype(np.float32), noise, GenerationConfig())
             rows["seeded"].append(joint_speed(world_positions(out, zero, model.bone_lengths_m))[s:].mean())
             rows["truth"].append(truth[start + s:start + model.window - 1].mean())

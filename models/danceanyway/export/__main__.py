@@ -56,7 +56,9 @@ def main(argv: list[str] | None = None) -> None:
     feet = foot_shape(data_root, nets.skeleton) if args.foot_shape else None
     warp = (TW.TempoWarpSpec(reference_bpm=args.tempo_warp_bpm, exponent=args.tempo_warp_exponent).to_spec()
             if args.tempo_warp else None)
-    spec = export_set(nets, args.out, seeds, source, fixture_window(data_root), feet, warp)
+    bps_cfg = nets.bps.cfg
+    fixture = fixture_window(data_root, int(getattr(bps_cfg, "key_subdivision", 1)), bps_cfg.max_beats)
+    spec = export_set(nets, args.out, seeds, source, fixture, feet, warp)
     total = sum(m["bytes"] for m in spec["models"].values())
     for name, m in spec["models"].items():
         print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")

@@ -78,6 +78,7 @@ def build_spec(
         "createdAt": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "fps": 10, "windowFrames": c.window_frames, "seedFrames": c.seed_frames, "hopFrames": HOP_FRAMES,
         "maxBeats": c.max_beats,
+        **({"keySubdivision": int(c.key_subdivision)} if getattr(c, "key_subdivision", 1) != 1 else {}),
         **{k: v for k, v in skeleton.to_dict().items() if k != "names"},
         "joints": list(skeleton.names),
         "feature": {"sampleRateHz": 22050, "hop": 512, "frameSize": 2048, "layout": FEATURE_LAYOUT,

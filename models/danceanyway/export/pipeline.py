@@ -26,6 +26,7 @@ from danceanyway.train.stages import set_audio_stats
 from danceanyway.train.synthetic import synthetic_windows
 
 from danceanyway.eval import foot_shape as FS
+from danceanyway.eval.generate import key_frame_rows
 from danceanyway.eval.sequences import open_dataset
 
 from . import artifacts as A
@@ -67,6 +68,10 @@ def load_trained(runs: Path, run_name: str, rps_run: str | None = None, allow_un
             raise ValueError(f"export: {path} is not finished (epoch {ckpts[stage]['progress'].epoch}); resume training")
     skeleton = Skeleton.from_dict(ckpts["bps"]["skeleton"])
     cfg: TrainConfig = ckpts["rps"]["config"]
+    keys = {s: int(getattr(ckpts[s]["config"].bps, "key_subdivision", 1)) for s in ("bps", "rps")}
+    if keys["bps"] != keys["rps"]:
+        raise ValueError(f"export: BPS (run {from_run['bps']}) puts key poses {keys['bps']} per beat, RPS (run "
+                         f"{from_run['rps']}) was trained with {keys['rps']} (bps.key_subdivision): train both alike")
     nets = {"bps": BeatPoseSynthesis(skeleton, ckpts["bps"]["config"].bps),
             "rps": RepletionGenerator(skeleton, cfg.rps),
             "traj": TrajectoryPredictor(skeleton, ckpts["traj"]["config"].traj)}
@@ -145,17 +150,19 @@ def root_height_above_floor(poses: np.ndarray, root_disp: np.ndarray, lengths: n
     return float(-joints[:, feet, 1].min())
 
 
-def fixture_window(data_root: Path | None) -> A.FixtureWindow:
+def fixture_window(data_root: Path | None, subdivision: int = 1, max_keys: int = 20) -> A.FixtureWindow:
+    """One val window (or a synthetic one) with its key frames for BPS's `max_keys` tokens."""
+    w = None
     if data_root is not None:
         val = load_windows(data_root, "val")
         if len(val["poses"]):
             i = len(val["poses"]) // 2
-            arrays = {k: val[k][i:i + 1] for k in ("audio", "poses", "beat_frames")}
-            count = int(val["beat_count"][i])
-            return A.FixtureWindow(*(torch.from_numpy(arrays[k]) for k in ("audio", "poses", "beat_frames")), count)
-    w = synthetic_windows(1, np.random.default_rng(1))
-    return A.FixtureWindow(torch.from_numpy(w["audio"]), torch.from_numpy(w["poses"]),
-                           torch.from_numpy(w["beat_frames"]), int(w["beat_count"][0]))
+            w = {k: val[k][i:i + 1] for k in ("audio", "poses", "beat_frames", "beat_count")}
+    if w is None:
+        w = synthetic_windows(1, np.random.default_rng(1))
+    frames, counts = key_frame_rows(w["beat_frames"], w["beat_count"], subdivision, max_keys)
+    return A.FixtureWindow(torch.from_numpy(w["audio"]), torch.from_numpy(w["poses"]), torch.from_numpy(frames),
+                           int(counts[0]))
 
 
 def foot_shape(data_root: Path | None, skeleton: Skeleton) -> dict | None:

@@ -43,6 +43,11 @@ class BpsConfig:
     transformer: TransformerConfig = field(default_factory=lambda: TransformerConfig(width=64, heads=4, blocks=6))
     residual_seed: bool = False
     canonical_heading: bool = False
+    # Key poses per beat interval (our addition): 1 = at the beats (the paper's); 2 = also
+    # half-way between each two beats (eval/generate.py key_frames), so RPS fills shorter
+    # gaps. Plain interpolation of the true key poses keeps 0.63× the cha-cha's joint speed
+    # with keys at the beats and 0.85× with half beats too (val). Needs max_beats ≥ 2·20 − 1.
+    key_subdivision: int = 1
 
 
 class BeatPoseSynthesis(nn.Module):

@@ -1,6 +1,7 @@
 """The training windows as tensors, and the per-stage batches built from them."""
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -108,6 +109,20 @@ def load_dataset(root: str | Path | None) -> Dataset:
         disp_std=disp_std, train=Windows.from_arrays(train_arrays), val=Windows.from_arrays(val_arrays),
         train_genres=window_genres(build, train_arrays), val_genres=window_genres(build, val_arrays),
     )
+
+
+def with_key_frames(data: Dataset, subdivision: int, max_keys: int) -> Dataset:
+    """The dataset with each window's beats replaced by its key frames (bps.key_subdivision;
+    eval/generate.py key_frames, as the engine does): BPS is trained at, and RPS given, every key."""
+    if subdivision == 1 and data.train.beat_frames.shape[1] == max_keys:
+        return data
+    from danceanyway.eval.generate import key_frame_rows
+
+    def keyed(w: Windows) -> Windows:
+        frames, counts = key_frame_rows(w.beat_frames.numpy(), w.beat_count.numpy(), subdivision, max_keys)
+        return dataclasses.replace(w, beat_frames=torch.from_numpy(frames), beat_count=torch.from_numpy(counts))
+
+    return dataclasses.replace(data, train=keyed(data.train), val=keyed(data.val))
 
 
 def beat_mask(w: Windows) -> torch.Tensor:

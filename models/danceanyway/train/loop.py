@@ -27,7 +27,7 @@ from torch.utils.data import DistributedSampler
 from tqdm import tqdm
 
 from .configs import TrainConfig
-from .data import Dataset, sampling_weights
+from .data import Dataset, sampling_weights, with_key_frames
 from .stages import STAGE_TYPES, Stage
 
 DEFAULT_RUNS = Path("~/.cache/danceanyway/runs").expanduser()
@@ -225,6 +225,7 @@ def _train_stage(
         cfg = resumed["config"]  # the run's own config wins; only the epoch counts may grow
         cfg.optim(stage_name).epochs = max(epochs, cfg.optim(stage_name).epochs)
         cfg.loss.adv_off_epochs = max(adv_off, getattr(cfg.loss, "adv_off_epochs", 0))
+    data = with_key_frames(data, int(getattr(cfg.bps, "key_subdivision", 1)), cfg.bps.max_beats)
     stage = STAGE_TYPES[stage_name](cfg, data)
     progress = Progress()
     if resumed is not None:

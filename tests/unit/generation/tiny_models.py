@@ -6,6 +6,7 @@ The three graphs are a few ONNX ops each, so tests can reason about them:
   pose moved by the noise and the first audio features;
 - traj: 0.01 × the mean bone vector of each frame.
 Every output is normalized. Usage: tiny_models.py OUT_DIR [--noise-bps N] [--noise-rps N]
+[--key-subdivision 2] (key poses half-way between beats too: 40 BPS tokens, spec keySubdivision 2)
 """
 from __future__ import annotations
 
@@ -67,7 +68,7 @@ def model(nodes, inputs, outputs, name) -> onnx.ModelProto:
     return m
 
 
-def bps(nb: int) -> onnx.ModelProto:
+def bps(nb: int, K: int = K) -> onnx.ModelProto:
     n: list = [const("i19", np.array(S - 1, np.int64)), helper.make_node("Gather", ["seed_poses", "i19"], ["last"], axis=1)]
     unsq(n, "last", "last4", [1])  # (B,1,22,3)
     n += [helper.make_node("ReduceMean", ["audio"], ["lvl"], axes=[1, 2], keepdims=1)]
@@ -127,11 +128,13 @@ def main() -> None:
     ap.add_argument("out")
     ap.add_argument("--noise-bps", type=int, default=4)
     ap.add_argument("--noise-rps", type=int, default=4)
+    ap.add_argument("--key-subdivision", type=int, default=1, choices=(1, 2))
     args = ap.parse_args()
+    keys = K * args.key_subdivision
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     models = {}
-    for name, m in (("bps", bps(args.noise_bps)), ("rps", rps(args.noise_rps)), ("traj", traj())):
+    for name, m in (("bps", bps(args.noise_bps, keys)), ("rps", rps(args.noise_rps)), ("traj", traj())):
         data = m.SerializeToString()
         (out / f"{name}.onnx").write_bytes(data)
         inputs, outputs = io(m)
@@ -142,13 +145,14 @@ def main() -> None:
               {"name": "mfcc_delta2", "offset": 40, "size": 20}, {"name": "chroma_cens", "offset": 60, "size": 12},
               {"name": "onset_strength", "offset": 72, "size": 1}]
     spec = {"version": "tiny-test", "createdAt": "2026-01-01T00:00:00Z", "fps": 10, "windowFrames": T,
-            "seedFrames": S, "hopFrames": T - S, "maxBeats": K, "joints": NAMES, "parents": PARENTS,
+            "seedFrames": S, "hopFrames": T - S, "maxBeats": keys, "joints": NAMES, "parents": PARENTS,
             "boneChildren": children, "boneLengths": [0.1 + 0.01 * b for b in range(BONES)],
             "leftRight": [[12, 3], [13, 4]],
             "feature": {"sampleRateHz": 22050, "hop": 512, "frameSize": 2048, "layout": layout,
                         "mean": [0.0] * D, "std": [1.0] * D},
             "noise": {"bps": args.noise_bps, "rps": args.noise_rps}, "models": models,
-            "training": {"data": "none (test graphs)", "config": "tiny", "epochs": 0, "date": "2026-01-01"}}
+            "training": {"data": "none (test graphs)", "config": "tiny", "epochs": 0, "date": "2026-01-01"},
+            **({"keySubdivision": args.key_subdivision} if args.key_subdivision != 1 else {})}
     (out / "spec.json").write_text(json.dumps(spec, indent=1))
     rng = np.random.default_rng(7)
     seeds = []
