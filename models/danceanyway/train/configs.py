@@ -8,6 +8,8 @@
          tempo-augmented build (an experiment, not shipped: see its docstring).
 - cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
          and BPS's beat-to-beat change matched to the data's.
+- cpu-lively-dar: cpu-lively with RPS's mode-seeking and speed-profile terms and an
+         augmented discriminator with R1 at 5× the weight; the shipped set.
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -231,6 +233,21 @@ def cpu_lively() -> TrainConfig:
     )
 
 
+def cpu_lively_dar() -> TrainConfig:
+    """`cpu-lively` with RPS trained against a discriminator that helps (MODEL_CARD.md
+    "Livelier motion", run `cpu-lively-dar`): through the better of 2 noise draws with the
+    mode-seeking hinge (0.2; the shipped RPS before it ignored its noise), the per-2-frame
+    speed profile (0.2) beside the per-second moments, and the discriminator's windows
+    augmented (mirror, turn, 8-frame cut; DiffAugment) with R1 (γ 1) and 5× its weight
+    (λ_adv 0.05). BPS and the trajectory network are cpu-lively's."""
+    base = cpu_lively()
+    return base.replace(
+        name="cpu-lively-dar",
+        loss=dataclasses.replace(base.loss, rps_draws=2, rps_diversity_weight=0.2, speed_profile_weight=0.2,
+                                 disc_augment=True, disc_r1_weight=1.0, adv_weight=0.05),
+    )
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -253,7 +270,8 @@ def tiny() -> TrainConfig:
     )
 
 
-PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "tiny": tiny}
+PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "cpu-lively-dar": cpu_lively_dar,
+           "tiny": tiny}
 
 
 def preset(name: str) -> TrainConfig:
