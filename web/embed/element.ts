@@ -394,9 +394,3 @@ export interface DanceAnywayElement {
   ): void;
   removeEventListener(type: string, listener: EventListenerOrEventListenerObject, options?: boolean | EventListenerOptions): void;
 }
-
-declare global {
-  interface HTMLElementTagNameMap {
-    'dance-anyway': DanceAnywayElement;
-  }
-}

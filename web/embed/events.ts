@@ -1,6 +1,7 @@
 // What <dance-anyway> reports: the details of its events and its loading state. Apart
 // from the element so that pages and the npm package's declarations can name them.
 import type { WidgetStage } from './dance-loader.ts';
+import type { DanceAnywayElement } from './element.ts';
 
 export interface DanceProgressDetail {
   readonly stage: WidgetStage;
@@ -24,4 +25,10 @@ export interface DanceAnywayEventMap extends Omit<HTMLElementEventMap, 'progress
   ready: CustomEvent<DanceReadyDetail>;
   error: CustomEvent<DanceErrorDetail>;
   ended: CustomEvent<null>;
+}
+
+declare global {
+  interface HTMLElementTagNameMap {
+    'dance-anyway': DanceAnywayElement;
+  }
 }

@@ -4,8 +4,8 @@
 // decoded → analysed) and the page's static elements (index.html, song-panel.ts).
 import type { DanceMotion } from '../motion/types.ts';
 import { AlertRegion, describeError, isAbortError } from './alert.ts';
+import { wireAppControls } from './app-controls.ts';
 import { BeatEditor } from './beat-editor.ts';
-import { installPageDrop } from './drop.ts';
 import { byId } from './elements.ts';
 import { ExportPanel, type MotionWriters } from './export-panel.ts';
 import { formatClock } from './format.ts';
@@ -13,7 +13,6 @@ import { ProgressCard } from './progress-card.ts';
 import { SongPanel } from './song-panel.ts';
 import { decodeAndAnalyse, type SongSource } from './song-pipeline.ts';
 import type { DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
-import { installShortcuts } from './shortcuts.ts';
 import { startEngine } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
 import { Timeline } from './timeline.ts';
@@ -64,8 +63,6 @@ export class App {
   private readonly copyLinkButton = byId('copy-link', HTMLButtonElement);
   private readonly seedOutput = byId('seed-value', HTMLOutputElement);
   private readonly emptyState = byId('empty-state', HTMLDivElement);
-  private readonly songInput = byId('song-input', HTMLInputElement);
-  private readonly helpDialog = byId('help-dialog', HTMLDialogElement);
   private song: SongState | null = null;
   private readonly transport = new Transport(this.playButton, {
     buffer: () => this.song?.buffer ?? null,
@@ -354,38 +351,18 @@ export class App {
   };
 
   private wireControls(): void {
-    const on = <K extends keyof HTMLElementEventMap>(el: HTMLElement, type: K, fn: (e: HTMLElementEventMap[K]) => void): void => {
-      el.addEventListener(type, fn);
-    };
-    on(byId('pick-song', HTMLButtonElement), 'click', () => this.songInput.click());
-    on(byId('change-song', HTMLButtonElement), 'click', () => this.songInput.click());
-    on(byId('demo-song', HTMLButtonElement), 'click', () => void this.loadSong({ kind: 'demo' }));
-    on(byId('cancel-button', HTMLButtonElement), 'click', () => this.cancel());
-    on(this.songInput, 'change', () => {
-      const file = this.songInput.files?.[0];
-      this.songInput.value = '';
-      if (file) void this.loadSong({ kind: 'file', file });
-    });
-    on(this.playButton, 'click', () => void this.togglePlay());
-    on(this.newDanceButton, 'click', () => void this.newDance());
-    on(this.copyLinkButton, 'click', () => void this.copyLink());
-    on(byId('help-button', HTMLButtonElement), 'click', () => this.helpDialog.showModal());
-    on(byId('help-close', HTMLButtonElement), 'click', () => this.helpDialog.close());
-    this.cleanups.push(
-      installPageDrop(window, byId('drop-overlay', HTMLDivElement), {
-        onSong: (file) => void this.loadSong({ kind: 'file', file }),
-        onRig: (file) => void this.view.loadRig(file),
-      }),
-      installShortcuts(window, {
-        togglePlay: () => void this.togglePlay(),
-        seekBy: (d) => this.seek(this.timeSeconds + d),
-        seekTo: (where) => this.seek(where === 'start' ? 0 : (this.song?.buffer?.duration ?? 0)),
-        newDance: () => { if (!this.newDanceButton.disabled) void this.newDance(); },
-        toggleCamera: () => this.view.toggleCamera(),
-        openHelp: () => this.helpDialog.showModal(),
-        cancel: () => this.cancel(),
-      }),
-    );
+    this.cleanups.push(...wireAppControls({
+      loadFile: (file) => void this.loadSong({ kind: 'file', file }),
+      loadDemo: () => void this.loadSong({ kind: 'demo' }),
+      loadRig: (file) => void this.view.loadRig(file),
+      cancel: () => this.cancel(),
+      togglePlay: () => void this.togglePlay(),
+      newDance: () => { if (!this.newDanceButton.disabled) void this.newDance(); },
+      copyLink: () => void this.copyLink(),
+      seekBy: (d) => this.seek(this.timeSeconds + d),
+      seekTo: (where) => this.seek(where === 'start' ? 0 : (this.song?.buffer?.duration ?? 0)),
+      toggleCamera: () => this.view.toggleCamera(),
+    }));
     this.services.stage.setChangeListener(() => { this.needsRender = true; });
   }
 
