@@ -2,14 +2,14 @@
 
 - paper: the paper's optimizer settings and epochs, wider networks; for a GPU.
 - cpu:   narrower networks and fewer epochs, sized from measured step times to train
-         all three networks in about 2.5 hours on a 2-core machine (MODEL_CARD.md); the
-         shipped set.
+         all three networks in about 2.5 hours on a 2-core machine (MODEL_CARD.md).
 - cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
          tempo-augmented build (an experiment, not shipped: see its docstring).
 - cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
-         and BPS's beat-to-beat change matched to the data's.
+         and BPS's beat-to-beat change matched to the data's; the shipped set.
 - cpu-lively-dar: cpu-lively with RPS's mode-seeking and speed-profile terms and an
-         augmented discriminator with R1 at 5× the weight; the shipped set.
+         augmented discriminator with R1 at 5× the weight (a candidate: beat edits
+         land less; MODEL_CARD.md "A discriminator that helps").
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -236,7 +236,7 @@ def cpu_lively() -> TrainConfig:
 def cpu_lively_dar() -> TrainConfig:
     """`cpu-lively` with RPS trained against a discriminator that helps (MODEL_CARD.md
     "Livelier motion", run `cpu-lively-dar`): through the better of 2 noise draws with the
-    mode-seeking hinge (0.2; the shipped RPS before it ignored its noise), the per-2-frame
+    mode-seeking hinge (0.2; cpu-lively's RPS ignores its noise), the per-2-frame
     speed profile (0.2) beside the per-second moments, and the discriminator's windows
     augmented (mirror, turn, 8-frame cut; DiffAugment) with R1 (γ 1) and 5× its weight
     (λ_adv 0.05). BPS and the trajectory network are cpu-lively's."""
