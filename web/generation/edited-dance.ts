@@ -274,6 +274,7 @@ export class EditableDance {
       const { state } = await this.runner.run(k, start, this.runner.noiseAt(this.noise[k]), {
         holdTail: hold ? this.base[k] : undefined,
         ownBeatPoses: await this.ownBeatPoses(k, start.seedPoses),
+        pinFrames: mine.map((e) => e.beatFrame - k * g.hopFrames),
         editBeats: mine.length === 0 ? undefined : async (beatPoses, beats, start) => {
           const own = beatPoses.slice();
           for (const e of mine) {

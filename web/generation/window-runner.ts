@@ -12,7 +12,7 @@ import type { ForwardKinematics } from '../motion/fk.ts';
 import { footBones, shapeFeet, type FootBones } from '../motion/foot-shape.ts';
 import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
 import { GaussianNoise, type NoiseSnapshot } from './prng.ts';
-import { beatCapOf, beatsInWindow, fillBeatTokens, keyFrames, fillRepletionInput, fillWindowAudio, normalizeBones, type WindowGeometry } from './window.ts';
+import { beatCapOf, beatsInWindow, fillBeatTokens, keyFrames, fillRepletionInput, fillWindowAudio, normalizeBones, pinKeyPoses, type WindowGeometry } from './window.ts';
 
 /** What a window produced: the poses it kept and the frames the dance shows. */
 export interface WindowState {
@@ -55,6 +55,13 @@ export interface RunOptions {
    * used instead of running BPS again (it gives the same poses for the same inputs).
    */
   readonly ownBeatPoses?: Float32Array;
+  /**
+   * Key frames (0..T−1, at or after the seed) whose given pose the window must pass through
+   * exactly: a person's edited beats. RPS is free to stray from its key poses (the shipped
+   * one stays 0.06–0.08 m off them); at these frames its output is bent onto the key pose
+   * (window.ts `pinKeyPoses`) before the trajectory runs.
+   */
+  readonly pinFrames?: readonly number[];
 }
 
 const smoothstep = (x: number): number => x * x * (3 - 2 * x);
@@ -147,6 +154,7 @@ export class WindowPipeline {
   protected async complete(
     t0: number, beats: readonly number[], beatPoses: Float32Array, start: WindowStart, rpsNoise: Float32Array,
     first: boolean, kept: number, hold?: WindowState, ownBeatPoses: Float32Array = beatPoses,
+    pinFrames: readonly number[] = [],
   ): Promise<{ state: WindowState; timings: WindowTimings }> {
     const s = this.spec;
     const T = s.windowFrames;
@@ -167,6 +175,9 @@ export class WindowPipeline {
     });
     this.fallback.set(start.seedPoses.subarray((Ts - 1) * P));
     normalizeBones(poses, this.fallback);
+    // The first window keeps its seed frames (RPS's own output there): a pin may bend them;
+    // later windows bend only their own frames, never the held tail.
+    if (pinFrames.length > 0) pinKeyPoses(poses, beats, beatPoses, pinFrames, this.boneCount, first ? 0 : Ts, hold ? holdFrom : T);
     if (this.footBones && this.spec.footShape) shapeFeet(poses, this.boneCount, this.footBones, this.spec.footShape);
     if (hold) poses.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
     const t2 = performance.now();
@@ -296,7 +307,7 @@ export class WindowRunner extends WindowPipeline {
     this.fillAudio(k);
     const first = k === 0 ? 0 : s.seedFrames;
     const kept = Math.min(s.windowFrames - first, this.totalFrames - (k * s.hopFrames + first));
-    return this.complete(t0, beats, beatPoses, start, noise.rps, k === 0, kept, options.holdTail, ownBeatPoses);
+    return this.complete(t0, beats, beatPoses, start, noise.rps, k === 0, kept, options.holdTail, ownBeatPoses, options.pinFrames);
   }
 
   private fillAudio(k: number): void {

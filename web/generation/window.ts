@@ -153,3 +153,43 @@ export function normalizeBones(poses: Float32Array, fallback: Float32Array): voi
     }
   }
 }
+
+/**
+ * Bends RPS's output `poses` (T × bones × 3, normalized) so that at each frame of `pins`
+ * it is exactly the key pose given there (`keyPoses`, one per frame of `keys`): each frame
+ * between the key frames either side of a pin (5 frames where there is none) is blended
+ * toward the pinned pose with a raised-cosine weight, 1 at the pin and 0 at those key
+ * frames, which keep what RPS made of them; only frames [from, to) change, and each
+ * changed bone is normalized again. Blending toward the pose (not adding the gap at the
+ * pin) also takes out any jump RPS makes into it: an edited beat just after a window's
+ * seed is reached over the frames before it. Pins that are not key frames, lie outside
+ * [from, to) or at frame 0 are ignored.
+ */
+export function pinKeyPoses(
+  poses: Float32Array,
+  keys: readonly number[],
+  keyPoses: Float32Array,
+  pins: readonly number[],
+  boneCount: number,
+  from: number,
+  to: number,
+): void {
+  const P = boneCount * 3;
+  for (const f of pins) {
+    const i = keys.indexOf(f);
+    if (i < 0 || f < Math.max(1, from) || f >= to) continue;
+    const key = keyPoses.subarray(i * P, (i + 1) * P);
+    const before = i > 0 ? Math.max(1, f - keys[i - 1]) : PIN_REACH_FRAMES;
+    const after = i + 1 < keys.length ? Math.max(1, keys[i + 1] - f) : PIN_REACH_FRAMES;
+    for (let t = Math.max(from, f - before + 1); t < Math.min(to, f + after); t++) {
+      const w = 0.5 * (1 + Math.cos((Math.PI * Math.abs(t - f)) / (t < f ? before : after)));
+      const frame = poses.subarray(t * P, (t + 1) * P);
+      const own = frame.slice();
+      for (let j = 0; j < P; j++) frame[j] += w * (key[j] - frame[j]);
+      normalizeBones(frame, w < 0.5 ? own : key);
+    }
+  }
+}
+
+/** How far a pinned key pose reaches on a side with no other key frame. */
+export const PIN_REACH_FRAMES = 5;

@@ -145,9 +145,10 @@ describe('beat edits on the shipped models', () => {
     expect(Math.min(...changed)).toBeGreaterThanOrEqual(from);
     expect(Math.max(...changed)).toBeLessThan(to);
     for (const f of changed) expect(ranges.some((r) => f >= r.startFrame && f < r.startFrame + r.frameCount)).toBe(true);
-    // The dance now passes through the offered pose at the beat (RPS in-fills around it).
+    // The dance now passes through the offered pose at the beat (RPS in-fills around it and
+    // the engine pins the beat: window.ts pinKeyPoses).
     const now = await dance.alternatives(beat, []);
-    expect(meanBoneAngle(now.current, offered.draws[0])).toBeLessThan(meanBoneAngle(offered.current, offered.draws[0]) / 2);
+    expect(meanBoneAngle(now.current, offered.draws[0])).toBeLessThan(0.01);
     // Undo: the previous (empty) edit list gives back the dance bit for bit.
     await dance.setEdits([]);
     expect(changedFrames(baseline, motion.positions)).toEqual([]);
@@ -240,7 +241,8 @@ describe('beat edits on the shipped models', () => {
     const offered = await dance.alternatives(beat, alternativeDrawSeeds(SEED, beat, 1));
     const pose = quantizePose(offered.mirror);
     await dance.setEdits([{ window: 1, beatFrame: beat, choice: { pose }, locked: true }]);
-    expect(meanBoneAngle((await dance.alternatives(beat, [])).current, offered.mirror)).toBeLessThan(0.15);
+    // Pinned at its beat; the pose's 16-bit quantization is all that is left.
+    expect(meanBoneAngle((await dance.alternatives(beat, [])).current, offered.mirror)).toBeLessThan(0.01);
     await dance.setEdits([]);
   }, 120_000);
 
