@@ -3,7 +3,7 @@
 # Every stage resumes from ~/.cache/danceanyway/runs/$RUN/<stage>/ckpt.pt, so running
 # this again after a kill continues where it stopped (a finished stage is skipped).
 #
-#   bash scripts/train_all.sh                       # the shipped config (cpu-lively), stages one after another
+#   bash scripts/train_all.sh                       # the shipped config (cpu-lively-dar), stages one after another
 #   PARALLEL=1 bash scripts/train_all.sh            # RPS alongside BPS → traj (2 processes)
 #   CONFIG=paper RUN=paper bash scripts/train_all.sh
 #   CONFIG=tiny DATA=/tmp/synthetic OUT=/tmp/models bash scripts/train_all.sh   # a smoke run
@@ -14,7 +14,7 @@
 # poses in X, as the paper), so PARALLEL=1 only changes the wall-clock time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CONFIG="${CONFIG:-cpu-lively}"  # the shipped set's; cpu = the set shipped before it (mirror-only build)
+CONFIG="${CONFIG:-cpu-lively-dar}"  # the shipped set's; cpu-lively = the set shipped before it (same BPS and traj)
 RUN="${RUN:-$CONFIG}"
 DATA="${DATA:-$HOME/.cache/danceanyway/dataset}"
 THREADS="${THREADS:-1}"
