@@ -329,3 +329,43 @@ def test_key_frames_half_way_between_beats_for_bps_and_rps(dataset_root: Path) -
     assert with_key_frames(data, 1, 20) is data
     with pytest.raises(ValueError, match="max_beats"):
         with_key_frames(data, 2, 20)
+
+
+def test_rps_trained_on_bps_key_poses(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.rps_bps_keys=p: RPS's key poses come from the run's trained BPS in that share
+    of the windows (unit bones, seed frames and the other windows untouched, the same under
+    every draw of a window); without a trained BPS the run says what to do; val keeps the data's."""
+    args = ["--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path), "--run-name", "bk",
+            "--no-progress"]
+    with pytest.raises(FileNotFoundError, match="train the bps stage"):
+        train_main(["--stage", "rps", *args, "--set", "loss.rps_bps_keys=1.0", "--max-steps", "1"])
+    train_main(["--stage", "bps", *args, "--max-steps", "3"])
+    train_main(["--stage", "rps", *args, "--set", "loss.rps_bps_keys=1.0", "--set", "loss.rps_draws=2",
+                "--max-steps", "3"])
+    rows = _rows(tmp_path / "bk" / "rps" / "train_losses.csv")
+    assert len(rows) == 3 and all(np.isfinite(float(r["rec"])) for r in rows)
+    ckpt = loop.load_checkpoint(tmp_path / "bk" / "rps" / "ckpt.pt")
+    data = load_dataset(dataset_root)
+    stage = STAGE_TYPES["rps"](ckpt["config"], data)
+    stage.attach_bps(loop.load_checkpoint(tmp_path / "bk" / "bps" / "ckpt.pt"))
+    w = data.train.take(list(range(8)), torch.device("cpu"))
+    x_data, m_data = sparse_poses(w, stage.cfg.bps.seed_frames, True)
+    x, m = stage._inputs(w, train=True)
+    assert torch.equal(m, m_data)
+    seed = stage.cfg.bps.seed_frames
+    assert torch.equal(x[:, :seed], x_data[:, :seed])
+    keyed = m[:, seed:] > 0
+    assert keyed.any()
+    new = x[:, seed:][keyed]
+    assert not torch.allclose(new, x_data[:, seed:][keyed], atol=1e-3)  # BPS's, not the data's
+    assert torch.allclose(new.norm(dim=-1), torch.ones(new.shape[:-1]), atol=1e-5)
+    assert torch.equal(x[:, seed:][~keyed], x_data[:, seed:][~keyed])  # zeros where no key
+    # Share 0.5: some windows keep the data's keys exactly, some get BPS's.
+    stage.cfg.loss.rps_bps_keys = 0.5
+    torch.manual_seed(1)
+    x, _ = stage._inputs(data.train.take(list(range(32)), torch.device("cpu")), train=True)
+    x_data, _ = sparse_poses(data.train.take(list(range(32)), torch.device("cpu")), seed, True)
+    same = [torch.equal(x[i], x_data[i]) for i in range(32)]
+    assert 4 < sum(same) < 28
+    # Validation and evaluation give RPS the data's keys.
+    assert torch.equal(stage._inputs(w, train=False)[0], sparse_poses(w, seed, True)[0])

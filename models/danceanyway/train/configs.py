@@ -72,6 +72,13 @@ class LossConfig:
     # ignores its noise (two draws differ by 0.0002 on average): a mode-seeking term.
     rps_diversity_weight: float = 0.0
     rps_diversity_margin: float = 0.05
+    # RPS: this fraction of the training windows get their key poses from a trained BPS (one
+    # noise draw, no gradient; the bps stage of run `rps_bps_keys_run`, "" = this run's), the
+    # rest the data's; the target stays the data's motion. RPS trained only on the data's keys
+    # interpolates them, and at inference BPS's keys are tamer than the data's: here it must
+    # find the data's motion from keys like the ones it will be given. 0 = the paper's.
+    rps_bps_keys: float = 0.0
+    rps_bps_keys_run: str = ""
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's

@@ -164,6 +164,9 @@ class RpsStage(Stage):
         self.augment = MotionAugment(data.skeleton, int(getattr(lc, "disc_augment_shift", 8))) \
             if getattr(lc, "disc_augment", False) else None
         self.r1_weight = float(getattr(lc, "disc_r1_weight", 0.0))
+        self.bps_net: nn.Module | None = None  # loss.rps_bps_keys: attach_bps
+        self.kin_skeleton = data.skeleton
+        self.bps_noise_dim = cfg.bps.noise_dim
         self.feet, self.foot_cosines = [], (0.0, 0.0, 0.0)
         if self._weight("foot_shape_weight"):
             # The capture's foot ranges from the train windows (eval/foot_shape.py, as the export's).
@@ -172,8 +175,41 @@ class RpsStage(Stage):
             shape = FS.measure([data.train.poses.reshape(-1, sk.num_bones, 3).numpy()], self.feet)
             self.foot_cosines = M.foot_cosines(shape)
 
-    def _generate(self, w: Windows) -> tuple[torch.Tensor, torch.Tensor]:
-        x, m = sparse_poses(w, self.cfg.bps.seed_frames, with_beats=self.cfg.ablation.use_bps)
+    def attach_bps(self, checkpoint: dict) -> None:
+        """The trained BPS whose key poses loss.rps_bps_keys trains with (not trained, not saved)."""
+        if checkpoint.get("stage") != "bps":
+            raise ValueError(f"loss.rps_bps_keys needs a BPS checkpoint, got a {checkpoint.get('stage')!r} one")
+        net = BeatPoseSynthesis(self.kin_skeleton, checkpoint["config"].bps)
+        net.load_state_dict(checkpoint["models"]["bps"])
+        net.eval().requires_grad_(False)
+        self.bps_net = net
+        self.bps_noise_dim = checkpoint["config"].bps.noise_dim
+
+    def _inputs(self, w: Windows, train: bool) -> tuple[torch.Tensor, torch.Tensor]:
+        """RPS's X and mask: the seed and the data's key poses; while training with
+        loss.rps_bps_keys, BPS's key poses instead in that fraction of the windows."""
+        seed = self.cfg.bps.seed_frames
+        x, m = sparse_poses(w, seed, with_beats=self.cfg.ablation.use_bps)
+        share = float(getattr(self.cfg.loss, "rps_bps_keys", 0.0))
+        if not (train and share > 0 and self.cfg.ablation.use_bps):
+            return x, m
+        if self.bps_net is None:
+            raise ValueError("loss.rps_bps_keys needs a trained BPS: train the bps stage first (attach_bps)")
+        net = self.bps_net.to(x.device)
+        mask = beat_mask(w)
+        seed_mask = mask * (w.beat_frames < seed).float()
+        with torch.no_grad():
+            noise = torch.randn(len(w), w.beat_frames.shape[1], self.bps_noise_dim, device=x.device)
+            keys = net(w.audio, w.beat_frames, mask, w.poses[:, :seed], seed_mask, noise)
+            keys = keys / keys.norm(dim=-1, keepdim=True).clamp_min(1e-8)
+        chosen = (torch.rand(len(w), device=x.device) < share)[:, None] & (mask > 0) & (w.beat_frames >= seed)
+        rows = torch.arange(len(w), device=x.device)[:, None].expand_as(w.beat_frames)
+        x = x.clone()
+        x[rows[chosen], w.beat_frames[chosen]] = keys[chosen]
+        return x, m
+
+    def _generate(self, w: Windows, inputs: tuple[torch.Tensor, torch.Tensor] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        x, m = inputs if inputs is not None else self._inputs(w, train=False)
         noise = torch.randn(len(w), x.shape[1], self.cfg.rps.noise_dim, device=x.device)
         return self.run["rps"](w.audio, x, m, noise)
 
@@ -221,7 +257,11 @@ class RpsStage(Stage):
         # (losses.best_of_draws), so that RPS's noise picks one committed motion instead of
         # the average of the motions that fit the key poses.
         drawn = w.repeat(draws) if draws > 1 else w
-        pred, z = self._generate(drawn)
+        # One set of key poses per window, the same under each of its draws.
+        x, m = self._inputs(w, train=True)
+        if draws > 1:
+            x, m = x.repeat((draws,) + (1,) * (x.dim() - 1)), m.repeat(draws, 1)
+        pred, z = self._generate(drawn, (x, m))
         terms = self._generator_terms(pred, drawn, per_sample=draws > 1)
         if draws > 1:
             per_draw = self._weighted(terms).reshape(draws, len(w))
