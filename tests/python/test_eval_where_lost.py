@@ -3,7 +3,7 @@ import numpy as np
 
 from danceanyway.eval.generate import DanceModel
 from danceanyway.eval.sequences import Sequence
-from danceanyway.eval.where_lost import joint_speed, song_report
+from danceanyway.eval.where_lost import interpolate_keys, joint_speed, song_report
 from eval_fixtures import write_tiny_export
 
 
@@ -57,6 +57,40 @@ def test_checkpoint_report_per_genre(tmp_path):
     for part in (report, *report["byGenre"].values()):
         assert part["truthMps"] > 0 and np.isfinite(part["rpsTrueBeats"]["jointSpeed"])
         assert np.isfinite(part["bpsBeatChange"]["ratio"]) and np.isfinite(part["trajFromTruePoses"]["rootSpeed"])
+        ceiling = part["interpolatedTrueKeys"]
+        # Interpolating keys smooths what lies between them; more keys keep more of it.
+        assert 0 < ceiling["beats"] <= ceiling["halfBeats"] + 1e-3 and ceiling["halfBeats"] <= 1 + 1e-3, ceiling
     # The pooled data speed lies between the genres' (both have four windows of equal length).
     a, b = report["byGenre"]["A"]["truthMps"], report["byGenre"]["B"]["truthMps"]
     assert abs(report["truthMps"] - (a + b) / 2) < 1e-5
+
+
+def test_interpolating_key_poses():
+    """Key frames and frames outside their span keep their poses; between two keys each bone
+    is the normalized blend of theirs, half-way at the middle; every frame a key changes nothing."""
+    rng = np.random.default_rng(3)
+    poses = rng.normal(size=(12, 4, 3))
+    poses /= np.linalg.norm(poses, axis=-1, keepdims=True)
+    out = interpolate_keys(poses, np.array([2, 6, 9]))
+    for t in (0, 1, 2, 6, 9, 10, 11):
+        np.testing.assert_array_equal(out[t], poses[t])
+    np.testing.assert_allclose(np.linalg.norm(out, axis=-1), 1, atol=1e-12)
+    mid = poses[2] + poses[6]
+    np.testing.assert_allclose(out[4], mid / np.linalg.norm(mid, axis=-1, keepdims=True), atol=1e-12)
+    np.testing.assert_array_equal(interpolate_keys(poses, np.arange(12)), poses)
+
+
+def test_interpolation_ratio_is_one_with_every_frame_a_key(tmp_path):
+    """The ceiling's ratio: 1 when every frame is a key, below 1 with three keys."""
+    from danceanyway.eval.where_lost import _Probe
+    from danceanyway.train import motion_losses as M
+    from danceanyway.train.data import load_dataset
+    from danceanyway.train.synthetic import write_synthetic_dataset
+
+    data = load_dataset(write_synthetic_dataset(tmp_path, {"train": 4, "val": 4, "test": 1}))
+    probe = _Probe(M.Kinematics(data.skeleton), 20, [0])
+    poses = data.val.poses[:3]
+    every = [np.arange(poses.shape[1])] * 3
+    assert abs(probe.interpolation_ratio(poses, every) - 1) < 1e-6
+    sparse = [np.array([20, 45, 69])] * 3
+    assert probe.interpolation_ratio(poses, sparse) < 1

@@ -9,6 +9,10 @@ val windows of the dataset build:
 - BPS: the mean beat-to-beat joint change of its beat poses over the data's;
 - RPS given the true beat poses, and given BPS's: joint speed over the data's (legs too);
 - the trajectory network given the true poses: root speed and window travel over the data's;
+- the key poses' own ceiling: the true key poses interpolated (nlerp of each bone, frame by
+  frame between keys) at the beats and at half beats too (keySubdivision 2), joint speed
+  over the data's on the frames from the seed's last to the last key: what RPS would keep if
+  it only interpolated its keys;
 - the same per genre (`byGenre`, up to `windows` val windows of each), where the build
   knows each sequence's genre.
 From the exported models (what the app runs), per song of a split:
@@ -28,7 +32,7 @@ import numpy as np
 
 from ..data.skeleton import ROOT_JOINT
 from .features import world_positions
-from .generate import DanceModel, GenerationConfig, window_keys
+from .generate import DanceModel, GenerationConfig, key_frames, window_keys
 from .noise import GaussianNoise
 from .sequences import open_dataset
 
@@ -71,22 +75,10 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
     traj.load_state_dict(ct["models"]["traj"])
     for net in (bps, rps, traj):
         net.eval()
-    s = cb["config"].bps.seed_frames
-    legs = [data.skeleton.joint(name) for name in LEG_JOINTS]
-
-    def speeds(poses: torch.Tensor) -> tuple[float, float]:  # all joints, legs; frames ≥ seed
-        step = (kin.positions(poses[:, s - 1:])[:, 1:] - kin.positions(poses[:, s - 1:])[:, :-1]).norm(dim=-1)
-        return step.mean().item(), step[..., legs].mean().item()
-
-    def beat_change(beat_poses: torch.Tensor, mask: torch.Tensor) -> float:
-        pos = kin.positions(beat_poses)
-        step = (pos[:, 1:] - pos[:, :-1]).norm(dim=-1).mean(-1)
-        pair = mask[:, 1:] * mask[:, :-1]
-        return ((step * pair).sum() / pair.sum()).item()
+    probe = _Probe(kin, cb["config"].bps.seed_frames, [data.skeleton.joint(name) for name in LEG_JOINTS])
 
     def measure(index: list[int]) -> dict:
-        return _measure(data.val.take(index, torch.device("cpu")), bps, rps, traj, cb["config"], cr["config"], s,
-                        speeds, beat_change)
+        return _measure(data.val.take(index, torch.device("cpu")), bps, rps, traj, cb["config"], cr["config"], probe)
 
     report = {"runs": {"bps": bps_run, "rps": rps_run, "traj": traj_run}, "windows": min(len(data.val), windows),
               **measure(list(range(min(len(data.val), windows))))}
@@ -97,14 +89,64 @@ def checkpoint_report(runs_dir: Path, bps_run: str, rps_run: str, traj_run: str,
     return report
 
 
-def _measure(w, bps, rps, traj, cfg_b, cfg_r, s: int, speeds, beat_change) -> dict:
+class _Probe:
+    """Speeds measured on torch poses (B, T, bones, 3) through the skeleton's kinematics."""
+
+    def __init__(self, kin, seed_frames: int, legs: list[int]) -> None:
+        self.kin, self.s, self.legs = kin, seed_frames, legs
+
+    def steps(self, poses):
+        """(B, T − s, J) per-frame joint steps from the seed's last frame on."""
+        pos = self.kin.positions(poses[:, self.s - 1:])
+        return (pos[:, 1:] - pos[:, :-1]).norm(dim=-1)
+
+    def speeds(self, poses) -> tuple[float, float]:
+        """Mean joint step over every joint and over the legs, frames ≥ seed."""
+        step = self.steps(poses)
+        return step.mean().item(), step[..., self.legs].mean().item()
+
+    def beat_change(self, beat_poses, mask) -> float:
+        pos = self.kin.positions(beat_poses)
+        step = (pos[:, 1:] - pos[:, :-1]).norm(dim=-1).mean(-1)
+        pair = mask[:, 1:] * mask[:, :-1]
+        return ((step * pair).sum() / pair.sum()).item()
+
+    def interpolation_ratio(self, poses, keys: list[np.ndarray]) -> float:
+        """Joint speed of the true poses interpolated between `keys` (per window, with the seed
+        frames) over the truth's, both on the frames from the seed's last to the last key."""
+        import torch
+
+        interp = poses.clone()
+        mask = torch.zeros(poses.shape[0], poses.shape[1] - self.s)
+        for i, k in enumerate(keys):
+            frames = np.unique(np.concatenate([np.arange(self.s), k[k >= self.s]]))
+            interp[i] = torch.from_numpy(interpolate_keys(poses[i].numpy(), frames))
+            mask[i, :frames[-1] - self.s + 1] = 1.0
+        made, truth = self.steps(interp).mean(-1), self.steps(poses).mean(-1)
+        return ((made * mask).sum() / (truth * mask).sum()).item()
+
+
+def interpolate_keys(poses: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """(T, bones, 3) unit bones → the same with every frame strictly between two of the sorted
+    key `frames` replaced by the normalized linear blend of those keys' bones; frames outside
+    the keys' span keep their poses."""
+    out = poses.copy()
+    for a, b in zip(frames[:-1], frames[1:]):
+        for t in range(a + 1, b):
+            f = (t - a) / (b - a)
+            v = (1 - f) * poses[a] + f * poses[b]
+            out[t] = v / np.linalg.norm(v, axis=-1, keepdims=True).clip(1e-8)
+    return out
+
+
+def _measure(w, bps, rps, traj, cfg_b, cfg_r, probe: _Probe) -> dict:
     import torch
 
     from ..train.data import beat_mask, beat_targets, sparse_poses
 
-    n = len(w)
+    n, s = len(w), probe.s
     with torch.no_grad():
-        truth, truth_legs = speeds(w.poses)
+        truth, truth_legs = probe.speeds(w.poses)
         x, m = sparse_poses(w, s, True)
         mask = beat_mask(w)
         bn = torch.randn(n, cfg_b.bps.max_beats, cfg_b.bps.noise_dim)
@@ -116,9 +158,12 @@ def _measure(w, bps, rps, traj, cfg_b, cfg_r, s: int, speeds, beat_change) -> di
         out = {}
         for name, given in (("rpsTrueBeats", x), ("rpsBpsBeats", xb)):
             poses, _ = rps(w.audio, given, m, torch.randn(n, x.shape[1], cfg_r.rps.noise_dim))
-            speed, leg_speed = speeds(poses)
+            speed, leg_speed = probe.speeds(poses)
             out[name] = {"jointSpeed": speed / truth, "legs": leg_speed / truth_legs}
-        gt_change, bps_change = beat_change(beat_targets(w), mask), beat_change(beat_poses, mask)
+        gt_change, bps_change = probe.beat_change(beat_targets(w), mask), probe.beat_change(beat_poses, mask)
+        beats = [w.beat_frames[i, :int(w.beat_count[i])].numpy() for i in range(n)]
+        out["interpolatedTrueKeys"] = {"beats": probe.interpolation_ratio(w.poses, beats),
+                                       "halfBeats": probe.interpolation_ratio(w.poses, [key_frames(b, 2) for b in beats])}
         disp = traj(w.poses, None)
         speed_ratio = (disp[:, 1:, [0, 2]].norm(dim=-1).mean() / w.root_disp[:, 1:, [0, 2]].norm(dim=-1).mean()).item()
         travel_ratio = (disp[:, 1:, [0, 2]].sum(1).norm(dim=-1).mean()
