@@ -12,7 +12,7 @@ import type { ForwardKinematics } from '../motion/fk.ts';
 import { footBones, shapeFeet, type FootBones } from '../motion/foot-shape.ts';
 import { footPointIndices, groundFrames, holdStance } from '../motion/grounding.ts';
 import { GaussianNoise, type NoiseSnapshot } from './prng.ts';
-import { beatCapOf, beatsInWindow, fillBeatTokens, keyFrames, fillRepletionInput, fillWindowAudio, normalizeBones, pinKeyPoses, type WindowGeometry } from './window.ts';
+import { beatCapOf, beatsInWindow, fillBeatTokens, fillRepletionInput, fillWindowAudio, normalizeBones, pinKeyPoses, windowKeyFrames, type WindowGeometry } from './window.ts';
 
 /** What a window produced: the poses it kept and the frames the dance shows. */
 export interface WindowState {
@@ -121,8 +121,7 @@ export class WindowPipeline {
     if (audio.length !== this.audio.length) throw new Error(`window audio must be ${this.spec.windowFrames} × ${this.D} values, got ${audio.length}`);
     this.audio.set(audio);
     const t0 = performance.now();
-    const sub = this.spec.keySubdivision ?? 1;
-    const keys = sub === 1 ? beats : keyFrames(beats.slice(0, beatCapOf(this.spec.maxBeats, sub)), sub);
+    const keys = windowKeyFrames(beats, this.spec.maxBeats, this.spec.keySubdivision ?? 1);
     const beatPoses = await this.bps(keys, start.seedPoses, noise.bps);
     const kept = this.spec.windowFrames - (first ? 0 : this.spec.seedFrames);
     return this.complete(t0, keys, beatPoses, start, noise.rps, first, kept);
@@ -272,7 +271,7 @@ export class WindowRunner extends WindowPipeline {
    * spec's keySubdivision 2 the frames half-way between them (window.ts keyFrames).
    */
   beats(k: number): number[] {
-    return keyFrames(this.musicBeats(k), this.spec.keySubdivision ?? 1);
+    return windowKeyFrames(this.musicBeats(k), this.spec.maxBeats, this.spec.keySubdivision ?? 1);
   }
 
   /** The music's beat frames inside window k (0..T−1): the key frames a person can edit. */

@@ -47,9 +47,23 @@ export function beatsInWindow(beatFrames: Int32Array, start: number, g: WindowGe
     const f = beatFrames[i] - start;
     if (f >= 0 && f < g.windowFrames) inside.push(f);
   }
-  if (inside.length <= g.maxBeats) return inside;
-  const stride = Math.ceil(inside.length / g.maxBeats);
-  return inside.filter((_, i) => i % stride === 0);
+  return thinBeats(inside, g.maxBeats);
+}
+
+/** At most `cap` of a window's sorted beats: every ceil(n / cap)-th, starting with the first. */
+export function thinBeats(beats: readonly number[], cap: number): number[] {
+  if (beats.length <= cap) return beats.slice();
+  const stride = Math.ceil(beats.length / cap);
+  return beats.filter((_, i) => i % stride === 0);
+}
+
+/**
+ * The BPS tokens' key frames of a window from all its beats (window-relative, sorted): the
+ * beats thinned to what the tokens hold (`beatCapOf`), then subdivided (`keyFrames`). The
+ * whole-song runner and live mode both go through it. Python: eval/generate.py window_keys.
+ */
+export function windowKeyFrames(beats: readonly number[], maxBeats: number, subdivision: 1 | 2): number[] {
+  return keyFrames(thinBeats(beats, beatCapOf(maxBeats, subdivision)), subdivision);
 }
 
 /**

@@ -7,7 +7,7 @@ import { afterAll, beforeAll, describe, expect, test } from 'vitest';
 import { GenerationEngine } from '../../../web/generation/engine.ts';
 import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
-import { beatCapOf, beatsInWindow, keyFrames } from '../../../web/generation/window.ts';
+import { beatCapOf, beatsInWindow, keyFrames, thinBeats, windowKeyFrames } from '../../../web/generation/window.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { makeTinyModels, maxAbsDifference, referencePositions, requirePython, syntheticSong } from './fixtures.ts';
 
@@ -20,6 +20,20 @@ describe('key frames', () => {
     expect(keyFrames([5], 2)).toEqual([5]);
     expect(beatCapOf(40, 2)).toBe(20);
     expect(beatCapOf(20, 1)).toBe(20);
+  });
+
+  test('a window\'s keys from all its beats: thinned by stride to the tokens, then subdivided, as the whole-song runner does', () => {
+    // 30 beats every 2 frames (a live window at 300 BPM): 20 tokens hold every other beat.
+    const fast = Array.from({ length: 30 }, (_, i) => 2 * i + 5);
+    expect(thinBeats(fast, 20)).toEqual(fast.filter((_, i) => i % 2 === 0));
+    expect(windowKeyFrames(fast, 20, 1)).toEqual(fast.filter((_, i) => i % 2 === 0));
+    // With subdivision 2 the 40 tokens hold 20 beats (every other one) and the frames between.
+    expect(windowKeyFrames(fast, 40, 2)).toEqual(keyFrames(fast.filter((_, i) => i % 2 === 0), 2));
+    // The same as the whole-song path on the song's frames.
+    const song = Int32Array.from(fast.map((f) => f + 150));
+    const g = { windowFrames: 70, seedFrames: 20, hopFrames: 50, maxBeats: 20 };
+    expect(windowKeyFrames(fast, 40, 2)).toEqual(keyFrames(beatsInWindow(song, 150, g), 2));
+    expect(windowKeyFrames([3, 9], 20, 2)).toEqual([3, 6, 9]);
   });
 
   test('the Python evaluation (eval/generate.py window_keys) makes the same keys', () => {
