@@ -129,6 +129,7 @@ function songStages(label: string, n: number): BenchCase[] {
     ...cold(`${label}: decoded → analysed`, (t) => at(t, 'song:analysed', n) - at(t, 'song:decoded', n)),
     ...cold(`${label}: analysed → first window`, (t) => at(t, 'song:first-window', n) - at(t, 'song:analysed', n)),
     ...cold(`${label}: first window → Play shown`, (t) => at(t, 'song:play-shown', n) - at(t, 'song:first-window', n)),
+    ...cold(`${label}: Play shown → first dance frame`, (t) => at(t, 'song:first-dance-frame', n) - at(t, 'song:play-shown', n)),
     ...cold(`${label}: given → Play shown (goal ≤ 1.5 s)`, (t) => at(t, 'song:play-shown', n) - given(t)),
     ...cold(`${label}: given → whole dance (goal ≤ 3 s)`, (t) => at(t, 'song:complete', n) - given(t)),
   ];

@@ -84,6 +84,17 @@ describe('a song of the user\'s own, start to finish', () => {
     expect(playableBeforeComplete).toBe(true);
   });
 
+  test('the Play button was painted before the dance\'s first 3D frame was drawn (that draw would hold it back)', async () => {
+    const { page } = session;
+    const marks = await page.evaluate(() => Object.fromEntries(['song:first-window', 'song:play-shown', 'song:first-dance-frame']
+      .map((name) => [name, performance.getEntriesByName(`daw:${name}`)[0]?.startTime ?? null])));
+    expect(marks['song:first-window']).not.toBeNull();
+    expect(marks['song:play-shown']).not.toBeNull();
+    expect(marks['song:first-dance-frame']).not.toBeNull();
+    expect(marks['song:play-shown']!).toBeGreaterThanOrEqual(marks['song:first-window']!);
+    expect(marks['song:first-dance-frame']!).toBeGreaterThan(marks['song:play-shown']!);
+  });
+
   test('the pose follows the audio clock: it moves while playing, and a time always shows the same pose', async () => {
     const { page } = session;
     const seconds = (): Promise<number> => timelineSeconds(page);

@@ -71,6 +71,14 @@ export class App {
   });
   private seed: number;
   private needsRender = true;
+  /**
+   * Set from a dance's first window until the frame that paints its Play button: a 3D
+   * redraw asked for meanwhile (the new motion moves the camera) waits, as it would hold
+   * the button back by its render (0.9 s for a first song's first frame on a software GPU).
+   */
+  private holdRender = false;
+  /** The next 3D frame is a new dance's first: marked (journey) once it is drawn. */
+  private markDanceFrame = false;
   private recording = false;
   private frameRequest = 0;
   private lastClockText = '';
@@ -115,6 +123,16 @@ export class App {
     // fetch the page icon again, and processing a song must make no request at all.
     if (!share.demoSong) this.updateUrl();
     startEngine(this.services.analyzer, this.services.generator, this.alert);
+    // Once the engine is up, and while no song is being shown, the default dancer is built
+    // to the networks' proportions and drawn once (docs/JOURNEY.md: its 0.3–0.4 s build
+    // otherwise falls between a first song's first window and its Play button).
+    this.services.generator.skeleton().then((skeleton) => {
+      const prepare = (): void => {
+        if (!this.song?.motion) this.services.stage.prepareSkeleton(skeleton);
+      };
+      if (typeof requestIdleCallback === 'function') requestIdleCallback(prepare, { timeout: 1000 });
+      else setTimeout(prepare, 0);
+    }, () => undefined);
     this.frameRequest = requestAnimationFrame(this.frame);
     if (share.demoSong) void this.loadSong({ kind: 'demo' });
   }
@@ -255,6 +273,8 @@ export class App {
     signal.throwIfAborted();
     markJourney('song:first-window');
     song.motion = motion;
+    this.holdRender = true;
+    this.markDanceFrame = true;
     this.services.stage.setMotion(motion);
     this.emptyState.hidden = true;
     this.setPlayable(true);
@@ -263,6 +283,7 @@ export class App {
     // The enabled Play button paints in the next frame, the first 3D frame of the dance in
     // the one after: its render (seconds on a software GPU) would hold the button back.
     requestAnimationFrame(() => {
+      this.holdRender = false;
       this.needsRender = true;
       setTimeout(() => markJourney('song:play-shown'), 0);
     });
@@ -331,9 +352,13 @@ export class App {
     const playing = this.transport.playing;
     const t = this.timeSeconds;
     const motion = this.song?.motion;
-    if (playing || this.needsRender) {
+    if ((playing || this.needsRender) && !this.holdRender) {
       this.needsRender = false;
       this.services.stage.renderAt(t);
+      if (this.markDanceFrame) {
+        this.markDanceFrame = false;
+        setTimeout(() => markJourney('song:first-dance-frame'), 0);
+      }
       if (!this.firstFrameMarked) {
         this.firstFrameMarked = true;
         markJourney('app:first-frame');

@@ -23,6 +23,11 @@ export class WorkerGenerationService implements DanceGenerationService {
       : { backend: 'wasm', fallbackReason: webgpu ? webgpu.reason : 'not requested' };
   }
 
+  async skeleton(): Promise<SkeletonDefinition> {
+    await this.prepare();
+    return (await this.generator!).skeleton;
+  }
+
   async start(
     analysis: SongAnalysis,
     seed: number,

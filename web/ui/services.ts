@@ -2,7 +2,7 @@
 // (audio-service.ts, generation-service.ts, stage-service.ts) implement these over
 // web/audio, web/generation and web/character + web/render; the page itself only sees
 // these interfaces, so each part can be exercised on its own.
-import type { DanceMotion } from '../motion/types.ts';
+import type { DanceMotion, SkeletonDefinition } from '../motion/types.ts';
 import type { KeypointCamera } from '../export/keypoints.ts';
 import type { Object3D } from 'three';
 import type { SongFeatures } from '../generation/engine.ts';
@@ -63,6 +63,8 @@ export interface DanceStartOptions {
 export interface DanceGenerationService {
   /** Loads the models and starts the runtime; the page calls it at load, so a song needs no request. */
   prepare(): Promise<BackendInfo>;
+  /** The networks' skeleton, once the engine is up (every dance's motion has it). */
+  skeleton(): Promise<SkeletonDefinition>;
   /**
    * Generates the dance for `analysis` with `seed`, streaming: `motion` is returned as
    * soon as its first window exists and keeps growing; `onProgress` follows each window;
@@ -102,6 +104,12 @@ export interface KeypointView {
 export interface DanceStage {
   readonly canvas: HTMLCanvasElement;
   setMotion(motion: DanceMotion | null): void;
+  /**
+   * Builds the default dancer to these proportions now and draws it once, so that a first
+   * song's dance (of this skeleton) needs neither the build nor the first draw's shader
+   * compile (seconds on a software GPU) between its first window and Play.
+   */
+  prepareSkeleton(skeleton: SkeletonDefinition): void;
   /** Poses the character for this song time, moves the camera (follow mode), draws. */
   renderAt(timeSeconds: number): void;
   setCameraMode(mode: CameraMode): void;

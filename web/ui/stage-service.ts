@@ -48,16 +48,24 @@ export class DanceViewStage implements DanceStage {
 
   setMotion(motion: DanceMotion | null): void {
     this.motion = motion;
-    // The default dancer is built to the motion's proportions, once per skeleton.
-    if (motion && motion.skeleton !== this.defaultSkeleton) {
-      const old = this.defaultCharacter;
-      this.defaultSkeleton = motion.skeleton;
-      this.defaultCharacter = createDefaultCharacter(motion.skeleton);
-      if (this.choice !== 'rig') this.view.setCharacter(this.defaultCharacter);
-      old.dispose();
-    }
+    if (motion) this.buildDefaultFor(motion.skeleton);
     this.view.setMotion(motion);
     this.lastWallMs = null;
+  }
+
+  prepareSkeleton(skeleton: SkeletonDefinition): void {
+    if (this.buildDefaultFor(skeleton)) this.onChange();
+  }
+
+  /** The default dancer is built to a skeleton's proportions, once per skeleton; true if it was now. */
+  private buildDefaultFor(skeleton: SkeletonDefinition): boolean {
+    if (skeleton === this.defaultSkeleton) return false;
+    const old = this.defaultCharacter;
+    this.defaultSkeleton = skeleton;
+    this.defaultCharacter = createDefaultCharacter(skeleton);
+    if (this.choice !== 'rig') this.view.setCharacter(this.defaultCharacter);
+    old.dispose();
+    return true;
   }
 
   renderAt(timeSeconds: number): void {

@@ -18,6 +18,7 @@ export type PageMark =
   | 'song:first-window'
   | 'song:playable'
   | 'song:play-shown'
+  | 'song:first-dance-frame'
   | 'song:complete';
 
 /** Generation-worker marks (the runtime's start-up and each job). */
