@@ -11,7 +11,8 @@
 #   nohup bash scripts/train_all.sh > ~/.cache/danceanyway/train_all.log 2>&1 &
 #
 # The three stages are independent during training (RPS takes the ground-truth beat
-# poses in X, as the paper), so PARALLEL=1 only changes the wall-clock time.
+# poses in X, as the paper), so PARALLEL=1 only changes the wall-clock time; with
+# loss.rps_bps_keys RPS trains on BPS's poses too and starts once BPS is done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CONFIG="${CONFIG:-cpu-lively-dar}"  # the shipped set's; cpu-lively = the set shipped before it (same BPS and traj)
@@ -32,7 +33,15 @@ stage() {
   wait $!
 }
 
-if [ "${PARALLEL:-0}" = "1" ]; then
+# A config whose RPS trains on BPS's key poses (loss.rps_bps_keys) needs BPS trained first.
+BPS_KEYS="$("$PY" -c "from danceanyway.train.configs import preset; print(int(preset('$CONFIG').loss.rps_bps_keys > 0))")"
+if [ "${PARALLEL:-0}" = "1" ] && [ "$BPS_KEYS" = "1" ]; then
+  stage bps
+  train rps
+  rps_pid=$!
+  stage traj
+  wait "$rps_pid"
+elif [ "${PARALLEL:-0}" = "1" ]; then
   train rps
   rps_pid=$!
   stage bps
@@ -57,7 +66,7 @@ fi
 if [ "${ABLATIONS:-0}" = "1" ]; then
   for variant in no-bps no-rtc no-rand; do
     "$PY" -m danceanyway.train --stage rps --config "$CONFIG" --run-name "$RUN-$variant" --ablation "$variant" \
-      --data "$DATA" --threads "$THREADS" &
+      --set "loss.rps_bps_keys_run=$RUN" --data "$DATA" --threads "$THREADS" &
   done
   wait
   for variant in no-bps no-rtc no-rand; do

@@ -227,7 +227,7 @@ def _train_stage(
         cfg.loss.adv_off_epochs = max(adv_off, getattr(cfg.loss, "adv_off_epochs", 0))
     data = with_key_frames(data, int(getattr(cfg.bps, "key_subdivision", 1)), cfg.bps.max_beats)
     stage = STAGE_TYPES[stage_name](cfg, data)
-    if stage_name == "rps" and float(getattr(cfg.loss, "rps_bps_keys", 0.0)) > 0:
+    if stage_name == "rps" and float(getattr(cfg.loss, "rps_bps_keys", 0.0)) > 0 and cfg.ablation.use_bps:
         bps_ckpt = stage_dir(runs, getattr(cfg.loss, "rps_bps_keys_run", "") or run_name, "bps") / "ckpt.pt"
         if not bps_ckpt.exists():
             raise FileNotFoundError(f"loss.rps_bps_keys trains RPS on BPS's key poses: {bps_ckpt} does not exist; "
