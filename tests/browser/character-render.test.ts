@@ -4,6 +4,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
 import { largestPointMove, proceduralDance } from '../helpers/dance-motion.ts';
+import { isSoftwareRenderer } from '../../web/render/software-gl.ts';
 
 let server: ViteDevServer;
 let session: BrowserSession;
@@ -37,6 +38,17 @@ test('the default character is drawn, on the floor with a shadow, and moves betw
   const same = await page.evaluate(() => window.characterHarness!.differingFraction('a', 'a2'));
   expect(same).toBe(0); // the same song time draws the same frame
   expect(session.problems.list).toEqual([]);
+});
+
+test('where WebGL is software-rendered the stage draws without multisampling and a 1024² shadow map; with a GPU at full quality', async () => {
+  const quality = await session.page.evaluate(() => window.characterHarness!.stageQuality());
+  const software = isSoftwareRenderer(quality.renderer);
+  expect(quality).toEqual({ renderer: quality.renderer, antialias: !software, shadowMapSize: software ? 1024 : 2048 });
+  // Options given by the caller win over the probe (the bench's full-quality case).
+  const full = await session.page.evaluate(() => window.characterHarness!.frameCosts({ antialias: true, shadowMapSize: 2048 }, 2));
+  expect(full.quality).toEqual({ antialias: true, shadowMapSize: 2048 });
+  expect(full.costs).toHaveLength(2);
+  expect(full.costs.every((ms) => ms > 0)).toBe(true);
 });
 
 test('the stick figure toggle shows the joints instead of the mesh', async () => {

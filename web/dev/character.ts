@@ -223,6 +223,40 @@ const harness = {
     camera.position.set(target.x + x, target.y + y, target.z + z);
     view.camera.controls.update();
   },
+  /** What the harness's view draws with (software-gl.ts picks it where not given). */
+  stageQuality(): { antialias: boolean; shadowMapSize: number; renderer: string } {
+    const gl = view.stage.renderer.getContext();
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    return { ...view.stage.quality, renderer: String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER)) };
+  },
+  /**
+   * Milliseconds to draw each of `frames` frames of the dance (song times 0.1 s apart) on a
+   * 870 × 518 view with these stage options, each until the GPU is done (one pixel read
+   * back): what a frame costs the machine, software rasterizer included.
+   */
+  frameCosts(options: { antialias?: boolean; shadowMapSize?: number }, frames: number): { costs: number[]; quality: { antialias: boolean; shadowMapSize: number } } {
+    const other = document.createElement('canvas');
+    other.style.cssText = 'width: 870px; height: 518px; position: absolute; left: 0; top: 0;';
+    document.body.append(other);
+    const costView = new DanceView(other, { pixelRatio: 1, ...options });
+    const dancer = createDefaultCharacter(motion.skeleton);
+    costView.setCharacter(dancer);
+    costView.setMotion(motion);
+    const gl = costView.stage.renderer.getContext();
+    const pixel = new Uint8Array(4);
+    const costs: number[] = [];
+    for (let f = 0; f <= frames; f++) {
+      const start = performance.now();
+      costView.renderAt(1 + 0.1 * f, 0.1);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      if (f > 0) costs.push(performance.now() - start); // the first compiles the programs
+    }
+    const quality = { ...costView.stage.quality };
+    costView.dispose();
+    dancer.dispose();
+    other.remove();
+    return { costs, quality };
+  },
   /** Shows a dropped rig in the view instead of the default dancer. */
   async showGlbFixture(): Promise<void> {
     const loaded = await loadCharacterFromBytes(await fixtureGlb(), 'fixture.glb');

@@ -3,13 +3,16 @@ import {
   ACESFilmicToneMapping, CircleGeometry, Color, DirectionalLight, Fog, GridHelper, HemisphereLight, Mesh,
   MeshStandardMaterial, PCFSoftShadowMap, PerspectiveCamera, Scene, SRGBColorSpace, Vector3, WebGLRenderer,
 } from 'three';
+import { softwareWebGL } from './software-gl.ts';
 
 export interface StageOptions {
   /** Device pixels per CSS pixel (default: the window's, at most 2). */
   pixelRatio?: number;
+  /** Multisampling (default: on, off where WebGL is software-rendered: software-gl.ts). */
   antialias?: boolean;
   /** Needed to read pixels back after rendering (screenshots, tests). */
   preserveDrawingBuffer?: boolean;
+  /** The sun's shadow map, texels a side (default 2048; 1024 where WebGL is software-rendered). */
   shadowMapSize?: number;
 }
 
@@ -23,10 +26,13 @@ export class Stage {
   private readonly floor: Mesh;
   private readonly grid: GridHelper;
   private readonly sunOffset = new Vector3(2.5, 5, 3.5);
+  /** What the stage draws with: multisampling, and the shadow map's size. */
+  readonly quality: { readonly antialias: boolean; readonly shadowMapSize: number };
 
   constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
+    const software = (options.antialias === undefined || options.shadowMapSize === undefined) && softwareWebGL();
     this.renderer = new WebGLRenderer({
-      canvas, antialias: options.antialias ?? true, preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
+      canvas, antialias: options.antialias ?? !software, preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
     });
     this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(globalThis.devicePixelRatio ?? 1, 2));
     this.renderer.outputColorSpace = SRGBColorSpace;
@@ -39,7 +45,8 @@ export class Stage {
     this.scene.add(new HemisphereLight(0xdde8ff, 0x3a3228, 1.1));
     this.sun = new DirectionalLight(0xfff2e0, 2.6);
     this.sun.castShadow = true;
-    const size = options.shadowMapSize ?? 2048;
+    const size = options.shadowMapSize ?? (software ? 1024 : 2048);
+    this.quality = { antialias: this.renderer.getContextAttributes().antialias === true, shadowMapSize: size };
     this.sun.shadow.mapSize.set(size, size);
     const cam = this.sun.shadow.camera;
     cam.left = -2.5; cam.right = 2.5; cam.top = 2.5; cam.bottom = -2.5; cam.near = 0.5; cam.far = 15;
