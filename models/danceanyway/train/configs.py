@@ -6,10 +6,12 @@
 - cpu-moving: the cpu networks with issue 16's position terms, for the levelled,
          tempo-augmented build (an experiment, not shipped: see its docstring).
 - cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
-         and BPS's beat-to-beat change matched to the data's; the shipped set.
+         and BPS's beat-to-beat change matched to the data's (shipped until 2026-12-18).
 - cpu-lively-dar: cpu-lively with RPS's mode-seeking and speed-profile terms and an
-         augmented discriminator with R1 at 5× the weight (a candidate: beat edits
-         land less; MODEL_CARD.md "A discriminator that helps").
+         augmented discriminator with R1 at 5× the weight; the shipped set
+         (MODEL_CARD.md "A discriminator that helps").
+- cpu-lively-dbk: cpu-lively-dar with RPS given BPS's key poses in a quarter of its
+         training windows (not shipped; MODEL_CARD.md "RPS trained on BPS's key poses").
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -255,6 +257,16 @@ def cpu_lively_dar() -> TrainConfig:
     )
 
 
+def cpu_lively_dbk() -> TrainConfig:
+    """`cpu-lively-dar` with RPS given the trained BPS's key poses in a quarter of its training
+    windows (`loss.rps_bps_keys` 0.25; the run's own BPS, trained first; MODEL_CARD.md "RPS
+    trained on BPS's key poses", run `cpu-lively-dbk25`): on the val songs the knee-bend range
+    0.55× → 0.79× the data's at FID_k 62.9 → 66.9; on test FID_k 97.0, FID_g 32.0 (the
+    shipped set's 89.3, 28.5). Not shipped; kept to reproduce and build on."""
+    base = cpu_lively_dar()
+    return base.replace(name="cpu-lively-dbk", loss=dataclasses.replace(base.loss, rps_bps_keys=0.25))
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -278,6 +290,7 @@ def tiny() -> TrainConfig:
 
 
 PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "cpu-lively-dar": cpu_lively_dar,
+           "cpu-lively-dbk": cpu_lively_dbk,
            "tiny": tiny}
 
 
