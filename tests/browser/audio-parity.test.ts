@@ -163,9 +163,12 @@ test('cancelling an analysis in the worker rejects it with code "aborted" and th
       const decoded = await decodeInBrowser(await (await fetch(address)).arrayBuffer(), 'tempo-jump.wav');
       const controller = new AbortController();
       const copies = decoded.channels.map((c) => c.slice());
-      const cancelled = await client
-        .analyzeChannels(copies, decoded.sampleRateHz, { signal: controller.signal, onProgress: () => controller.abort() })
-        .then(() => 'resolved', (e: { code?: string }) => e.code ?? 'no code');
+      // Cancelled once the worker has the job: the cancel message waits behind it, and the
+      // worker reads it at its first yield, mid-analysis. (Cancelling from the first progress
+      // message raced the analysis on an idle machine: it could finish before the cancel came.)
+      const running = client.analyzeChannels(copies, decoded.sampleRateHz, { signal: controller.signal });
+      controller.abort();
+      const cancelled = await running.then(() => 'resolved', (e: { code?: string }) => e.code ?? 'no code');
       const after = await client.analyzeChannels(decoded.channels, decoded.sampleRateHz);
       return { cancelled, beatsAfter: after.beatFrames.length };
     } finally {
