@@ -13,7 +13,7 @@ import { ProgressCard } from './progress-card.ts';
 import { SongPanel } from './song-panel.ts';
 import { decodeAndAnalyse, type SongSource } from './song-pipeline.ts';
 import type { DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
-import { startEngine } from './engine-status.ts';
+import { prepareDancerOnceReady, startEngine } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
 import { Timeline } from './timeline.ts';
 import { Transport } from './transport.ts';
@@ -123,16 +123,7 @@ export class App {
     // fetch the page icon again, and processing a song must make no request at all.
     if (!share.demoSong) this.updateUrl();
     startEngine(this.services.analyzer, this.services.generator, this.alert);
-    // Once the engine is up, and while no song is being shown, the default dancer is built
-    // to the networks' proportions and drawn once (docs/JOURNEY.md: its 0.3–0.4 s build
-    // otherwise falls between a first song's first window and its Play button).
-    this.services.generator.skeleton().then((skeleton) => {
-      const prepare = (): void => {
-        if (!this.song?.motion) this.services.stage.prepareSkeleton(skeleton);
-      };
-      if (typeof requestIdleCallback === 'function') requestIdleCallback(prepare, { timeout: 1000 });
-      else setTimeout(prepare, 0);
-    }, () => undefined);
+    prepareDancerOnceReady(this.services.generator, this.services.stage, () => Boolean(this.song?.motion));
     this.frameRequest = requestAnimationFrame(this.frame);
     if (share.demoSong) void this.loadSong({ kind: 'demo' });
   }

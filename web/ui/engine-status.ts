@@ -2,7 +2,7 @@
 // no request), and shows which backend runs the networks and why WebGPU was not used.
 import { describeError, type AlertRegion } from './alert.ts';
 import { byId } from './elements.ts';
-import type { BackendInfo, DanceGenerationService, SongAnalyzer } from './services.ts';
+import type { BackendInfo, DanceGenerationService, DanceStage, SongAnalyzer } from './services.ts';
 import { markJourney } from '../util/journey-marks.ts';
 
 /** Sets `body[data-engine]` to starting → ready | error (tests and styles read it). */
@@ -44,4 +44,19 @@ export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationSe
       alert.show(`The dance engine could not start: ${describeError(error)}`);
     },
   );
+}
+
+/**
+ * Once the engine is up, and while no song is shown (`showingSong`), the default dancer is
+ * built to the networks' proportions and drawn once, in an idle callback (docs/JOURNEY.md:
+ * its 0.3–0.4 s build otherwise falls between a first song's first window and its Play button).
+ */
+export function prepareDancerOnceReady(generator: DanceGenerationService, stage: DanceStage, showingSong: () => boolean): void {
+  generator.skeleton().then((skeleton) => {
+    const prepare = (): void => {
+      if (!showingSong()) stage.prepareSkeleton(skeleton);
+    };
+    if (typeof requestIdleCallback === 'function') requestIdleCallback(prepare, { timeout: 1000 });
+    else setTimeout(prepare, 0);
+  }, () => undefined);
 }
