@@ -239,9 +239,10 @@ class ReferenceEngine:
             X = np.zeros((T, B, 3), np.float32)
             mask = np.zeros(T, np.float32)
             X[:S], mask[:S] = seed_poses, 1.0
-            for i, f in enumerate(beats):
-                if f >= S:
-                    X[f], mask[f] = beat_poses[i], 1.0
+            stride = int(s.get("keyStride", 1))  # RPS given every stride-th key after the seed
+            for r, i in enumerate([i for i, f in enumerate(beats) if f >= S]):
+                if r % stride == 0:
+                    X[beats[i]], mask[beats[i]] = beat_poses[i], 1.0
             (poses,) = self.sessions["rps"].run(None, {"audio": audio[None], "poses": X[None],
                                                        "pose_mask": mask[None], "noise": rps_noise})
             poses = normalize(poses[0], seed_poses[S - 1])

@@ -163,3 +163,29 @@ def test_same_dance_as_the_bench_reference_engine(model):
     theirs, *_ = bench.ReferenceEngine(model.folder).generate(audio, beats / 10.0, seed=9)
     ours = model.dance(audio, beats, noise_seed=9)
     np.testing.assert_allclose(ours.positions, theirs, atol=1e-4)
+
+
+@pytest.mark.skipif(not REFERENCE_SCRIPT.is_file(), reason="bench/reference_generate.py (the TS engine's twin) absent")
+def test_key_stride_gives_rps_every_other_key_as_the_bench_reference(tmp_path):
+    """spec.json keyStride 2: RPS gets every other beat pose after the seed (BPS still reads
+    every beat), the same dance as the engine's twin, and not the dance with every key."""
+    folder = write_tiny_export(tmp_path / "export")
+    spec_path = folder / "spec.json"
+    spec = json.loads(spec_path.read_text())
+    spec["keyStride"] = 2
+    spec_path.write_text(json.dumps(spec))
+    strided = DanceModel(folder)
+    assert strided.key_stride == 2
+    spec_ref = importlib.util.spec_from_file_location("reference_generate", REFERENCE_SCRIPT)
+    bench = importlib.util.module_from_spec(spec_ref)
+    spec_ref.loader.exec_module(bench)
+    audio, beats = song(230)
+    theirs, *_ = bench.ReferenceEngine(folder).generate(audio, beats / 10.0, seed=9)
+    ours = strided.dance(audio, beats, noise_seed=9)
+    np.testing.assert_allclose(ours.positions, theirs, atol=1e-4)
+    every = DanceModel(write_tiny_export(tmp_path / "plain")).dance(audio, beats, noise_seed=9)
+    assert np.abs(every.positions - ours.positions).max() > 1e-3
+    spec["keyStride"] = 0
+    spec_path.write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match="keyStride"):
+        DanceModel(folder)

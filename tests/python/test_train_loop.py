@@ -331,6 +331,17 @@ def test_key_frames_half_way_between_beats_for_bps_and_rps(dataset_root: Path) -
         with_key_frames(data, 2, 20)
 
 
+def _short_rps_run(args: list[str], run: Path, sets: list[str], steps: int):
+    """Trains RPS `steps` steps with these --set overrides; its finite losses checked, the
+    stage rebuilt from the checkpoint, and the dataset."""
+    train_main(["--stage", "rps", *args, *[a for s in sets for a in ("--set", s)], "--max-steps", str(steps)])
+    rows = _rows(run / "rps" / "train_losses.csv")
+    assert len(rows) == steps and all(np.isfinite(float(r["rec"])) for r in rows)
+    ckpt = loop.load_checkpoint(run / "rps" / "ckpt.pt")
+    data = load_dataset(Path(args[args.index("--data") + 1]))
+    return STAGE_TYPES["rps"](ckpt["config"], data), data
+
+
 def test_rps_trained_on_bps_key_poses(dataset_root: Path, tmp_path: Path) -> None:
     """--set loss.rps_bps_keys=p: RPS's key poses come from the run's trained BPS in that share
     of the windows (unit bones, seed frames and the other windows untouched, the same under
@@ -340,13 +351,7 @@ def test_rps_trained_on_bps_key_poses(dataset_root: Path, tmp_path: Path) -> Non
     with pytest.raises(FileNotFoundError, match="train the bps stage"):
         train_main(["--stage", "rps", *args, "--set", "loss.rps_bps_keys=1.0", "--max-steps", "1"])
     train_main(["--stage", "bps", *args, "--max-steps", "3"])
-    train_main(["--stage", "rps", *args, "--set", "loss.rps_bps_keys=1.0", "--set", "loss.rps_draws=2",
-                "--max-steps", "3"])
-    rows = _rows(tmp_path / "bk" / "rps" / "train_losses.csv")
-    assert len(rows) == 3 and all(np.isfinite(float(r["rec"])) for r in rows)
-    ckpt = loop.load_checkpoint(tmp_path / "bk" / "rps" / "ckpt.pt")
-    data = load_dataset(dataset_root)
-    stage = STAGE_TYPES["rps"](ckpt["config"], data)
+    stage, data = _short_rps_run(args, tmp_path / "bk", ["loss.rps_bps_keys=1.0", "loss.rps_draws=2"], 3)
     stage.attach_bps(loop.load_checkpoint(tmp_path / "bk" / "bps" / "ckpt.pt"))
     w = data.train.take(list(range(8)), torch.device("cpu"))
     x_data, m_data = sparse_poses(w, stage.cfg.bps.seed_frames, True)
@@ -369,3 +374,31 @@ def test_rps_trained_on_bps_key_poses(dataset_root: Path, tmp_path: Path) -> Non
     assert 4 < sum(same) < 28
     # Validation and evaluation give RPS the data's keys.
     assert torch.equal(stage._inputs(w, train=False)[0], sparse_poses(w, seed, True)[0])
+
+
+def test_rps_key_thinning(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.rps_key_thin=p --set loss.rps_key_stride=k: in that share of the training
+    windows only every k-th key pose after the seed stays in X and the mask (a random phase);
+    the seed frames and the kept keys are the data's; validation gets every key."""
+    args = ["--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path), "--run-name", "kt",
+            "--no-progress"]
+    stage, data = _short_rps_run(args, tmp_path / "kt", ["loss.rps_key_thin=1.0", "loss.rps_key_stride=2"], 2)
+    seed = stage.cfg.bps.seed_frames
+    w = data.train.take(list(range(32)), torch.device("cpu"))
+    x_all, m_all = sparse_poses(w, seed, True)
+    torch.manual_seed(0)
+    x, m = stage._inputs(w, train=True)
+    assert torch.equal(m[:, :seed], m_all[:, :seed]) and torch.equal(x[:, :seed], x_all[:, :seed])
+    assert torch.all(m <= m_all)  # keys are only left out, never added
+    kept = m[:, seed:] > 0
+    assert torch.equal(x[:, seed:][kept], x_all[:, seed:][kept])
+    assert torch.all(x[:, seed:][~kept] == 0)
+    for i in range(32):
+        given = torch.nonzero(m_all[i, seed:]).flatten()
+        left = torch.nonzero(m[i, seed:]).flatten()
+        if len(given) >= 2:  # every other key, from the first or the second
+            assert torch.equal(left, given[0::2]) or torch.equal(left, given[1::2]), (given, left)
+    # Share 0: nothing changes; validation gets every key whatever the share.
+    assert torch.equal(stage._inputs(w, train=False)[1], m_all)
+    stage.cfg.loss.rps_key_thin = 0.0
+    assert torch.equal(stage._inputs(w, train=True)[1], m_all)

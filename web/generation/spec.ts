@@ -63,6 +63,11 @@ export interface GenerationSpec {
    * at the beats and half-way between each two. Absent: 1.
    */
   readonly keySubdivision?: 1 | 2;
+  /**
+   * RPS is given every keyStride-th key pose after the seed (window.ts fillRepletionInput;
+   * BPS still reads every beat), for an RPS trained with loss.rps_key_thin. Absent: 1.
+   */
+  readonly keyStride?: number;
 }
 
 /** Raised for any spec, seed bank or model file that does not match the contract. */
@@ -336,6 +341,7 @@ export function parseGenerationSpec(json: unknown, file = 'spec.json'): Generati
     ...(r.raw('footShape') === undefined ? {} : { footShape: readFootShape(r.object('footShape')) }),
     ...(r.raw('tempoWarp') === undefined ? {} : { tempoWarp: readTempoWarp(r.object('tempoWarp')) }),
     ...(r.raw('keySubdivision') === undefined ? {} : { keySubdivision: readKeySubdivision(r) }),
+    ...(r.raw('keyStride') === undefined ? {} : { keyStride: r.number('keyStride', { integer: true, min: 1 }) }),
   };
   // Windows tile the song only if each new window adds exactly its non-seed frames.
   if (spec.hopFrames !== spec.windowFrames - spec.seedFrames) {

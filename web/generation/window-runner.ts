@@ -159,7 +159,7 @@ export class WindowPipeline {
     const T = s.windowFrames;
     const Ts = s.seedFrames;
     const P = this.boneCount * 3;
-    fillRepletionInput(start.seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask);
+    fillRepletionInput(start.seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask, s.keyStride ?? 1, pinFrames);
     const holdFrom = T - Ts;
     if (hold) {
       this.X.set(hold.poses.subarray(holdFrom * P), holdFrom * P);

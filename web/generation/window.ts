@@ -127,6 +127,9 @@ export function fillBeatTokens(
 /**
  * RPS input X (T × bones × 3) and mask m (T): the seed at frames 0..T_S−1, the BPS pose
  * of each beat at frames ≥ T_S, zeros elsewhere; m is 1 exactly where X holds a pose.
+ * With `keyStride` k > 1 (spec.json keyStride) only every k-th of the beats at or after
+ * the seed is given, from the first (eval/generate.py run_window), and the frames in
+ * `always` (a person's edited beats) whatever their place.
  */
 export function fillRepletionInput(
   seedPoses: Float32Array,
@@ -136,14 +139,19 @@ export function fillRepletionInput(
   g: WindowGeometry,
   poses: Float32Array,
   mask: Float32Array,
+  keyStride = 1,
+  always: readonly number[] = [],
 ): void {
   const P = boneCount * 3;
   poses.fill(0);
   mask.fill(0);
   poses.set(seedPoses.subarray(0, g.seedFrames * P), 0);
   mask.fill(1, 0, g.seedFrames);
+  let rank = 0;
   beats.forEach((f, i) => {
     if (f < g.seedFrames) return;
+    const given = rank++ % keyStride === 0 || always.includes(f);
+    if (!given) return;
     poses.set(beatPoses.subarray(i * P, (i + 1) * P), f * P);
     mask[f] = 1;
   });

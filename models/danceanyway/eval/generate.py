@@ -215,6 +215,10 @@ class DanceModel:
         self.hop = int(self.spec["hopFrames"])
         self.max_beats = int(self.spec["maxBeats"])
         self.key_subdivision = int(self.spec.get("keySubdivision", 1))
+        # RPS is given every keyStride-th key pose after the seed (BPS still reads every beat).
+        self.key_stride = int(self.spec.get("keyStride", 1))
+        if self.key_stride < 1:
+            raise ValueError(f"{spec_path}: keyStride {self.key_stride}: should be at least 1")
         self.noise_dims = {"bps": int(self.spec["noise"]["bps"]), "rps": int(self.spec["noise"]["rps"])}
         self.spec_bone_lengths_m = np.asarray(self.spec["boneLengths"], dtype=np.float64)
         self.bone_lengths_m = self.spec_bone_lengths_m if bone_lengths_m is None else np.asarray(bone_lengths_m)
@@ -350,10 +354,10 @@ class DanceModel:
                 "audio": audio[None], "beat_frames": beat_frames, "beat_mask": beat_mask,
                 "seed_poses": seed_poses, "seed_beat_mask": seed_beat_mask, "noise": bps_noise,
             }), fallback)
-            for i, frame in enumerate(local_beats):
-                if frame >= s or not cfg.seed_conditioning:
-                    x[0, frame] = beat_poses[0, i]
-                    mask[0, frame] = 1.0
+            given = [i for i, frame in enumerate(local_beats) if frame >= s or not cfg.seed_conditioning]
+            for i in given[:: self.key_stride]:
+                x[0, local_beats[i]] = beat_poses[0, i]
+                mask[0, local_beats[i]] = 1.0
         out = _unit(self._run("rps", {"audio": audio[None], "poses": x, "pose_mask": mask, "noise": rps_noise}),
                     fallback)
         if self.foot_shape is not None:

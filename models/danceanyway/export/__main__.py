@@ -42,6 +42,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--tempo-warp-bpm", type=float, default=TW.TempoWarpSpec.reference_bpm, help="its reference tempo")
     p.add_argument("--tempo-warp-exponent", type=float, default=TW.TempoWarpSpec.exponent,
                    help="its exponent (1: the dance's rate in proportion to the tempo)")
+    p.add_argument("--key-stride", type=int, default=1,
+                   help="write keyStride to spec.json: RPS is given every N-th key pose after the seed "
+                        "(for an RPS trained with loss.rps_key_thin / rps_key_stride); 1 = every beat")
     p.add_argument("--out", type=Path, default=REPO_MODELS)
     return p.parse_args(argv)
 
@@ -58,7 +61,9 @@ def main(argv: list[str] | None = None) -> None:
             if args.tempo_warp else None)
     bps_cfg = nets.bps.cfg
     fixture = fixture_window(data_root, int(getattr(bps_cfg, "key_subdivision", 1)), bps_cfg.max_beats)
-    spec = export_set(nets, args.out, seeds, source, fixture, feet, warp)
+    if args.key_stride < 1:
+        raise SystemExit(f"--key-stride {args.key_stride}: should be at least 1")
+    spec = export_set(nets, args.out, seeds, source, fixture, feet, warp, args.key_stride)
     total = sum(m["bytes"] for m in spec["models"].values())
     for name, m in spec["models"].items():
         print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")

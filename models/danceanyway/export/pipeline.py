@@ -182,9 +182,9 @@ def ort_run(path: Path, inputs: dict[str, torch.Tensor]) -> list[np.ndarray]:
 
 
 def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-               feet: dict | None = None, tempo_warp: dict | None = None) -> dict:
+               feet: dict | None = None, tempo_warp: dict | None = None, key_stride: int = 1) -> dict:
     """Export, check parity on the fixture, write every file; returns the spec (with
-    `feet` as its footShape and `tempo_warp` as its tempoWarp, when given).
+    `feet` as its footShape, `tempo_warp` as its tempoWarp and key_stride > 1 as its keyStride).
 
     Everything is written to a scratch folder beside `out` first and moved in only when
     every check has passed, so a failed export leaves the previous set whole (a set with
@@ -192,7 +192,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-export-", dir=out.parent))
     try:
-        spec = _export_into(nets, scratch, seeds, seed_source, window, feet, tempo_warp)
+        spec = _export_into(nets, scratch, seeds, seed_source, window, feet, tempo_warp, key_stride)
         for path in sorted(scratch.iterdir()):
             os.replace(path, out / path.name)
     finally:
@@ -201,7 +201,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
 
 
 def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-                 feet: dict | None, tempo_warp: dict | None = None) -> dict:
+                 feet: dict | None, tempo_warp: dict | None = None, key_stride: int = 1) -> dict:
     A.check_same_feature_stats(nets.bps, nets.rps)
     sigs = model_signatures(nets.bps, nets.rps)
     inputs = A.fixture_inputs(window, nets.bps, nets.rps, nets.traj)
@@ -223,6 +223,8 @@ def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: 
         spec["footShape"] = feet
     if tempo_warp is not None:
         spec["tempoWarp"] = tempo_warp
+    if key_stride != 1:
+        spec["keyStride"] = int(key_stride)
     A.write_json(out / "spec.json", spec)
     A.write_json(out / "seeds.json", A.seeds_json(seeds, seed_source))
     A.write_json(out / "fixture.json", A.fixture_json(inputs, outputs, TOLERANCE))

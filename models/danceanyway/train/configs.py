@@ -81,6 +81,14 @@ class LossConfig:
     # find the data's motion from keys like the ones it will be given. 0 = the paper's.
     rps_bps_keys: float = 0.0
     rps_bps_keys_run: str = ""
+    # RPS: in this share of the training windows only every `rps_key_stride`-th key pose after
+    # the seed is given (a random phase per window); the rest are left out of X and the mask,
+    # the target stays the data's motion. With every beat a key RPS stays close to their
+    # interpolation, and −BPS (no keys) moves like the dancers: fewer keys ask RPS for the
+    # motion between them. The engine gives the same stride (spec.json keyStride, export
+    # --key-stride). 0 / stride 1 = the paper's.
+    rps_key_thin: float = 0.0
+    rps_key_stride: int = 1
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's

@@ -190,6 +190,8 @@ class RpsStage(Stage):
         loss.rps_bps_keys, BPS's key poses instead in that fraction of the windows."""
         seed = self.cfg.bps.seed_frames
         x, m = sparse_poses(w, seed, with_beats=self.cfg.ablation.use_bps)
+        if train and self.cfg.ablation.use_bps:
+            x, m = self._thinned(w, x, m)
         share = float(getattr(self.cfg.loss, "rps_bps_keys", 0.0))
         if not (train and share > 0 and self.cfg.ablation.use_bps):
             return x, m
@@ -206,7 +208,27 @@ class RpsStage(Stage):
         rows = torch.arange(len(w), device=x.device)[:, None].expand_as(w.beat_frames)
         x = x.clone()
         x[rows[chosen], w.beat_frames[chosen]] = keys[chosen]
-        return x, m
+        return x * m[..., None, None], m  # none where rps_key_thin left a key out
+
+    def _thinned(self, w: Windows, x: torch.Tensor, m: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """loss.rps_key_thin: in that share of the windows, of the key poses after the seed only
+        those whose rank among them is ≡ a random phase (mod rps_key_stride) are kept."""
+        share = float(getattr(self.cfg.loss, "rps_key_thin", 0.0))
+        stride = int(getattr(self.cfg.loss, "rps_key_stride", 1))
+        if stride < 1:
+            raise ValueError(f"loss.rps_key_stride {stride}: should be at least 1")
+        if share <= 0 or stride == 1:
+            return x, m
+        seed = self.cfg.bps.seed_frames
+        keyed = (beat_mask(w) > 0) & (w.beat_frames >= seed)  # (B, K), beats are sorted
+        rank = keyed.long().cumsum(dim=1) - 1
+        phase = torch.randint(0, stride, (len(w), 1), device=x.device)
+        chosen = (torch.rand(len(w), 1, device=x.device) < share)
+        dropped = keyed & chosen & (rank % stride != phase)
+        rows = torch.arange(len(w), device=x.device)[:, None].expand_as(w.beat_frames)
+        m = m.clone()
+        m[rows[dropped], w.beat_frames[dropped]] = 0.0
+        return x * m[..., None, None], m
 
     def _generate(self, w: Windows, inputs: tuple[torch.Tensor, torch.Tensor] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         x, m = inputs if inputs is not None else self._inputs(w, train=False)

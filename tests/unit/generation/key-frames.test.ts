@@ -1,13 +1,14 @@
 // Key poses half-way between beats (spec.json keySubdivision 2, bps.key_subdivision in
 // training): the key frames from a window's beats, the same in TypeScript and in the
 // Python evaluation, and the engine on a tiny model set against the Python reference.
+// Fewer key poses for RPS (spec.json keyStride, loss.rps_key_thin in training): the same.
 import { execFileSync } from 'node:child_process';
 import path from 'node:path';
 import { afterAll, beforeAll, describe, expect, test } from 'vitest';
 import { GenerationEngine } from '../../../web/generation/engine.ts';
 import { loadModelSet } from '../../../web/generation/model-store.ts';
 import { folderModelSource } from '../../../web/generation/node-source.ts';
-import { beatCapOf, beatsInWindow, keyFrames, thinBeats, windowKeyFrames } from '../../../web/generation/window.ts';
+import { beatCapOf, beatsInWindow, fillRepletionInput, keyFrames, thinBeats, windowKeyFrames } from '../../../web/generation/window.ts';
 import { repoRoot } from '../../helpers/browser.ts';
 import { makeTinyModels, maxAbsDifference, referencePositions, requirePython, syntheticSong } from './fixtures.ts';
 
@@ -102,5 +103,64 @@ describe('the engine with keySubdivision 2 (tiny models)', () => {
     } finally {
       await plain.dispose();
     }
+  });
+});
+
+describe('keyStride: RPS given every k-th key pose after the seed', () => {
+  const g = { windowFrames: 70, seedFrames: 20, hopFrames: 50, maxBeats: 20 };
+  const bones = 2;
+  const given = (stride: number, always: number[] = []): number[] => {
+    const beats = [4, 12, 21, 27, 33, 40, 46, 52, 60, 66];
+    const beatPoses = Float32Array.from({ length: beats.length * bones * 3 }, (_, i) => 1 + i);
+    const seed = new Float32Array(g.seedFrames * bones * 3).fill(-1);
+    const poses = new Float32Array(g.windowFrames * bones * 3);
+    const mask = new Float32Array(g.windowFrames);
+    fillRepletionInput(seed, beats, beatPoses, bones, g, poses, mask, stride, always);
+    const frames = [...mask.keys()].filter((t) => mask[t] === 1 && t >= g.seedFrames);
+    // X holds exactly the given frames' BPS poses (and zeros elsewhere after the seed).
+    for (let t = g.seedFrames; t < g.windowFrames; t++) {
+      const x = poses.subarray(t * bones * 3, (t + 1) * bones * 3);
+      const i = beats.indexOf(t);
+      expect([...x]).toEqual(frames.includes(t) ? [...beatPoses.subarray(i * bones * 3, (i + 1) * bones * 3)] : [0, 0, 0, 0, 0, 0]);
+    }
+    expect([...mask.subarray(0, g.seedFrames)].every((m) => m === 1)).toBe(true);
+    return frames;
+  };
+
+  test('every beat at stride 1, every other from the first after the seed at stride 2, edited beats always', () => {
+    expect(given(1)).toEqual([21, 27, 33, 40, 46, 52, 60, 66]);
+    expect(given(2)).toEqual([21, 33, 46, 60]);
+    expect(given(3)).toEqual([21, 40, 60]);
+    // An edited beat is given even where the stride would leave it out; the others stay put.
+    expect(given(2, [40])).toEqual([21, 33, 40, 46, 60]);
+  });
+
+  describe('the engine with keyStride 2 (tiny models)', () => {
+    let folder = '';
+    let engine: GenerationEngine;
+    beforeAll(async () => {
+      folder = makeTinyModels(['--key-stride', '2']);
+      engine = await GenerationEngine.create(await loadModelSet(folderModelSource(folder)));
+    }, 120_000);
+    afterAll(async () => {
+      await engine?.dispose();
+    });
+
+    test('the Python reference gives the same dance, and it differs from every key given', async () => {
+      expect(engine.spec.keyStride).toBe(2);
+      const song = syntheticSong(190, 100);
+      const motion = await engine.generate(song, { seed: 4 });
+      const reference = referencePositions(folder, song, 4);
+      expect(reference.length).toBe(motion.positions.length);
+      const worst = maxAbsDifference(reference, motion.positions);
+      console.log(`keyStride 2: engine vs Python reference, max |Δ| = ${worst.toExponential(2)} m`);
+      expect(worst).toBeLessThan(1e-3);
+      const plain = await GenerationEngine.create(await loadModelSet(folderModelSource(makeTinyModels())));
+      try {
+        expect(maxAbsDifference((await plain.generate(song, { seed: 4 })).positions, motion.positions)).toBeGreaterThan(1e-3);
+      } finally {
+        await plain.dispose();
+      }
+    });
   });
 });

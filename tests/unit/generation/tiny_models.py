@@ -7,6 +7,7 @@ The three graphs are a few ONNX ops each, so tests can reason about them:
 - traj: 0.01 × the mean bone vector of each frame.
 Every output is normalized. Usage: tiny_models.py OUT_DIR [--noise-bps N] [--noise-rps N]
 [--key-subdivision 2] (key poses half-way between beats too: 40 BPS tokens, spec keySubdivision 2)
+[--key-stride N] (RPS given every N-th key pose after the seed: spec keyStride N)
 """
 from __future__ import annotations
 
@@ -129,6 +130,7 @@ def main() -> None:
     ap.add_argument("--noise-bps", type=int, default=4)
     ap.add_argument("--noise-rps", type=int, default=4)
     ap.add_argument("--key-subdivision", type=int, default=1, choices=(1, 2))
+    ap.add_argument("--key-stride", type=int, default=1)
     args = ap.parse_args()
     keys = K * args.key_subdivision
     out = Path(args.out)
@@ -152,7 +154,8 @@ def main() -> None:
                         "mean": [0.0] * D, "std": [1.0] * D},
             "noise": {"bps": args.noise_bps, "rps": args.noise_rps}, "models": models,
             "training": {"data": "none (test graphs)", "config": "tiny", "epochs": 0, "date": "2026-01-01"},
-            **({"keySubdivision": args.key_subdivision} if args.key_subdivision != 1 else {})}
+            **({"keySubdivision": args.key_subdivision} if args.key_subdivision != 1 else {}),
+            **({"keyStride": args.key_stride} if args.key_stride != 1 else {})}
     (out / "spec.json").write_text(json.dumps(spec, indent=1))
     rng = np.random.default_rng(7)
     seeds = []
