@@ -402,3 +402,35 @@ def test_rps_key_thinning(dataset_root: Path, tmp_path: Path) -> None:
     assert torch.equal(stage._inputs(w, train=False)[1], m_all)
     stage.cfg.loss.rps_key_thin = 0.0
     assert torch.equal(stage._inputs(w, train=True)[1], m_all)
+
+
+def test_bps_beat_discriminator(dataset_root: Path, tmp_path: Path) -> None:
+    """--set loss.bps_adv_weight=w: BPS trains against a beat-pose discriminator (its logits
+    one per window, masked over the real beats, the same whatever a window faces); the
+    checkpoint carries it, the export takes BPS alone, and a resumed run continues it."""
+    from danceanyway.nets import BeatDiscriminator
+    args = ["--config", "tiny", "--data", str(dataset_root), "--runs-dir", str(tmp_path), "--run-name", "ba",
+            "--no-progress"]
+    train_main(["--stage", "bps", *args, "--set", "loss.bps_adv_weight=0.1", "--set", "loss.bps_draws=2",
+                "--max-steps", "3"])
+    rows = _rows(tmp_path / "ba" / "bps" / "train_losses.csv")
+    assert len(rows) == 3 and all(np.isfinite(float(r["adv"])) and np.isfinite(float(r["d"])) for r in rows)
+    ckpt = loop.load_checkpoint(tmp_path / "ba" / "bps" / "ckpt.pt")
+    assert set(ckpt["models"]) == {"bps", "bps_disc"}
+    train_main(["--stage", "bps", *args, "--max-steps", "2"])  # resumes with its discriminator: 2 more steps
+    assert len(_rows(tmp_path / "ba" / "bps" / "train_losses.csv")) == 5
+    data = load_dataset(dataset_root)
+    disc = BeatDiscriminator(data.skeleton)
+    disc.load_state_dict(loop.load_checkpoint(tmp_path / "ba" / "bps" / "ckpt.pt")["models"]["bps_disc"])
+    w = data.train.take(list(range(4)), torch.device("cpu"))
+    from danceanyway.train.data import beat_mask, beat_targets
+    poses, mask = beat_targets(w), beat_mask(w)
+    logit = disc(poses, mask)
+    assert logit.shape == (4,)
+    # Padded beat slots do not count; turning the whole window about the vertical changes nothing.
+    padded = poses.clone()
+    padded[mask == 0] = torch.randn_like(padded[mask == 0])
+    assert torch.allclose(disc(padded, mask), logit, atol=1e-5)
+    c, s = np.cos(0.7), np.sin(0.7)
+    turn = torch.tensor([[c, 0, -s], [0, 1, 0], [s, 0, c]], dtype=poses.dtype)
+    assert torch.allclose(disc(poses @ turn.T, mask), logit, atol=1e-4)

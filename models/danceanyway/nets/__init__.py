@@ -1,5 +1,5 @@
 """The DanceAnyWay networks: BPS, the RPS generator and discriminator, the trajectory predictor."""
-from .bps import BeatPoseSynthesis, BpsConfig
+from .bps import BeatDiscriminator, BeatPoseSynthesis, BpsConfig
 from .graph import Skeleton
 from .layers import AudioEncoderConfig, TransformerConfig
 from .pose_encoder import PoseEncoder, PoseEncoderConfig
@@ -7,7 +7,7 @@ from .rps import Discriminator, DiscriminatorConfig, RepletionGenerator, RpsConf
 from .traj import TrajConfig, TrajectoryPredictor
 
 __all__ = [
-    "AudioEncoderConfig", "BeatPoseSynthesis", "BpsConfig", "Discriminator", "DiscriminatorConfig",
+    "AudioEncoderConfig", "BeatDiscriminator", "BeatPoseSynthesis", "BpsConfig", "Discriminator", "DiscriminatorConfig",
     "PoseEncoder", "PoseEncoderConfig", "RepletionGenerator", "RpsConfig", "Skeleton",
     "TrajConfig", "TrajectoryPredictor", "TransformerConfig",
 ]

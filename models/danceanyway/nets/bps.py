@@ -98,3 +98,30 @@ class BeatPoseSynthesis(nn.Module):
             out = out + anchor
         poses = unit_bones(out.reshape(b, k, self.bones, 3))  # (B, K, bones, 3)
         return poses if heading is None else turn_about_up(poses, heading, inverse=True)
+
+
+class BeatDiscriminator(nn.Module):
+    """Training only (loss.bps_adv_weight): real or generated, judged from a window's beat
+    poses (B, K, bones, 3) and its beat mask (B, K). Each beat is turned to face +x (its hip
+    line), so the body's configuration is judged, not its facing; its features are the
+    turned pose and the change from the previous beat in the same turn (zero for the first),
+    through a per-beat MLP, averaged over the real beats → one logit (B,). BPS trained on
+    reconstruction alone predicts average poses: this term asks for poses like the data's."""
+
+    def __init__(self, skeleton: Skeleton, hidden: int = 128) -> None:
+        super().__init__()
+        self.hips = (skeleton.bone_of("left_hip"), skeleton.bone_of("right_hip"))
+        d = 2 * skeleton.num_bones * 3 + 1
+        self.mlp = nn.Sequential(nn.Linear(d, hidden), nn.LeakyReLU(0.2), nn.Linear(hidden, hidden),
+                                 nn.LeakyReLU(0.2), nn.Linear(hidden, 1))
+
+    def forward(self, poses: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        heading = hip_heading(poses, self.hips).unsqueeze(-2)  # (B, K, 1, 2)
+        turned = turn_about_up(poses, heading)
+        previous = torch.cat([poses[:, :1], poses[:, :-1]], dim=1)
+        has_previous = torch.cat([torch.zeros_like(mask[:, :1]), mask[:, :-1] * mask[:, 1:]], dim=1)
+        change = turn_about_up(poses - previous, heading) * has_previous[..., None, None]
+        b, k = mask.shape
+        x = torch.cat([turned.reshape(b, k, -1), change.reshape(b, k, -1), has_previous[..., None]], dim=-1)
+        per_beat = self.mlp(x).squeeze(-1)  # (B, K)
+        return (per_beat * mask).sum(dim=1) / mask.sum(dim=1).clamp_min(1.0)

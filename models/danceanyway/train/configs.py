@@ -92,6 +92,11 @@ class LossConfig:
     # Issue 16's position terms (train/motion_losses.py); 0 = the paper's configuration.
     fk_weight: float = 0.0  # BPS and RPS: L1 on forward-kinematics joint positions
     beat_change_weight: float = 0.0  # BPS: each joint's mean beat-to-beat change vs the target's
+    # BPS: an adversarial term from a beat-pose discriminator (nets/bps.py BeatDiscriminator:
+    # each beat's pose and change from the previous beat, facing removed), on every draw's
+    # poses, with R1 (γ) on the real ones; 0 = the paper's (BPS has no discriminator).
+    bps_adv_weight: float = 0.0
+    bps_disc_r1_weight: float = 1.0
     moment_weight: float = 0.0  # RPS: per-joint RMS speed and mean |acceleration| vs the target's
     moment_segment: int = 0  # frames per stretch the moments are matched over; 0 = the whole window
     # RPS: the moments again per `speed_profile_segment` frames, beside the per-stretch term
