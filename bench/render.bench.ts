@@ -3,8 +3,10 @@
 // (the app's stage on a 1280 × 800 window), posed, drawn and waited for until the GPU is
 // done (one pixel read back), medians of RENDER_FRAMES frames per run. The stage's own
 // choice where WebGL is software-rendered (web/render/software-gl.ts: no multisampling, a
-// 1024² shadow map) against the full-quality one it draws with on a real GPU (4× MSAA,
-// 2048²), alternating in the same browser.
+// 1024² shadow map, half the window's pixel ratio: stage.ts SOFTWARE_RENDER_SCALE) against
+// the full-quality one it draws with on a real GPU (4× MSAA, 2048², the window's pixel
+// ratio: 1 here), alternating in the same browser; and the software choice at pixel ratio 1
+// (what the stage drew before the scale), to show what the scale alone buys.
 import type { ViteDevServer } from 'vite';
 import { benchCase, median, type BenchCase } from './harness.ts';
 import { openPage, startAppServer, type BrowserSession } from '../tests/helpers/browser.ts';
@@ -35,7 +37,7 @@ async function release(): Promise<void> {
   await server.close();
 }
 
-function frameCase(name: string, options: { antialias?: boolean; shadowMapSize?: number }, baseline?: string): BenchCase {
+function frameCase(name: string, options: { antialias?: boolean; shadowMapSize?: number; pixelRatio?: number }, baseline?: string): BenchCase {
   return benchCase({
     name,
     unit: 'ms',
@@ -55,6 +57,7 @@ function frameCase(name: string, options: { antialias?: boolean; shadowMapSize?:
 const FULL = 'one frame, full quality (4× MSAA, 2048² shadow map)';
 
 export const cases: BenchCase[] = [
-  frameCase(FULL, { antialias: true, shadowMapSize: 2048 }),
-  frameCase('one frame, the stage\'s own choice here (software WebGL: no MSAA, 1024² shadow map)', {}, FULL),
+  frameCase(FULL, { antialias: true, shadowMapSize: 2048, pixelRatio: 1 }),
+  frameCase('one frame, no MSAA, 1024² shadow map, pixel ratio 1', { antialias: false, shadowMapSize: 1024, pixelRatio: 1 }, FULL),
+  frameCase('one frame, the stage\'s own choice here (software WebGL: no MSAA, 1024² shadow map, pixel ratio 0.5)', {}, FULL),
 ];

@@ -5,6 +5,7 @@ import path from 'node:path';
 import { openPage, startAppServer, type BrowserSession } from '../helpers/browser.ts';
 import { largestPointMove, proceduralDance } from '../helpers/dance-motion.ts';
 import { isSoftwareRenderer } from '../../web/render/software-gl.ts';
+import { SOFTWARE_RENDER_SCALE } from '../../web/render/stage.ts';
 
 let server: ViteDevServer;
 let session: BrowserSession;
@@ -40,15 +41,19 @@ test('the default character is drawn, on the floor with a shadow, and moves betw
   expect(session.problems.list).toEqual([]);
 });
 
-test('where WebGL is software-rendered the stage draws without multisampling and a 1024² shadow map; with a GPU at full quality', async () => {
+test('where WebGL is software-rendered the stage draws without multisampling, a 1024² shadow map and half the pixels a side; with a GPU at full quality', async () => {
   const quality = await session.page.evaluate(() => window.characterHarness!.stageQuality());
   const software = isSoftwareRenderer(quality.renderer);
-  expect(quality).toEqual({ renderer: quality.renderer, antialias: !software, shadowMapSize: software ? 1024 : 2048 });
+  // The harness's own view is given pixel ratio 1 (its screenshots are compared pixel by pixel).
+  expect(quality).toEqual({ renderer: quality.renderer, antialias: !software, shadowMapSize: software ? 1024 : 2048, pixelRatio: 1 });
   // Options given by the caller win over the probe (the bench's full-quality case).
-  const full = await session.page.evaluate(() => window.characterHarness!.frameCosts({ antialias: true, shadowMapSize: 2048 }, 2));
-  expect(full.quality).toEqual({ antialias: true, shadowMapSize: 2048 });
+  const full = await session.page.evaluate(() => window.characterHarness!.frameCosts({ antialias: true, shadowMapSize: 2048, pixelRatio: 1 }, 2));
+  expect(full.quality).toEqual({ antialias: true, shadowMapSize: 2048, pixelRatio: 1 });
   expect(full.costs).toHaveLength(2);
   expect(full.costs.every((ms) => ms > 0)).toBe(true);
+  // Left to the stage, as in the app (the headless window's own ratio is 1).
+  const own = await session.page.evaluate(() => window.characterHarness!.frameCosts({}, 2));
+  expect(own.quality).toEqual({ antialias: !software, shadowMapSize: software ? 1024 : 2048, pixelRatio: software ? SOFTWARE_RENDER_SCALE : 1 });
 });
 
 test('the stick figure toggle shows the joints instead of the mesh', async () => {

@@ -11,6 +11,7 @@ import type { BrowserContext, Page } from 'playwright-core';
 import { launchChromium, repoRoot, watchPage, type PageProblems } from '../helpers/browser.ts';
 import { encodeMp3, longSong, renderSong } from '../../scripts/songs/index.ts';
 import { serveWithCsp, type CspServer } from '../helpers/csp-server.ts';
+import { SOFTWARE_RENDER_SCALE } from '../../web/render/stage.ts';
 import { DAMAGED, MPEG_FRAME_HEADER, headerThenNoise } from '../helpers/bad-inputs.ts';
 import { largestJointMoveMetres, pageStyleSnapshot, shadowStyleSnapshot, waitForWidgetPose, type WidgetPose } from './embed-page-probes.ts';
 import { analyzeFile } from '../../web/audio/analyze-file.ts';
@@ -179,16 +180,22 @@ describe('<dance-anyway> on a static page', () => {
       // Mounted and dancing, the widgets changed nothing of the page's own styles or layout.
       expect(await pageStyleSnapshot(page)).toEqual(before);
 
-      // Sized by CSS: the canvas follows the host's box.
+      // Sized by CSS: the canvas follows the host's box, at the stage's pixel ratio (the
+      // window's; half that where WebGL is software-rendered: stage.ts SOFTWARE_RENDER_SCALE).
+      const [ratio, dpr] = await page.evaluate(() => {
+        const canvas = document.getElementById('a')!.shadowRoot!.querySelector('canvas')!;
+        return [canvas.width / canvas.clientWidth, Math.min(devicePixelRatio, 2)];
+      });
+      expect([dpr, dpr * SOFTWARE_RENDER_SCALE]).toContain(ratio);
       await page.evaluate(() => {
         const a = document.getElementById('a')!;
         a.style.width = '400px';
         a.style.height = '200px';
       });
-      await page.waitForFunction(() => {
+      await page.waitForFunction((r) => {
         const canvas = document.getElementById('a')!.shadowRoot!.querySelector('canvas')!;
-        return canvas.clientWidth === 400 && canvas.clientHeight === 200 && canvas.width === Math.round(400 * devicePixelRatio);
-      }, undefined, { timeout: 10_000 });
+        return canvas.clientWidth === 400 && canvas.clientHeight === 200 && canvas.width === Math.round(400 * r) && canvas.height === Math.round(200 * r);
+      }, ratio, { timeout: 10_000 });
 
       expect(problems.list).toEqual([]);
     } finally {

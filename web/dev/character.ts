@@ -224,21 +224,22 @@ const harness = {
     view.camera.controls.update();
   },
   /** What the harness's view draws with (software-gl.ts picks it where not given). */
-  stageQuality(): { antialias: boolean; shadowMapSize: number; renderer: string } {
+  stageQuality(): { antialias: boolean; shadowMapSize: number; pixelRatio: number; renderer: string } {
     const gl = view.stage.renderer.getContext();
     const info = gl.getExtension('WEBGL_debug_renderer_info');
     return { ...view.stage.quality, renderer: String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER)) };
   },
   /**
    * Milliseconds to draw each of `frames` frames of the dance (song times 0.1 s apart) on a
-   * 870 × 518 view with these stage options, each until the GPU is done (one pixel read
+   * 870 × 518 CSS-pixel view with these stage options (what the stage picks where not given), each until the GPU is done (one pixel read
    * back): what a frame costs the machine, software rasterizer included.
    */
-  frameCosts(options: { antialias?: boolean; shadowMapSize?: number }, frames: number): { costs: number[]; quality: { antialias: boolean; shadowMapSize: number } } {
+  frameCosts(options: { antialias?: boolean; shadowMapSize?: number; pixelRatio?: number }, frames: number): { costs: number[]; quality: { antialias: boolean; shadowMapSize: number; pixelRatio: number } } {
     const other = document.createElement('canvas');
     other.style.cssText = 'width: 870px; height: 518px; position: absolute; left: 0; top: 0;';
     document.body.append(other);
-    const costView = new DanceView(other, { pixelRatio: 1, ...options });
+    // A headless window's pixel ratio is 1: without one given the stage picks as in the app.
+    const costView = new DanceView(other, options);
     const dancer = createDefaultCharacter(motion.skeleton);
     costView.setCharacter(dancer);
     costView.setMotion(motion);

@@ -6,7 +6,10 @@ import {
 import { softwareWebGL } from './software-gl.ts';
 
 export interface StageOptions {
-  /** Device pixels per CSS pixel (default: the window's, at most 2). */
+  /**
+   * Device pixels per CSS pixel (default: the window's, at most 2; half that where WebGL is
+   * software-rendered, SOFTWARE_RENDER_SCALE).
+   */
   pixelRatio?: number;
   /** Multisampling (default: on, off where WebGL is software-rendered: software-gl.ts). */
   antialias?: boolean;
@@ -18,6 +21,14 @@ export interface StageOptions {
 
 const BACKGROUND = new Color(0x1d2330);
 
+/**
+ * Where WebGL is software-rendered the stage draws at this fraction of the window's pixel
+ * ratio (the browser scales the picture up): a frame's cost there grows with its pixels,
+ * and a quarter of them makes it about half (`npm run bench -- --filter render`), so the
+ * dance keeps more of its frames and holds the page's main thread for less of each.
+ */
+export const SOFTWARE_RENDER_SCALE = 0.5;
+
 export class Stage {
   readonly renderer: WebGLRenderer;
   readonly scene = new Scene();
@@ -26,15 +37,17 @@ export class Stage {
   private readonly floor: Mesh;
   private readonly grid: GridHelper;
   private readonly sunOffset = new Vector3(2.5, 5, 3.5);
-  /** What the stage draws with: multisampling, and the shadow map's size. */
-  readonly quality: { readonly antialias: boolean; readonly shadowMapSize: number };
+  /** What the stage draws with: multisampling, the shadow map's size, device pixels per CSS pixel. */
+  readonly quality: { readonly antialias: boolean; readonly shadowMapSize: number; readonly pixelRatio: number };
 
   constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
-    const software = (options.antialias === undefined || options.shadowMapSize === undefined) && softwareWebGL();
+    const software = (options.antialias === undefined || options.shadowMapSize === undefined || options.pixelRatio === undefined)
+      && softwareWebGL();
     this.renderer = new WebGLRenderer({
       canvas, antialias: options.antialias ?? !software, preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
     });
-    this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(globalThis.devicePixelRatio ?? 1, 2));
+    const pixelRatio = options.pixelRatio ?? Math.min(globalThis.devicePixelRatio ?? 1, 2) * (software ? SOFTWARE_RENDER_SCALE : 1);
+    this.renderer.setPixelRatio(pixelRatio);
     this.renderer.outputColorSpace = SRGBColorSpace;
     this.renderer.toneMapping = ACESFilmicToneMapping;
     this.renderer.shadowMap.enabled = true;
@@ -46,7 +59,7 @@ export class Stage {
     this.sun = new DirectionalLight(0xfff2e0, 2.6);
     this.sun.castShadow = true;
     const size = options.shadowMapSize ?? (software ? 1024 : 2048);
-    this.quality = { antialias: this.renderer.getContextAttributes().antialias === true, shadowMapSize: size };
+    this.quality = { antialias: this.renderer.getContextAttributes().antialias === true, shadowMapSize: size, pixelRatio };
     this.sun.shadow.mapSize.set(size, size);
     const cam = this.sun.shadow.camera;
     cam.left = -2.5; cam.right = 2.5; cam.top = 2.5; cam.bottom = -2.5; cam.near = 0.5; cam.far = 15;
