@@ -12,6 +12,8 @@
          (MODEL_CARD.md "A discriminator that helps").
 - cpu-lively-dbk: cpu-lively-dar with RPS given BPS's key poses in a quarter of its
          training windows (not shipped; MODEL_CARD.md "RPS trained on BPS's key poses").
+- cpu-lively-bdadv: cpu-lively-dar with BPS through 16 draws against a beat-pose
+         discriminator (a candidate to ship; MODEL_CARD.md, run `cpu-lively-badv01d16`).
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -280,6 +282,16 @@ def cpu_lively_dbk() -> TrainConfig:
     return base.replace(name="cpu-lively-dbk", loss=dataclasses.replace(base.loss, rps_bps_keys=0.25))
 
 
+def cpu_lively_bdadv() -> TrainConfig:
+    """`cpu-lively-dar` with BPS through the best of 16 noise draws (was 8) and against the
+    beat-pose discriminator (`loss.bps_adv_weight` 0.01; MODEL_CARD.md "BPS against a
+    beat-pose discriminator", run `cpu-lively-badv01d16`): with `cpu-lively-dar`'s RPS and
+    trajectory, val FID_k 61.6 (mean of three eval seeds; 63.6), FID_g 25.7 (29.7), more
+    diverse and faster. RPS and trajectory as `cpu-lively-dar`'s; a candidate to ship."""
+    base = cpu_lively_dar()
+    return base.replace(name="cpu-lively-bdadv", loss=dataclasses.replace(base.loss, bps_draws=16, bps_adv_weight=0.01))
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -303,7 +315,7 @@ def tiny() -> TrainConfig:
 
 
 PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "cpu-lively-dar": cpu_lively_dar,
-           "cpu-lively-dbk": cpu_lively_dbk,
+           "cpu-lively-dbk": cpu_lively_dbk, "cpu-lively-bdadv": cpu_lively_bdadv,
            "tiny": tiny}
 
 
