@@ -81,7 +81,6 @@ class BpsStage(Stage):
         self.models = {"bps": self.net}
         self.optimizers = {"bps": _adam(self.net, self.optim_cfg)}
         self.adv_weight = float(getattr(cfg.loss, "bps_adv_weight", 0.0))
-        self.last_d_loss = float("nan")
         if self.adv_weight > 0:
             self.disc = BeatDiscriminator(data.skeleton)
             self.models["bps_disc"] = self.disc
