@@ -8,12 +8,12 @@
 - cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
          and BPS's beat-to-beat change matched to the data's (shipped until 2026-12-18).
 - cpu-lively-dar: cpu-lively with RPS's mode-seeking and speed-profile terms and an
-         augmented discriminator with R1 at 5× the weight; the shipped set
+         augmented discriminator with R1 at 5× the weight; the shipped RPS
          (MODEL_CARD.md "A discriminator that helps").
 - cpu-lively-dbk: cpu-lively-dar with RPS given BPS's key poses in a quarter of its
          training windows (not shipped; MODEL_CARD.md "RPS trained on BPS's key poses").
 - cpu-lively-bdadv: cpu-lively-dar with BPS through 16 draws against a beat-pose
-         discriminator (a candidate to ship; MODEL_CARD.md, run `cpu-lively-badv01d16`).
+         discriminator: the shipped set (MODEL_CARD.md, run `cpu-lively-badv01d16`).
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -287,7 +287,7 @@ def cpu_lively_bdadv() -> TrainConfig:
     beat-pose discriminator (`loss.bps_adv_weight` 0.01; MODEL_CARD.md "BPS against a
     beat-pose discriminator", run `cpu-lively-badv01d16`): with `cpu-lively-dar`'s RPS and
     trajectory, val FID_k 61.6 (mean of three eval seeds; 63.6), FID_g 25.7 (29.7), more
-    diverse and faster. RPS and trajectory as `cpu-lively-dar`'s; a candidate to ship."""
+    diverse and faster. RPS and trajectory as `cpu-lively-dar`'s; the shipped set (2026-12-18)."""
     base = cpu_lively_dar()
     return base.replace(name="cpu-lively-bdadv", loss=dataclasses.replace(base.loss, bps_draws=16, bps_adv_weight=0.01))
 
