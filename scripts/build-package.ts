@@ -5,6 +5,7 @@
 //   dance-anyway.d.ts       the element's types (packages/dance-anyway/dance-anyway.d.ts)
 //   generation.worker.js    the networks' worker, onnxruntime-web inside
 //   analysis.worker.js      the audio analysis worker
+//   features.worker.js      its feature worker (started by analysis.worker.js)
 //   ort-wasm-simd-threaded.jsep.wasm   onnxruntime's WebAssembly with WebGPU (and WASM)
 //   ort-wasm-simd-threaded.wasm        onnxruntime's plain WASM build (no WebGPU adapter)
 //   models/                 spec.json, seeds.json and the three networks
@@ -38,6 +39,13 @@ const literal = (text: string): string => text.replace(/[.*+?^${}()|[\]\\]/g, '\
 const WORKERS = Object.freeze({
   'generation.worker': 'web/generation/generation.worker.ts',
   'analysis.worker': 'web/audio/analysis.worker.ts',
+  'features.worker': 'web/audio/features.worker.ts',
+});
+/** The bundle that starts each worker (the feature worker is the analysis worker's own). */
+const STARTED_BY: Readonly<Record<keyof typeof WORKERS, string>> = Object.freeze({
+  'generation.worker': 'dance-anyway.js',
+  'analysis.worker': 'dance-anyway.js',
+  'features.worker': 'analysis.worker.js',
 });
 const WORKER_URL = /new URL\((['"])\.\/([\w-]+\.worker)\.ts\1, import\.meta\.url\)/g;
 /** Modules the page loads by URL (Vite's `./x.ts?worker&url`): source → file in the package. */
@@ -213,8 +221,9 @@ export async function buildPackage(outDir = path.join(repoRoot, 'dist/package'))
 
   // What the site's bundler will look for must be there, written as it looks for it.
   const entry = await readFile(path.join(outDir, 'dance-anyway.js'), 'utf8');
-  for (const name of Object.keys(WORKERS)) {
-    if (!entry.includes(`new Worker(new URL("./${name}.js", import.meta.url)`)) throw new Error(`dance-anyway.js does not start ./${name}.js as new Worker(new URL(...))`);
+  for (const [name, starter] of Object.entries(STARTED_BY)) {
+    const code = starter === 'dance-anyway.js' ? entry : await readFile(path.join(outDir, starter), 'utf8');
+    if (!code.includes(`new Worker(new URL("./${name}.js", import.meta.url)`)) throw new Error(`${starter} does not start ./${name}.js as new Worker(new URL(...))`);
   }
   if (/\.worker\.ts/.test(entry)) throw new Error('dance-anyway.js still names a .worker.ts source');
   for (const name of Object.keys(URL_MODULES)) {

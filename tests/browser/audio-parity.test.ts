@@ -5,7 +5,7 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import type { Page } from 'playwright-core';
-import type { ViteDevServer } from 'vite';
+import type { Connect, ViteDevServer } from 'vite';
 import { afterAll, beforeAll, expect, test } from 'vitest';
 import { analyzeFile } from '../../web/audio/analyze-file.ts';
 import type { AudioAnalysis } from '../../web/audio/analyze.ts';
@@ -53,7 +53,9 @@ beforeAll(async () => {
     return route.fulfill({ status: 404, body: 'no such fixture' });
   });
   await session.page.addScriptTag({ type: 'module', content: "import * as client from '/audio/client.ts'; window.audioClient = client;" });
-  await session.page.waitForFunction(() => 'audioClient' in window);
+  // The whole-song analysis on the page's own thread, one stage after the other (the Node CLI's code).
+  await session.page.addScriptTag({ type: 'module', content: "import * as analyze from '/audio/analyze.ts'; window.audioAnalyze = analyze;" });
+  await session.page.waitForFunction(() => 'audioClient' in window && 'audioAnalyze' in window);
 });
 
 afterAll(async () => {
@@ -144,6 +146,80 @@ test('an MP3 decoded by Chromium gives nearly the Node features (two decoders: l
   expect(page.beatFrames.length).toBe(nodeBeats.length);
   page.beatFrames.forEach((f, i) => expect(Math.abs(f - nodeBeats[i])).toBeLessThanOrEqual(1));
   expect(session.problems.list).toEqual([]);
+});
+
+test('the analysis worker and its feature worker give analyzeSamples\' result bit for bit, side by side', async () => {
+  const page = session.page;
+  for (const address of [`${url}__audio-test__/tempo-jump.wav`, `${url}songs/groove-120.mp3`]) {
+    const outcome = await page.evaluate(async (fileUrl) => {
+      const w = window as unknown as { audioClient: ClientModule; audioAnalyze: typeof import('../../web/audio/analyze.ts') };
+      const { AudioAnalyzerClient, decodeInBrowser } = w.audioClient;
+      const decoded = await decodeInBrowser(await (await fetch(fileUrl)).arrayBuffer(), fileUrl.split('/').pop() ?? 'file');
+      // The same channels on this thread, one stage after the other (the Node CLI's code).
+      const alone = await w.audioAnalyze.analyzeSamples(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
+      const client = new AudioAnalyzerClient();
+      try {
+        const split = await client.analyzeChannels(decoded.channels, decoded.sampleRateHz);
+        const same = (a: ArrayLike<number>, b: ArrayLike<number>): boolean =>
+          a.length === b.length && Array.prototype.every.call(a, (v: number, i: number) => Object.is(v, b[i]));
+        return {
+          sampleRateHz: decoded.sampleRateHz,
+          frames: split.analysisFrames,
+          analysis: same(split.analysis, alone.analysis),
+          motion: same(split.motion, alone.motion),
+          beats: same(split.beatFrames, alone.beatFrames),
+          tempo: split.tempoBpm === alone.tempoBpm,
+        };
+      } finally {
+        client.dispose();
+      }
+    }, address);
+    expect(outcome.sampleRateHz, address).not.toBe(22050); // so the work is split between the workers
+    expect(outcome.frames).toBeGreaterThan(1000);
+    expect(outcome, address).toMatchObject({ analysis: true, motion: true, beats: true, tempo: true });
+  }
+  // The feature worker ran beside the analysis worker (Chromium lists nested workers too).
+  expect(page.workers().map((w) => w.url()).some((u) => /features\.worker/.test(u))).toBe(true);
+  expect(session.problems.list).toEqual([]);
+});
+
+test('where the feature worker cannot start, the analysis worker analyses alone: the same result, no page error', async () => {
+  const page = session.page;
+  let blocked = 0;
+  // The dev server refuses the feature worker's script (a nested worker's fetch does not pass Playwright's routes).
+  const block: Connect.NextHandleFunction = (req, res, next) => {
+    if (!req.url?.includes('features.worker')) return next();
+    blocked++;
+    res.statusCode = 404;
+    res.end('blocked by the test');
+  };
+  const stack = (server.middlewares as unknown as { stack: { route: string; handle: Connect.NextHandleFunction }[] }).stack;
+  stack.unshift({ route: '', handle: block });
+  try {
+    const outcome = await page.evaluate(async (fileUrl) => {
+      const w = window as unknown as { audioClient: ClientModule; audioAnalyze: typeof import('../../web/audio/analyze.ts') };
+      const { AudioAnalyzerClient, decodeInBrowser } = w.audioClient;
+      const decoded = await decodeInBrowser(await (await fetch(fileUrl)).arrayBuffer(), 'tempo-jump.wav');
+      const alone = await w.audioAnalyze.analyzeSamples(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
+      const client = new AudioAnalyzerClient();
+      try {
+        // At once (the feature worker may still be failing to load) and again after it has failed.
+        const first = await client.analyzeChannels(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
+        await new Promise((r) => setTimeout(r, 500));
+        const second = await client.analyzeChannels(decoded.channels, decoded.sampleRateHz);
+        const same = (a: ArrayLike<number>, b: ArrayLike<number>): boolean =>
+          a.length === b.length && Array.prototype.every.call(a, (v: number, i: number) => Object.is(v, b[i]));
+        return [first, second].map((r) => same(r.analysis, alone.analysis) && same(r.beatFrames, alone.beatFrames));
+      } finally {
+        client.dispose();
+      }
+    }, `${url}__audio-test__/tempo-jump.wav`);
+    expect(blocked).toBeGreaterThan(0);
+    expect(outcome).toEqual([true, true]);
+  } finally {
+    stack.splice(stack.findIndex((layer) => layer.handle === block), 1);
+  }
+  expect(session.problems.list.filter((p) => p.startsWith('pageerror'))).toEqual([]);
 });
 
 test('bad files give typed errors with a message in the page, and no page error', async () => {

@@ -61,6 +61,7 @@ describe('the npm package', () => {
         'analysis.worker.js',
         'dance-anyway.d.ts',
         'dance-anyway.js',
+        'features.worker.js',
         'generation.worker.js',
         'live-capture.worklet.js',
         'models/seeds.json',
@@ -169,6 +170,8 @@ el.pose = null;`,
         expect(policy.violations).toEqual([]);
         expect(problems.list).toEqual([]);
         expect(server.notFound).toEqual([]);
+        // Its three workers run (generation, analysis, and the analysis worker's feature worker), each emitted by the site's bundler.
+        expect(page.workers(), page.workers().map((w) => w.url()).join(', ')).toHaveLength(3);
         expect(policy.thirdParty(origin)).toEqual([]);
         // The networks and the .wasm were fetched from the build's own files.
         const fetched = policy.requests.map((url) => new URL(url).pathname);

@@ -5,6 +5,7 @@ import {
   CHROMA_BINS,
   FEATURE_DIM,
   FEATURE_LAYOUT,
+  FRAME_SIZE,
   HOP,
   MFCC_COEFFICIENTS,
   SPECTRUM_BINS,
@@ -78,7 +79,8 @@ const RESAMPLE_CHUNK = 1 << 18;
 const FRAMES_PER_SLICE = 2048;
 
 
-function checkInput(channels: readonly Float32Array[], sampleRateHz: number): number {
+/** Checks a song against the analysis' limits; returns its duration, seconds. Throws AudioAnalysisError. */
+export function checkAnalysisInput(channels: readonly Float32Array[], sampleRateHz: number): number {
   if (!(Number.isInteger(sampleRateHz) && sampleRateHz >= AUDIO_LIMITS.minSampleRateHz && sampleRateHz <= AUDIO_LIMITS.maxSampleRateHz)) {
     throw sampleRateError(sampleRateHz);
   }
@@ -91,7 +93,39 @@ function checkInput(channels: readonly Float32Array[], sampleRateHz: number): nu
   return durationSeconds;
 }
 
-/** Mono 22050 Hz samples: downmix then our resampler, in chunks (abortable, with progress). */
+/** Samples at 22050 Hz of `length` samples at `sampleRateHz` (what the resampler gives). */
+export function analysisSampleCount(length: number, sampleRateHz: number): number {
+  return sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? length : Math.ceil((length * ANALYSIS_SAMPLE_RATE_HZ) / sampleRateHz);
+}
+
+/**
+ * Downmix + our resampler to mono 22050 Hz, in chunks of the source (abortable, with
+ * progress 0..1): each piece of output goes to `onChunk` as soon as it is complete, in
+ * order, analysisSampleCount samples in all. The chunking never changes the samples.
+ */
+export async function resampleToAnalysisRate(
+  channels: readonly Float32Array[],
+  sampleRateHz: number,
+  options: AnalyzeOptions,
+  report: (fraction: number) => void,
+  onChunk: (samples: Float32Array) => void,
+): Promise<void> {
+  // Downmix chunk by chunk: no song-length intermediate, and the chunk stays in cache.
+  const length = channels[0].length;
+  const resampler = new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ);
+  for (let start = 0; start < length; start += RESAMPLE_CHUNK) {
+    const end = Math.min(length, start + RESAMPLE_CHUNK);
+    const chunk = resampler.push(downmixToMono(channels.map((c) => c.subarray(start, end))));
+    if (chunk.length > 0) onChunk(chunk);
+    report(start / length);
+    if (options.signal?.aborted) throw abortedError();
+    await nextMacrotask();
+  }
+  const tail = resampler.flush();
+  if (tail.length > 0) onChunk(tail);
+}
+
+/** Mono 22050 Hz samples, the whole song in one array. */
 async function toAnalysisRate(
   channels: readonly Float32Array[],
   sampleRateHz: number,
@@ -99,21 +133,12 @@ async function toAnalysisRate(
   report: (fraction: number) => void,
 ): Promise<Float32Array> {
   if (sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ) return downmixToMono(channels);
-  // Downmix chunk by chunk: no song-length intermediate, and the chunk stays in cache.
-  const length = channels[0].length;
-  const resampler = new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ);
-  const out = new Float32Array(Math.ceil((length * ANALYSIS_SAMPLE_RATE_HZ) / sampleRateHz));
+  const out = new Float32Array(analysisSampleCount(channels[0].length, sampleRateHz));
   let written = 0;
-  for (let start = 0; start < length; start += RESAMPLE_CHUNK) {
-    const end = Math.min(length, start + RESAMPLE_CHUNK);
-    const chunk = resampler.push(downmixToMono(channels.map((c) => c.subarray(start, end))));
+  await resampleToAnalysisRate(channels, sampleRateHz, options, report, (chunk) => {
     out.set(chunk, written);
     written += chunk.length;
-    report(start / length);
-    if (options.signal?.aborted) throw abortedError();
-    await nextMacrotask();
-  }
-  out.set(resampler.flush(), written);
+  });
   return out;
 }
 
@@ -138,13 +163,168 @@ export async function analyzeSamples(
   options: AnalyzeOptions = {},
 ): Promise<AudioAnalysis> {
   const channels = samples instanceof Float32Array ? [samples] : samples;
-  const durationSeconds = checkInput(channels, sampleRateHz);
+  const durationSeconds = checkAnalysisInput(channels, sampleRateHz);
   if (options.signal?.aborted) throw abortedError();
   const resampleSpan = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? 0 : 0.25;
   const mono = await toAnalysisRate(channels, sampleRateHz, options, (fraction) =>
     options.onProgress?.({ stage: 'resample', fraction: resampleSpan * fraction }),
   );
   return analyzeMono(mono, durationSeconds, options, resampleSpan);
+}
+
+/** The progress of the analysis after `progressStart` (stage weights measured on a 3-minute song). */
+const STAGE_SPANS = { decode: [0, 0], resample: [0, 0], spectrum: [0, 0.7], tempo: [0.7, 0.95], beats: [0.95, 1] } as const;
+
+export function analysisProgress(stage: AnalysisStage, fraction: number, progressStart = 0): AnalysisProgress {
+  const [a, b] = STAGE_SPANS[stage];
+  const local = a + (b - a) * Math.min(1, Math.max(0, fraction));
+  return { stage, fraction: progressStart + (1 - progressStart) * local };
+}
+
+/**
+ * analyzeMono's work with the samples given in order, in chunks of any size: each analysis
+ * frame's spectrum, MFCC, chroma and onset bands are computed once its 2048 samples are in
+ * (`computeFrames`), the whole-song steps (Δ, CENS, onset envelope, tempo, beats, pooling)
+ * in `finish`. Frames are taken in the same pairs and the same order whatever the
+ * chunking, so the result is bit-identical to analyzeMono's on the whole signal. This lets
+ * a second worker compute features while the first is still resampling
+ * (features.worker.ts), where analyzeMono would wait for the whole song.
+ */
+export class MonoFeatureStream {
+  readonly totalSamples: number;
+  readonly frameCount: number;
+  private readonly durationSeconds: number;
+  private readonly samples: Float32Array;
+  private written: number;
+  private peak = 0;
+  private framesDone = 0;
+  private readonly warnings: string[];
+  private readonly spectra: PowerSpectra;
+  private readonly analysis: Float32Array;
+  private readonly chroma: Float32Array;
+  private readonly meyda = new MeydaFeatures();
+  private readonly onset: OnsetStrength;
+  private readonly powerA = new Float64Array(SPECTRUM_BINS);
+  private readonly powerB = new Float64Array(SPECTRUM_BINS);
+
+  /**
+   * `totalSamples`: the whole signal's length at 22050 Hz; `durationSeconds` the source's
+   * own (sample count / rate). `filled`: the whole signal at once (then nothing is appended).
+   * Throws AudioAnalysisError for a song outside the duration limits, or NaN/infinite samples.
+   */
+  constructor(totalSamples: number, durationSeconds: number, decodeWarnings: readonly string[] = [], filled?: Float32Array) {
+    if (durationSeconds < AUDIO_LIMITS.minDurationSeconds) throw tooShortError(durationSeconds);
+    if (durationSeconds > AUDIO_LIMITS.maxDurationSeconds) throw tooLongError(durationSeconds);
+    if (filled && filled.length !== totalSamples) throw new RangeError(`filled has ${filled.length} samples, expected ${totalSamples}`);
+    this.totalSamples = totalSamples;
+    this.durationSeconds = durationSeconds;
+    this.warnings = [...decodeWarnings];
+    if (durationSeconds < AUDIO_LIMITS.windowSeconds) {
+      this.warnings.push(`The song is ${durationSeconds.toFixed(1)} s long, shorter than one 7 s dance window: tempo and beats are less reliable.`);
+    }
+    this.samples = filled ?? new Float32Array(totalSamples);
+    this.written = 0;
+    if (filled) this.takePeak(filled);
+    this.written = filled ? totalSamples : 0;
+    this.spectra = new PowerSpectra(this.samples);
+    this.frameCount = this.spectra.frameCount;
+    this.analysis = new Float32Array(this.frameCount * FEATURE_DIM);
+    this.chroma = new Float32Array(this.frameCount * CHROMA_BINS);
+    this.onset = new OnsetStrength(this.frameCount);
+  }
+
+  /** Frames whose spectra and features are done (of frameCount). */
+  get framesComputed(): number {
+    return this.framesDone;
+  }
+
+  get samplesIn(): number {
+    return this.written;
+  }
+
+  /** The next samples of the signal (22050 Hz mono), copied in. */
+  append(chunk: Float32Array): void {
+    if (this.written + chunk.length > this.totalSamples) {
+      throw new RangeError(`more samples than the ${this.totalSamples} announced`);
+    }
+    this.takePeak(chunk);
+    this.samples.set(chunk, this.written);
+    this.written += chunk.length;
+  }
+
+  /** Computes up to `limit` more frames among those whose samples are all in; returns how many it did. */
+  computeFrames(limit = Number.POSITIVE_INFINITY): number {
+    const frames = this.frameCount;
+    const complete = this.written === this.totalSamples;
+    const from = this.framesDone;
+    const { spectra, meyda, onset, analysis, chroma, powerA, powerB } = this;
+    // Pairs (i, i + 1), i even: frame i + 1 reads samples up to (i + 1)·512 + 1023, so the pair
+    // is ready once those are in (frame 0's reflection reads sample 1024 at most, inside that);
+    // frames that reflect at the end wait for the last sample.
+    let i = from;
+    while (i < frames && i - from < limit && (complete || (i + 1) * HOP + FRAME_SIZE / 2 <= this.written)) {
+      spectra.readPair(i, powerA, powerB);
+      meyda.compute(powerA, analysis, i * FEATURE_DIM, chroma, i * CHROMA_BINS);
+      onset.addFrame(i, powerA);
+      if (i + 1 < frames) {
+        meyda.compute(powerB, analysis, (i + 1) * FEATURE_DIM, chroma, (i + 1) * CHROMA_BINS);
+        onset.addFrame(i + 1, powerB);
+      }
+      i = Math.min(frames, i + 2);
+    }
+    this.framesDone = i;
+    return i - from;
+  }
+
+  /** The whole-song steps, once every sample is in; computes any frames left first. */
+  finish(onProgress?: (progress: AnalysisProgress) => void, progressStart = 0): AudioAnalysis {
+    if (this.written !== this.totalSamples) throw new Error(`finish with ${this.written} of ${this.totalSamples} samples`);
+    this.computeFrames();
+    const report = (stage: AnalysisStage, fraction: number): void => onProgress?.(analysisProgress(stage, fraction, progressStart));
+    const { analysis, chroma, durationSeconds, warnings } = this;
+    const frames = this.frameCount;
+    const silent = this.peak < SILENCE_PEAK;
+    if (silent) warnings.push('The audio is silent (peak below −80 dBFS): it has no tempo and no beats.');
+    timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 20, MFCC_COEFFICIENTS, 1);
+    timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 40, MFCC_COEFFICIENTS, 2);
+    chromaCens(chroma, frames, analysis, FEATURE_DIM, 60);
+    const envelopes = this.onset.finish();
+    for (let i = 0; i < frames; i++) analysis[i * FEATURE_DIM + 72] = envelopes.mean[i];
+
+    report('tempo', 0);
+    let tempoBpm = 0;
+    let segments = [{ startFrame: 0, bpm: 0 }];
+    let beatFrames: Int32Array = new Int32Array(0);
+    if (!silent) {
+      const estimate = estimateTempo(envelopes.median);
+      tempoBpm = estimate.globalBpm;
+      segments = tempoSegments(estimate, frames);
+      report('beats', 0);
+      beatFrames = trackBeats(envelopes.median, segments);
+    }
+    const motionFrames = motionFrameCount(durationSeconds);
+    const motion = poolToMotionGrid(analysis, frames, FEATURE_DIM, motionFrames);
+    report('beats', 1);
+    return {
+      durationSeconds,
+      tempoBpm,
+      tempoSegments: segments.map((s) => ({ startSeconds: analysisFrameTimeSeconds(s.startFrame), bpm: s.bpm })),
+      beatFrames,
+      beatTimesSeconds: Float64Array.from(beatFrames, (f) => (f * HOP) / ANALYSIS_SAMPLE_RATE_HZ),
+      analysisFrames: frames,
+      motionFrames,
+      analysis,
+      motion,
+      layout: FEATURE_LAYOUT,
+      warnings,
+    };
+  }
+
+  private takePeak(chunk: Float32Array): void {
+    const peak = peakOf(chunk);
+    if (Number.isNaN(peak)) throw corruptError('audio', new Error('samples contain NaN or infinity'));
+    if (peak > this.peak) this.peak = peak;
+  }
 }
 
 /**
@@ -159,79 +339,14 @@ export async function analyzeMono(
   progressStart = 0,
   decodeWarnings: readonly string[] = [],
 ): Promise<AudioAnalysis> {
-  if (durationSeconds < AUDIO_LIMITS.minDurationSeconds) throw tooShortError(durationSeconds);
-  if (durationSeconds > AUDIO_LIMITS.maxDurationSeconds) throw tooLongError(durationSeconds);
-  const warnings: string[] = [...decodeWarnings];
-  if (durationSeconds < AUDIO_LIMITS.windowSeconds) {
-    warnings.push(`The song is ${durationSeconds.toFixed(1)} s long, shorter than one 7 s dance window: tempo and beats are less reliable.`);
-  }
-  // Stage weights for progress (fractions of what follows progressStart), measured on a 3-minute song.
-  const span = { decode: [0, 0], resample: [0, 0], spectrum: [0, 0.7], tempo: [0.7, 0.95], beats: [0.95, 1] } as const;
-  const report = (stage: AnalysisStage, fraction: number): void => {
-    const [a, b] = span[stage];
-    const local = a + (b - a) * Math.min(1, Math.max(0, fraction));
-    options.onProgress?.({ stage, fraction: progressStart + (1 - progressStart) * local });
-  };
-  const peak = peakOf(mono);
-  if (Number.isNaN(peak)) throw corruptError('audio', new Error('samples contain NaN or infinity'));
-  const silent = peak < SILENCE_PEAK;
-  if (silent) warnings.push('The audio is silent (peak below −80 dBFS): it has no tempo and no beats.');
-
-  const spectra = new PowerSpectra(mono);
-  const frames = spectra.frameCount;
-  const analysis = new Float32Array(frames * FEATURE_DIM);
-  const chroma = new Float32Array(frames * CHROMA_BINS);
-  const meyda = new MeydaFeatures();
-  const onset = new OnsetStrength(frames);
-  const powerA = new Float64Array(SPECTRUM_BINS);
-  const powerB = new Float64Array(SPECTRUM_BINS);
-  for (let start = 0; start < frames; start += FRAMES_PER_SLICE) {
-    const end = Math.min(frames, start + FRAMES_PER_SLICE);
-    for (let i = start; i < end; i += 2) {
-      spectra.readPair(i, powerA, powerB);
-      meyda.compute(powerA, analysis, i * FEATURE_DIM, chroma, i * CHROMA_BINS);
-      onset.addFrame(i, powerA);
-      if (i + 1 < frames) {
-        meyda.compute(powerB, analysis, (i + 1) * FEATURE_DIM, chroma, (i + 1) * CHROMA_BINS);
-        onset.addFrame(i + 1, powerB);
-      }
-    }
-    report('spectrum', end / frames);
+  const stream = new MonoFeatureStream(mono.length, durationSeconds, decodeWarnings, mono);
+  const frames = stream.frameCount;
+  while (stream.framesComputed < frames) {
+    stream.computeFrames(FRAMES_PER_SLICE);
+    options.onProgress?.(analysisProgress('spectrum', stream.framesComputed / frames, progressStart));
     if (options.signal?.aborted) throw abortedError();
-    if (end < frames) await nextMacrotask();
+    if (stream.framesComputed < frames) await nextMacrotask();
   }
-  timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 20, MFCC_COEFFICIENTS, 1);
-  timeDerivative(analysis, analysis, frames, FEATURE_DIM, 0, 40, MFCC_COEFFICIENTS, 2);
-  chromaCens(chroma, frames, analysis, FEATURE_DIM, 60);
-  const envelopes = onset.finish();
-  for (let i = 0; i < frames; i++) analysis[i * FEATURE_DIM + 72] = envelopes.mean[i];
-
-  report('tempo', 0);
   if (options.signal?.aborted) throw abortedError();
-  let tempoBpm = 0;
-  let segments = [{ startFrame: 0, bpm: 0 }];
-  let beatFrames: Int32Array = new Int32Array(0);
-  if (!silent) {
-    const estimate = estimateTempo(envelopes.median);
-    tempoBpm = estimate.globalBpm;
-    segments = tempoSegments(estimate, frames);
-    report('beats', 0);
-    beatFrames = trackBeats(envelopes.median, segments);
-  }
-  const motionFrames = motionFrameCount(durationSeconds);
-  const motion = poolToMotionGrid(analysis, frames, FEATURE_DIM, motionFrames);
-  report('beats', 1);
-  return {
-    durationSeconds,
-    tempoBpm,
-    tempoSegments: segments.map((s) => ({ startSeconds: analysisFrameTimeSeconds(s.startFrame), bpm: s.bpm })),
-    beatFrames,
-    beatTimesSeconds: Float64Array.from(beatFrames, (f) => (f * HOP) / ANALYSIS_SAMPLE_RATE_HZ),
-    analysisFrames: frames,
-    motionFrames,
-    analysis,
-    motion,
-    layout: FEATURE_LAYOUT,
-    warnings,
-  };
+  return stream.finish(options.onProgress, progressStart);
 }

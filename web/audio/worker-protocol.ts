@@ -1,7 +1,7 @@
 // Messages between the UI thread (client.ts) and the analysis worker. Sample and feature
 // buffers travel as transferables: nothing is copied.
 import type { AnalysisProgress, AudioAnalysis } from './analyze.ts';
-import type { AudioErrorCode } from './errors.ts';
+import { isAudioAnalysisError, type AudioErrorCode } from './errors.ts';
 import type { FeatureBlock } from './constants.ts';
 import type { LiveAnalysisBatch } from './live-analysis.ts';
 
@@ -31,6 +31,20 @@ export type WorkerRequest = AnalyzeRequest | CancelRequest | LiveRequest;
 /** AudioAnalysis as it crosses the thread boundary (structured clone keeps the typed arrays). */
 export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureBlock[] };
 
+/** A result ready to post (warnings given first, then the analysis' own) and the buffers to transfer with it. */
+export function analysisPayload(result: AudioAnalysis | AnalysisPayload, warningsFirst: readonly string[] = []): { payload: AnalysisPayload; transfer: Transferable[] } {
+  const payload: AnalysisPayload = { ...result, layout: result.layout.map((b) => ({ ...b })), warnings: [...warningsFirst, ...result.warnings] };
+  const transfer = [payload.analysis.buffer, payload.motion.buffer, payload.beatFrames.buffer, payload.beatTimesSeconds.buffer] as Transferable[];
+  return { payload, transfer };
+}
+
+/** What a failed analysis tells the person: the error's own message, or an unexpected failure to report. */
+export function analysisFailure(error: unknown): { code: AudioErrorCode | 'internal'; userMessage: string } {
+  if (isAudioAnalysisError(error)) return { code: error.code, userMessage: error.userMessage };
+  const detail = error instanceof Error ? error.message : String(error);
+  return { code: 'internal', userMessage: `The audio analysis failed unexpectedly (${detail}). Please report this with the file you used.` };
+}
+
 export type WorkerResponse =
   | { type: 'progress'; id: number; progress: AnalysisProgress }
   | { type: 'result'; id: number; result: AnalysisPayload }
@@ -47,4 +61,32 @@ export function isWorkerResponse(value: unknown): value is WorkerResponse {
   if (typeof value !== 'object' || value === null) return false;
   const v = value as { type?: unknown; id?: unknown };
   return (v.type === 'progress' || v.type === 'result' || v.type === 'error' || v.type === 'live-batch') && typeof v.id === 'number';
+}
+
+/**
+ * Messages between the analysis worker and its feature worker (features.worker.ts): the
+ * analysis worker resamples and sends each resampled piece as soon as it is done; the
+ * feature worker computes the features of the frames it already has meanwhile.
+ */
+export type FeatureRequest =
+  | { type: 'start'; id: number; totalSamples: number; durationSeconds: number }
+  | { type: 'samples'; id: number; samples: Float32Array }
+  | { type: 'end'; id: number }
+  | { type: 'cancel'; id: number };
+
+export type FeatureResponse =
+  | { type: 'progress'; id: number; progress: AnalysisProgress }
+  | { type: 'result'; id: number; result: AnalysisPayload }
+  | { type: 'error'; id: number; code: AudioErrorCode | 'internal'; userMessage: string };
+
+export function isFeatureRequest(value: unknown): value is FeatureRequest {
+  if (typeof value !== 'object' || value === null) return false;
+  const v = value as { type?: unknown; id?: unknown };
+  return (v.type === 'start' || v.type === 'samples' || v.type === 'end' || v.type === 'cancel') && typeof v.id === 'number';
+}
+
+export function isFeatureResponse(value: unknown): value is FeatureResponse {
+  if (typeof value !== 'object' || value === null) return false;
+  const v = value as { type?: unknown; id?: unknown };
+  return (v.type === 'progress' || v.type === 'result' || v.type === 'error') && typeof v.id === 'number';
 }

@@ -35,7 +35,7 @@ export type GenerationMark =
   | 'gen:job-done';
 
 /** Analysis-worker marks. */
-export type AnalysisMark = 'audio:worker-start' | 'audio:job-start' | 'audio:job-done';
+export type AnalysisMark = 'audio:worker-start' | 'audio:job-start' | 'audio:job-done' | 'audio:features-start' | 'audio:features-done';
 
 export type JourneyMark = PageMark | GenerationMark | AnalysisMark;
 
