@@ -74,8 +74,17 @@ interface FeatureJob {
 }
 
 const featureJobs = new Map<number, FeatureJob>();
-/** Started with this worker, so it is ready when the first song comes; null where it cannot run. */
-let features: Worker | null = startFeatureWorker();
+/**
+ * Started with the first song (not with this worker: at page load it would compete with the
+ * generation worker's start-up); its start overlaps the resampling of the song's first
+ * pieces, which wait in its queue. null where it cannot run.
+ */
+let features: Worker | null | undefined;
+
+function featureWorker(): Worker | null {
+  if (features === undefined) features = startFeatureWorker();
+  return features;
+}
 
 function startFeatureWorker(): Worker | null {
   if (typeof Worker === 'undefined') return null; // a browser whose workers cannot start workers
@@ -166,7 +175,7 @@ async function analyze(id: number, channels: Float32Array[], sampleRateHz: numbe
   try {
     const onProgress = (progress: AnalysisProgress): void => scope.postMessage({ type: 'progress', id, progress });
     const alone = (): Promise<AudioAnalysis> => analyzeSamples(channels, sampleRateHz, { signal: controller.signal, onProgress });
-    const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
+    const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : featureWorker();
     const result: AudioAnalysis | AnalysisPayload = worker
       ? await analyzeInTwoWorkers(worker, id, channels, sampleRateHz, controller.signal, onProgress).catch((error: unknown): Promise<AudioAnalysis> => {
         if (error instanceof FeatureWorkerLost) return alone();
