@@ -58,6 +58,46 @@ function lineReader(lines: Interface): () => Promise<string> {
   };
 }
 
+/** The analysis in Chromium: the analysis worker with its feature worker (the app's way), or alone. */
+function chromiumCase(name: string, oneWorker: boolean, baseline: string): ReturnType<typeof benchCase> {
+  return benchCase({
+    name,
+    unit: 'x-realtime',
+    mediaSeconds: SONG_SECONDS,
+    iterations: 5,
+    baseline,
+    setup: async (): Promise<BrowserState> => {
+      const { wav } = await fixture();
+      const { server, url } = await startAppServer();
+      // The client alone (web/audio/harness.html): the app's render loop would share the CPU.
+      const session = await openPage(new URL('audio/harness.html', url).href);
+      const { readFileSync } = await import('node:fs');
+      const bytes = readFileSync(wav);
+      await session.page.route('**/__audio-bench__/song.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: bytes }));
+      await session.page.waitForFunction(() => 'audioClient' in window);
+      // Decode once; each run sends fresh copies of the channels to one long-lived worker.
+      await session.page.evaluate(async (alone) => {
+        const w = window as unknown as { audioClient: ClientModule; bench: unknown };
+        const { AudioAnalyzerClient, decodeInBrowser } = w.audioClient;
+        const decoded = await decodeInBrowser(await (await fetch('/__audio-bench__/song.wav')).arrayBuffer(), 'song.wav');
+        w.bench = { client: new AudioAnalyzerClient({ oneWorker: alone }), decoded };
+      }, oneWorker);
+      return { server, session };
+    },
+    run: (state: BrowserState) =>
+      state.session.page.evaluate(async () => {
+        type Decoded = { channels: Float32Array[]; sampleRateHz: number };
+        const { client, decoded } = (window as unknown as { bench: { client: InstanceType<ClientModule['AudioAnalyzerClient']>; decoded: Decoded } }).bench;
+        const result = await client.analyzeChannels(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
+        return result.beatFrames.length;
+      }),
+    teardown: async (state: BrowserState) => {
+      await state.session.close();
+      await state.server.close();
+    },
+  });
+}
+
 export const cases = [
   benchCase({
     name: 'librosa: resample + MFCC + chroma CENS + beat_track, 3-min song',
@@ -102,40 +142,7 @@ export const cases = [
     setup: async () => (await fixture()).mp3,
     run: (file: string) => analyzeFile(file),
   }),
-  benchCase({
-    name: 'Chromium: analysis worker on decoded samples, 3-min song',
-    unit: 'x-realtime',
-    mediaSeconds: SONG_SECONDS,
-    iterations: 5,
-    baseline: 'librosa: resample + MFCC + chroma CENS + beat_track, 3-min song',
-    setup: async (): Promise<BrowserState> => {
-      const { wav } = await fixture();
-      const { server, url } = await startAppServer();
-      // The client alone (web/audio/harness.html): the app's render loop would share the CPU.
-      const session = await openPage(new URL('audio/harness.html', url).href);
-      const { readFileSync } = await import('node:fs');
-      const bytes = readFileSync(wav);
-      await session.page.route('**/__audio-bench__/song.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: bytes }));
-      await session.page.waitForFunction(() => 'audioClient' in window);
-      // Decode once; each run sends fresh copies of the channels to one long-lived worker.
-      await session.page.evaluate(async () => {
-        const w = window as unknown as { audioClient: ClientModule; bench: unknown };
-        const { AudioAnalyzerClient, decodeInBrowser } = w.audioClient;
-        const decoded = await decodeInBrowser(await (await fetch('/__audio-bench__/song.wav')).arrayBuffer(), 'song.wav');
-        w.bench = { client: new AudioAnalyzerClient(), decoded };
-      });
-      return { server, session };
-    },
-    run: (state: BrowserState) =>
-      state.session.page.evaluate(async () => {
-        type Decoded = { channels: Float32Array[]; sampleRateHz: number };
-        const { client, decoded } = (window as unknown as { bench: { client: InstanceType<ClientModule['AudioAnalyzerClient']>; decoded: Decoded } }).bench;
-        const result = await client.analyzeChannels(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
-        return result.beatFrames.length;
-      }),
-    teardown: async (state: BrowserState) => {
-      await state.session.close();
-      await state.server.close();
-    },
-  }),
+  chromiumCase('Chromium: analysis worker alone on decoded samples, 3-min song', true, 'librosa: resample + MFCC + chroma CENS + beat_track, 3-min song'),
+  // The app's way: resampling and features side by side in two workers.
+  chromiumCase('Chromium: analysis + feature worker on decoded samples, 3-min song', false, 'Chromium: analysis worker alone on decoded samples, 3-min song'),
 ];

@@ -168,14 +168,14 @@ async function analyzeInTwoWorkers(
   }
 }
 
-async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
+async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[], oneWorker: boolean): Promise<void> {
   const controller = new AbortController();
   running.set(id, controller);
   markJourney('audio:job-start');
   try {
     const onProgress = (progress: AnalysisProgress): void => scope.postMessage({ type: 'progress', id, progress });
     const alone = (): Promise<AudioAnalysis> => analyzeSamples(channels, sampleRateHz, { signal: controller.signal, onProgress });
-    const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : featureWorker();
+    const worker = oneWorker || sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : featureWorker();
     const result: AudioAnalysis | AnalysisPayload = worker
       ? await analyzeInTwoWorkers(worker, id, channels, sampleRateHz, controller.signal, onProgress).catch((error: unknown): Promise<AudioAnalysis> => {
         if (error instanceof FeatureWorkerLost) return alone();
@@ -197,5 +197,5 @@ scope.addEventListener('message', (event) => {
   if (!isWorkerRequest(message)) return;
   if (message.type === 'cancel') running.get(message.id)?.abort();
   else if (message.type !== 'analyze') live(message);
-  else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings);
+  else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings, message.oneWorker === true);
 });

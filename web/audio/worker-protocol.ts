@@ -13,6 +13,8 @@ export interface AnalyzeRequest {
   sampleRateHz: number;
   /** Warnings from decoding, passed through into the result. */
   decodeWarnings: string[];
+  /** Analyse without the feature worker (same result, one core). */
+  oneWorker?: boolean;
 }
 
 export interface CancelRequest {
