@@ -150,6 +150,9 @@ test('an MP3 decoded by Chromium gives nearly the Node features (two decoders: l
 
 test('the analysis worker and its feature worker give analyzeSamples\' result bit for bit, side by side', async () => {
   const page = session.page;
+  const started: string[] = [];
+  const onWorker = (worker: { url(): string }): void => void started.push(worker.url());
+  page.on('worker', onWorker);
   for (const address of [`${url}__audio-test__/tempo-jump.wav`, `${url}songs/groove-120.mp3`]) {
     const outcome = await page.evaluate(async (fileUrl) => {
       const w = window as unknown as { audioClient: ClientModule; audioAnalyze: typeof import('../../web/audio/analyze.ts') };
@@ -158,7 +161,9 @@ test('the analysis worker and its feature worker give analyzeSamples\' result bi
       // The same channels on this thread, one stage after the other (the Node CLI's code).
       const alone = await w.audioAnalyze.analyzeSamples(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
       const client = new AudioAnalyzerClient();
+      const single = new AudioAnalyzerClient({ oneWorker: true });
       try {
+        const inOne = await single.analyzeChannels(decoded.channels.map((c) => c.slice()), decoded.sampleRateHz);
         const split = await client.analyzeChannels(decoded.channels, decoded.sampleRateHz);
         const same = (a: ArrayLike<number>, b: ArrayLike<number>): boolean =>
           a.length === b.length && Array.prototype.every.call(a, (v: number, i: number) => Object.is(v, b[i]));
@@ -169,17 +174,22 @@ test('the analysis worker and its feature worker give analyzeSamples\' result bi
           motion: same(split.motion, alone.motion),
           beats: same(split.beatFrames, alone.beatFrames),
           tempo: split.tempoBpm === alone.tempoBpm,
+          oneWorker: same(inOne.analysis, alone.analysis) && same(inOne.beatFrames, alone.beatFrames),
         };
       } finally {
         client.dispose();
+        single.dispose();
       }
     }, address);
     expect(outcome.sampleRateHz, address).not.toBe(22050); // so the work is split between the workers
     expect(outcome.frames).toBeGreaterThan(1000);
-    expect(outcome, address).toMatchObject({ analysis: true, motion: true, beats: true, tempo: true });
+    expect(outcome, address).toMatchObject({ analysis: true, motion: true, beats: true, tempo: true, oneWorker: true });
   }
-  // The feature worker ran beside the analysis worker (Chromium lists nested workers too).
-  expect(page.workers().map((w) => w.url()).some((u) => /features\.worker/.test(u))).toBe(true);
+  page.off('worker', onWorker);
+  // The feature worker ran beside the analysis worker (Chromium reports nested workers too),
+  // one per two-worker client: none for the one-worker clients.
+  expect(started.filter((u) => /features\.worker/.test(u))).toHaveLength(2);
+  expect(started.filter((u) => /analysis\.worker/.test(u))).toHaveLength(4);
   expect(session.problems.list).toEqual([]);
 });
 
