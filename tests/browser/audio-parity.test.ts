@@ -186,10 +186,9 @@ test('the analysis worker and its feature worker give analyzeSamples\' result bi
     expect(outcome, address).toMatchObject({ analysis: true, motion: true, beats: true, tempo: true, oneWorker: true });
   }
   page.off('worker', onWorker);
-  // The feature worker ran beside the analysis worker (Chromium reports nested workers too),
-  // one per two-worker client: none for the one-worker clients.
-  expect(started.filter((u) => /features\.worker/.test(u))).toHaveLength(2);
+  // Each analysis worker started its feature worker beside it (Chromium reports nested workers too).
   expect(started.filter((u) => /analysis\.worker/.test(u))).toHaveLength(4);
+  expect(started.filter((u) => /features\.worker/.test(u))).toHaveLength(4);
   expect(session.problems.list).toEqual([]);
 });
 

@@ -75,16 +75,11 @@ interface FeatureJob {
 
 const featureJobs = new Map<number, FeatureJob>();
 /**
- * Started with the first song (not with this worker: at page load it would compete with the
- * generation worker's start-up); its start overlaps the resampling of the song's first
- * pieces, which wait in its queue. null where it cannot run.
+ * Started with this worker, so that a song's processing fetches nothing (started with the
+ * first song instead, its script was fetched while the song was processed, and the page's
+ * engine was ready no sooner: docs/JOURNEY.md). null where it cannot run.
  */
-let features: Worker | null | undefined;
-
-function featureWorker(): Worker | null {
-  if (features === undefined) features = startFeatureWorker();
-  return features;
-}
+let features: Worker | null = startFeatureWorker();
 
 function startFeatureWorker(): Worker | null {
   if (typeof Worker === 'undefined') return null; // a browser whose workers cannot start workers
@@ -175,7 +170,7 @@ async function analyze(id: number, channels: Float32Array[], sampleRateHz: numbe
   try {
     const onProgress = (progress: AnalysisProgress): void => scope.postMessage({ type: 'progress', id, progress });
     const alone = (): Promise<AudioAnalysis> => analyzeSamples(channels, sampleRateHz, { signal: controller.signal, onProgress });
-    const worker = oneWorker || sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : featureWorker();
+    const worker = oneWorker || sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
     const result: AudioAnalysis | AnalysisPayload = worker
       ? await analyzeInTwoWorkers(worker, id, channels, sampleRateHz, controller.signal, onProgress).catch((error: unknown): Promise<AudioAnalysis> => {
         if (error instanceof FeatureWorkerLost) return alone();

@@ -41,7 +41,8 @@ export class AudioAnalyzerClient {
   /**
    * `oneWorker`: analyse in the analysis worker alone, one stage after the other, instead of
    * with its feature worker beside it (for a page that must leave a core free, and the
-   * benchmark's comparison). The results are the same either way.
+   * benchmark's comparison; the feature worker is started all the same, and idles). The
+   * results are the same either way.
    */
   constructor(options: { oneWorker?: boolean } = {}) {
     this.oneWorker = options.oneWorker ?? false;
