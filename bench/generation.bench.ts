@@ -2,6 +2,8 @@
 // to the whole dance, under Node (onnxruntime-web WASM), in headless Chromium (the
 // generation worker, WASM) and in the Python reference (onnxruntime CPU) on the same
 // features in the same run. Goals (2-core machine): first window ≤ 0.5 s, whole ≤ 3 s.
+// And the engine's start: the three sessions created from the shipped (slimmed) graphs as the
+// engine creates them, against the same with onnxruntime's graph optimizer on.
 import { spawn, type ChildProcessWithoutNullStreams } from 'node:child_process';
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -14,7 +16,8 @@ import { longSong, renderSong } from '../scripts/songs/index.ts';
 import { analyzeSamples, type AudioAnalysis } from '../web/audio/analyze.ts';
 import { writeFeatureFiles } from '../web/audio/analyze-file.ts';
 import { GenerationEngine } from '../web/generation/engine.ts';
-import { loadModelSet } from '../web/generation/model-store.ts';
+import { loadModelSet, type LoadedModelSet } from '../web/generation/model-store.ts';
+import { sessionOptions } from '../web/generation/onnx.ts';
 import { folderModelSource } from '../web/generation/node-source.ts';
 import { repoRoot, startAppServer } from '../tests/helpers/browser.ts';
 import { openHarness, type HarnessSession } from '../tests/browser/generation-harness.ts';
@@ -140,9 +143,43 @@ async function nodeGenerate(state: { engine: GenerationEngine; analysis: AudioAn
   return motion.frameCount;
 }
 
+type Ort = typeof import('onnxruntime-web');
+
+/** The shipped set's three graphs and the runtime, its .wasm already compiled (as after the first session). */
+async function sessionBench(): Promise<{ ort: Ort; set: LoadedModelSet }> {
+  const ort = await import('onnxruntime-web');
+  ort.env.wasm.numThreads = 1;
+  const set = await loadModelSet(folderModelSource(modelDir));
+  await (await ort.InferenceSession.create(set.bytes.traj, sessionOptions('wasm'))).release();
+  return { ort, set };
+}
+
+/** Creates (and releases) the bps, rps and traj sessions; returns how many. */
+async function createSessions(s: { ort: Ort; set: LoadedModelSet }, options: Parameters<Ort['InferenceSession']['create']>[1]): Promise<number> {
+  const sessions = [];
+  for (const bytes of [s.set.bytes.bps, s.set.bytes.rps, s.set.bytes.traj]) sessions.push(await s.ort.InferenceSession.create(bytes, options));
+  await Promise.all(sessions.map((x) => x.release()));
+  return sessions.length;
+}
+
 const python = async (): Promise<{ ref: PythonReference; dir: string }> => ({ ref: await PythonReference.start(), dir: (await song()).featureDir });
 
 export const cases = [
+  benchCase({
+    name: "node wasm: 3 sessions created, graph optimizer 'all'",
+    unit: 'ms',
+    iterations: 7,
+    setup: sessionBench,
+    run: (s) => createSessions(s, { ...sessionOptions('wasm'), graphOptimizationLevel: 'all' }),
+  }),
+  benchCase({
+    name: 'node wasm: 3 sessions created, as the engine does',
+    unit: 'ms',
+    iterations: 7,
+    baseline: "node wasm: 3 sessions created, graph optimizer 'all'",
+    setup: sessionBench,
+    run: (s) => createSessions(s, sessionOptions('wasm')),
+  }),
   benchCase({
     name: 'python reference (onnxruntime CPU, 1 thread): first window',
     unit: 'ms',

@@ -9,26 +9,17 @@ import onnx
 import pytest
 import torch
 
-from danceanyway.export.artifacts import TrainingInfo
 from danceanyway.export.onnx_export import WEB_OPS, graph_ops
 from danceanyway.export.pipeline import NetSet, export_set, fixture_window, ort_run, seed_bank
-from danceanyway.nets import BeatPoseSynthesis, RepletionGenerator, Skeleton, TrajectoryPredictor
-from danceanyway.train.configs import tiny
+from danceanyway.nets import RepletionGenerator
+from export_fixtures import tiny_net_set
 
 torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["plain", "residual"])
 def exported(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, NetSet, dict]:
-    torch.manual_seed(0)
-    cfg = tiny()
-    cfg.rps.residual_interpolation = cfg.bps.residual_seed = request.param
-    cfg.bps.canonical_heading = cfg.traj.canonical_heading = request.param
-    skeleton = Skeleton.canonical(tuple(0.1 + 0.01 * i for i in range(22)))
-    nets = NetSet(skeleton, BeatPoseSynthesis(skeleton, cfg.bps).eval(), RepletionGenerator(skeleton, cfg.rps).eval(),
-                  TrajectoryPredictor(skeleton, cfg.traj).eval(),
-                  TrainingInfo(data="untrained", config="tiny", epochs={"bps": 0, "rps": 0, "traj": 0}, date="2026-01-01"),
-                  None)
+    nets = tiny_net_set(request.param)
     # Non-trivial normalization and BN statistics, so the baked-in buffers are exercised.
     for net in (nets.bps, nets.rps):
         net.audio_enc.norm.set_stats(torch.linspace(-1, 1, 73), torch.linspace(0.5, 2, 73))

@@ -94,6 +94,22 @@ async function loadRuntime(backend: BackendName, wasmThreads: number): Promise<O
   return runtime;
 }
 
+/**
+ * A session's options on `backend`. On WASM the graph optimizer is off: the exported graphs
+ * are slimmed and carry their shapes already (models/danceanyway/export/onnx_export.py
+ * slim_graph), its passes made no window faster, and they were most of a session's creation
+ * (`npm run bench -- --filter "sessions created"`; docs/JOURNEY.md "Lean graphs"). WebGPU
+ * keeps every pass (its fusions save GPU dispatches).
+ */
+export function sessionOptions(backend: BackendName): Ort.InferenceSession.SessionOptions {
+  return {
+    executionProviders: [backend],
+    graphOptimizationLevel: backend === 'wasm' ? 'disabled' : 'all',
+    // Warnings (e.g. shape ops placed on the CPU) would reach the page as console errors.
+    logSeverityLevel: 3,
+  };
+}
+
 function readMetadata(list: readonly Ort.InferenceSession.ValueMetadata[], label: string): TensorSpec[] {
   return list.map((m) => {
     if (!m.isTensor) throw new Error(`${label}: value "${m.name}" is not a tensor`);
@@ -203,12 +219,7 @@ export class OnnxRuntime {
         ort ??= await loadRuntime(backend, options.wasmThreads ?? 1);
         for (const m of models) {
           current = m.label;
-          const session = await ort.InferenceSession.create(m.bytes, {
-            executionProviders: [backend],
-            graphOptimizationLevel: 'all',
-            // Warnings (e.g. shape ops placed on the CPU) would reach the page as console errors.
-            logSeverityLevel: 3,
-          });
+          const session = await ort.InferenceSession.create(m.bytes, sessionOptions(backend));
           markJourney(`gen:session:${m.label}`);
           const wrapped = new OrtModelSession(m.label, session, ort);
           sessions.push(wrapped);
@@ -234,7 +245,7 @@ export class OnnxRuntime {
 
   /** Opens one more model on the chosen backend. */
   async createSession(label: string, bytes: Uint8Array): Promise<ModelSession> {
-    const session = await this.ort.InferenceSession.create(bytes, { executionProviders: [this.executionProvider], logSeverityLevel: 3 });
+    const session = await this.ort.InferenceSession.create(bytes, sessionOptions(this.executionProvider));
     return new OrtModelSession(label, session, this.ort);
   }
 }

@@ -45,6 +45,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--key-stride", type=int, default=1,
                    help="write keyStride to spec.json: RPS is given every N-th key pose after the seed "
                         "(for an RPS trained with loss.rps_key_thin / rps_key_stride); 1 = every beat")
+    p.add_argument("--no-slim", action="store_true",
+                   help="keep the graphs as torch.onnx exports them (not slimmed: the same outputs, about twice the "
+                        "nodes, no inferred shapes, and onnxruntime-web sessions that take 2-3x as long to create)")
     p.add_argument("--out", type=Path, default=REPO_MODELS)
     return p.parse_args(argv)
 
@@ -63,7 +66,7 @@ def main(argv: list[str] | None = None) -> None:
     fixture = fixture_window(data_root, int(getattr(bps_cfg, "key_subdivision", 1)), bps_cfg.max_beats)
     if args.key_stride < 1:
         raise SystemExit(f"--key-stride {args.key_stride}: should be at least 1")
-    spec = export_set(nets, args.out, seeds, source, fixture, feet, warp, args.key_stride)
+    spec = export_set(nets, args.out, seeds, source, fixture, feet, warp, args.key_stride, slim=not args.no_slim)
     total = sum(m["bytes"] for m in spec["models"].values())
     for name, m in spec["models"].items():
         print(f"{name}.onnx: {m['bytes'] / 1e6:.2f} MB  sha256 {m['sha256'][:12]}…")

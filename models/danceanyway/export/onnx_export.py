@@ -3,6 +3,12 @@
 ARCHITECTURE.md "Models": every input and output has a dynamic batch axis B; beat
 slots are fixed at 20 and windows at 70 frames. Graphs use opset 17 and only the ops
 in WEB_OPS, which onnxruntime-web runs on both its WASM and WebGPU backends.
+
+Each graph is slimmed after the exporter (onnxslim: constants folded, the exporter's
+shape arithmetic on the fixed axes computed once, duplicate nodes merged; the RPS graph
+goes from 2504 nodes to 1201) and carries ONNX's inferred shapes, so that onnxruntime-web
+creates the three sessions in about 0.4x the time (docs/JOURNEY.md "Lean graphs"); the
+outputs stay the PyTorch module's to about 1e-6.
 """
 from __future__ import annotations
 
@@ -11,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import onnx
+import onnxslim
 import torch
 from torch import nn
 
@@ -85,8 +92,10 @@ def inference_module(name: str, net: nn.Module) -> nn.Module:
     return RpsPosesOnly(net) if name == "rps" else net
 
 
-def export_onnx(module: nn.Module, signature: ModelSignature, path: Path, example: tuple[torch.Tensor, ...]) -> None:
-    """Export in eval mode with a dynamic batch axis on every input and output."""
+def export_onnx(module: nn.Module, signature: ModelSignature, path: Path, example: tuple[torch.Tensor, ...],
+                slim: bool = True) -> None:
+    """Export in eval mode with a dynamic batch axis on every input and output; `slim`:
+    slim the graph (slim_graph) before it is checked."""
     module.eval()
     names = [t.name for t in signature.inputs + signature.outputs]
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -97,8 +106,34 @@ def export_onnx(module: nn.Module, signature: ModelSignature, path: Path, exampl
             output_names=[t.name for t in signature.outputs], opset_version=OPSET,
             dynamic_axes={n: {0: "B"} for n in names}, do_constant_folding=True, dynamo=False,
         )
+    if slim:
+        slim_graph(path)
     _declare_output_shapes(path, signature)
     check_graph(path)
+
+
+# Ops whose outputs get no inferred shape in a slimmed graph (slim_graph): onnxruntime-web's
+# WebGPU backend computes shapes and indices with them on the CPU.
+SHAPE_ARITHMETIC_OPS = frozenset({"Cast", "Concat", "ConstantOfShape", "Equal", "Gather", "Shape", "Slice", "Unsqueeze"})
+
+
+def slim_graph(path: Path) -> None:
+    """Rewrite the graph at `path` slimmed (onnxslim) with inferred shapes: the same inputs,
+    outputs and dynamic batch axis, fewer nodes. Deterministic, and a slimmed graph slims to itself."""
+    slimmed = onnxslim.slim(onnx.load(str(path)))
+    if not isinstance(slimmed, onnx.ModelProto):
+        raise ValueError(f"{path.name}: onnxslim returned {type(slimmed).__name__}, not a model")
+    # Inferred shapes (value_info) save onnxruntime-web most of a session's creation (three
+    # sessions under Node: 0.91 s without, 0.49 s with), but on the outputs of the shape
+    # arithmetic they put its WebGPU backend off by 0.04-0.12 on the fixture (WASM and
+    # onnxruntime CPU were right): so ONNX's own inference, kept for every other op.
+    del slimmed.graph.value_info[:]
+    inferred = onnx.shape_inference.infer_shapes(slimmed)
+    producer = {out: node.op_type for node in inferred.graph.node for out in node.output}
+    kept = [v for v in inferred.graph.value_info if producer.get(v.name) not in SHAPE_ARITHMETIC_OPS]
+    del inferred.graph.value_info[:]
+    inferred.graph.value_info.extend(kept)
+    onnx.save(inferred, str(path))
 
 
 def _declare_output_shapes(path: Path, signature: ModelSignature) -> None:

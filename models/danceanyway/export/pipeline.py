@@ -182,9 +182,11 @@ def ort_run(path: Path, inputs: dict[str, torch.Tensor]) -> list[np.ndarray]:
 
 
 def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-               feet: dict | None = None, tempo_warp: dict | None = None, key_stride: int = 1) -> dict:
+               feet: dict | None = None, tempo_warp: dict | None = None, key_stride: int = 1,
+               slim: bool = True) -> dict:
     """Export, check parity on the fixture, write every file; returns the spec (with
-    `feet` as its footShape, `tempo_warp` as its tempoWarp and key_stride > 1 as its keyStride).
+    `feet` as its footShape, `tempo_warp` as its tempoWarp and key_stride > 1 as its keyStride;
+    `slim`: graphs slimmed, onnx_export.slim_graph).
 
     Everything is written to a scratch folder beside `out` first and moved in only when
     every check has passed, so a failed export leaves the previous set whole (a set with
@@ -192,7 +194,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}-export-", dir=out.parent))
     try:
-        spec = _export_into(nets, scratch, seeds, seed_source, window, feet, tempo_warp, key_stride)
+        spec = _export_into(nets, scratch, seeds, seed_source, window, feet, tempo_warp, key_stride, slim)
         for path in sorted(scratch.iterdir()):
             os.replace(path, out / path.name)
     finally:
@@ -201,7 +203,7 @@ def export_set(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: st
 
 
 def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: str, window: A.FixtureWindow,
-                 feet: dict | None, tempo_warp: dict | None = None, key_stride: int = 1) -> dict:
+                 feet: dict | None, tempo_warp: dict | None = None, key_stride: int = 1, slim: bool = True) -> dict:
     A.check_same_feature_stats(nets.bps, nets.rps)
     sigs = model_signatures(nets.bps, nets.rps)
     inputs = A.fixture_inputs(window, nets.bps, nets.rps, nets.traj)
@@ -209,7 +211,7 @@ def _export_into(nets: NetSet, out: Path, seeds: list[A.SeedClip], seed_source: 
     for name, net in nets.by_name().items():
         module = inference_module(name, net).eval()
         path = out / f"{name}.onnx"
-        export_onnx(module, sigs[name], path, tuple(inputs[name].values()))
+        export_onnx(module, sigs[name], path, tuple(inputs[name].values()), slim)
         with torch.no_grad():
             expected = module(*inputs[name].values())
         got = ort_run(path, inputs[name])[0]
