@@ -93,12 +93,23 @@ function firstWasmFetchMs(t: JourneyTimeline): number {
   return fetch.endMs - fetch.startMs;
 }
 
-/** The stage before `name` in the engine's start-up: the last of these marked before it. */
+/**
+ * The stage before `name` in the engine's start-up: from the last of these marked before it.
+ * A session waits for its own network (`gen:model:<file>`), not the others, where the build
+ * creates each session as its network arrives; an older build waits for all three
+ * (`gen:models-loaded`).
+ */
 function engineStep(t: JourneyTimeline, name: string): number {
   const end = at(t, name);
-  const before = ['gen:models-loaded', 'gen:probe-done', 'gen:runtime-loaded', ...[...t.marks.keys()].filter((k) => /^gen:(session|warmup):/.test(k))]
-    .map((k) => t.marks.get(k)?.[0])
-    .filter((v): v is number => v !== undefined && v < end);
+  const keys = [...t.marks.keys()];
+  const perModel = keys.some((k) => k.startsWith('gen:model:'));
+  const session = /^gen:session:(.+)$/.exec(name);
+  const starts = [
+    'gen:worker-start', 'gen:probe-done', 'gen:runtime-loaded',
+    ...(perModel ? (session ? [`gen:model:${session[1]}`] : []) : ['gen:models-loaded']),
+    ...keys.filter((k) => /^gen:(session|warmup):/.test(k)),
+  ];
+  const before = starts.map((k) => t.marks.get(k)?.[0]).filter((v): v is number => v !== undefined && v < end);
   return end - Math.max(...before);
 }
 

@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from danceanyway.export.__main__ import main as export_main
+from danceanyway.export.swap_bps import main as swap_main
 from danceanyway.train import loop
 from danceanyway.train.configs import tiny
 from danceanyway.train.data import load_dataset
@@ -57,3 +58,35 @@ def test_bps_from_another_run(trained: tuple[Path, Path], tmp_path: Path) -> Non
     for name in ("rps", "traj"):
         assert a["models"][name]["sha256"] == b["models"][name]["sha256"]
     assert b["training"]["config"] == "tiny (BPS from run variant)" and b["training"]["epochs"]["bps"] == 2
+
+
+def test_swap_bps_puts_a_bps_run_into_an_exported_set(trained: tuple[Path, Path], tmp_path: Path) -> None:
+    """export.swap_bps: the set's RPS and trajectory stay byte for byte, its BPS becomes the
+    one a whole export with --bps-run writes, and a BPS that does not fit the spec is refused."""
+    root, runs = trained
+    cfg = tiny()
+    cfg.bps_optim.epochs = 1
+    cfg.run.seed = 7
+    loop.train_stage("bps", cfg, load_dataset(root), "swapped", runs, progress_bar=False)
+    base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
+    export_main(base + ["--out", str(tmp_path / "set")])
+    export_main(base + ["--bps-run", "swapped", "--out", str(tmp_path / "whole")])
+    before = {p.name: p.read_bytes() for p in (tmp_path / "set").iterdir()}
+    swap_main(["--bps-run", "swapped", "--runs-dir", str(runs), str(tmp_path / "set")])
+    after = {p.name: p.read_bytes() for p in (tmp_path / "set").iterdir()}
+    assert after["rps.onnx"] == before["rps.onnx"] and after["traj.onnx"] == before["traj.onnx"]
+    assert after["bps.onnx"] != before["bps.onnx"]
+    assert after["bps.onnx"] == (tmp_path / "whole" / "bps.onnx").read_bytes()
+    spec, whole = (json.loads((tmp_path / x / "spec.json").read_text()) for x in ("set", "whole"))
+    assert spec["models"] == whole["models"]
+    assert spec["training"]["config"] == "tiny (BPS from run swapped)" and spec["training"]["epochs"]["bps"] == 1
+    fixture, fixture_whole = (json.loads((tmp_path / x / "fixture.json").read_text()) for x in ("set", "whole"))
+    assert fixture["models"]["bps"] == fixture_whole["models"]["bps"]
+    assert fixture["models"]["rps"] == json.loads(before["fixture.json"])["models"]["rps"]
+    spec["noise"]["bps"] += 1
+    (tmp_path / "set" / "spec.json").write_text(json.dumps(spec))
+    with pytest.raises(SystemExit, match="noise.bps"):
+        swap_main(["--bps-run", "swapped", "--runs-dir", str(runs), str(tmp_path / "set")])
+    assert (tmp_path / "set" / "bps.onnx").read_bytes() == after["bps.onnx"]
+    with pytest.raises(SystemExit, match="no BPS checkpoint"):
+        swap_main(["--bps-run", "never-trained", "--runs-dir", str(runs), str(tmp_path / "set")])

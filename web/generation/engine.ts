@@ -8,7 +8,7 @@ import { ForwardKinematics } from '../motion/fk.ts';
 import { footPointIndices, groundFrames } from '../motion/grounding.ts';
 import { OnnxRuntime, type BackendReport, type HostTensor, type ModelSession, type RuntimeOptions } from './onnx.ts';
 import { checkTensorList, featureDim, MODEL_NAMES, type GenerationSpec, type ModelName } from './spec.ts';
-import type { LoadedModelSet } from './model-store.ts';
+import type { LoadedModelSet, ModelSetLoad } from './model-store.ts';
 import type { SeedBank } from './seeds.ts';
 import { beatFramesOf } from './window.ts';
 import { WindowPipeline, WindowRunner } from './window-runner.ts';
@@ -88,8 +88,12 @@ export class GenerationEngine {
     this.fk = new ForwardKinematics(this.skeleton);
   }
 
-  /** Opens the verified model set on the best backend and checks each session's I/O. */
-  static async create(models: LoadedModelSet, options: RuntimeOptions = {}): Promise<GenerationEngine> {
+  /**
+   * Opens the verified model set on the best backend and checks each session's I/O. Given a
+   * set still loading (startModelSet), the runtime starts and each session is created as
+   * soon as its network is in.
+   */
+  static async create(models: LoadedModelSet | ModelSetLoad, options: RuntimeOptions = {}): Promise<GenerationEngine> {
     const { spec } = models;
     const { runtime, sessions } = await OnnxRuntime.open(
       MODEL_NAMES.map((name) => {

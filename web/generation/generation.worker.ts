@@ -4,9 +4,10 @@
 /// <reference lib="webworker" />
 import { GenerationEngine } from './engine.ts';
 import { fixtureDifferences, parseFixture } from './fixture.ts';
-import { httpModelSource, loadModelSet } from './model-store.ts';
+import { httpModelSource, startModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import { LiveDanceSession } from './live-session.ts';
+import { MODEL_NAMES } from './spec.ts';
 import { mapBeatPoses, type FromWorker, type ToWorker } from './protocol.ts';
 import type { DanceEditing } from './warped-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
@@ -44,10 +45,13 @@ const messageOf = (error: unknown): string => (error instanceof Error ? error.me
 async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void> {
   const t0 = performance.now();
   silence = silenceFeatures();
-  const models = await loadModelSet(httpModelSource(message.modelsUrl, message.modelFiles), { cacheName: message.cacheName });
-  markJourney('gen:models-loaded');
-  engine = GenerationEngine.create(models, { backends: message.backends, allowSoftwareWebGPU: message.allowSoftwareWebGPU });
+  // The runtime starts and each session is created while the other networks still load.
+  const load = await startModelSet(httpModelSource(message.modelsUrl, message.modelFiles), { cacheName: message.cacheName });
+  for (const name of MODEL_NAMES) void load.bytes[name].then(() => markJourney(`gen:model:${load.spec.models[name].file}`), () => undefined);
+  void load.set.then(() => markJourney('gen:models-loaded'), () => undefined);
+  engine = GenerationEngine.create(load, { backends: message.backends, allowSoftwareWebGPU: message.allowSoftwareWebGPU });
   const e = await engine;
+  const models = await load.set;
   markJourney('gen:opened');
   post({
     type: 'opened',

@@ -24,6 +24,21 @@ export interface LoadedModelSet {
   readonly origins: Readonly<Record<ModelName, ModelOrigin>>;
 }
 
+/**
+ * A model set on its way in: spec and seeds read, each network's verified bytes as they
+ * arrive (the three load side by side), so that a session can be created from the first
+ * network while the others are still on their way.
+ */
+export interface ModelSetLoad {
+  readonly spec: GenerationSpec;
+  readonly seeds: SeedBank;
+  readonly bytes: Readonly<Record<ModelName, Promise<Uint8Array>>>;
+  /** The whole set, once every network is verified; rejects with the first network's error. */
+  readonly set: Promise<LoadedModelSet>;
+  /** Settles once the networks fetched now are in Cache Storage (or could not be stored). */
+  readonly stored: Promise<void>;
+}
+
 export interface LoadOptions {
   /** Cache Storage bucket; null turns the cache off. Ignored where `caches` is missing. */
   readonly cacheName?: string | null;
@@ -108,8 +123,17 @@ async function openCache(name: string | null): Promise<Cache | null> {
   }
 }
 
-/** One network's verified bytes, from the cache when a good copy is there. */
-async function loadModel(source: ModelSource, spec: GenerationSpec, name: ModelName, cache: Cache | null): Promise<{ data: Uint8Array; origin: ModelOrigin }> {
+/**
+ * One network's verified bytes, from the cache when a good copy is there. A fetched copy is
+ * written to the cache beside the rest of the start-up (`stored`), not before the bytes are
+ * handed on; a cache that refuses it (quota, private mode) only means the next visit fetches.
+ */
+async function loadModel(
+  source: ModelSource,
+  spec: GenerationSpec,
+  name: ModelName,
+  cache: Cache | null,
+): Promise<{ data: Uint8Array; origin: ModelOrigin; stored: Promise<void> }> {
   const entry = spec.models[name];
   const key = cacheKey(entry.sha256);
   const cached = cache ? await cache.match(key) : undefined;
@@ -117,7 +141,7 @@ async function loadModel(source: ModelSource, spec: GenerationSpec, name: ModelN
     const data = new Uint8Array(await cached.arrayBuffer());
     try {
       await verifyModelBytes(name, entry, data);
-      return { data, origin: 'cache' };
+      return { data, origin: 'cache', stored: Promise.resolve() };
     } catch {
       // A damaged cached copy is dropped and fetched again.
       await cache?.delete(key);
@@ -125,26 +149,47 @@ async function loadModel(source: ModelSource, spec: GenerationSpec, name: ModelN
   }
   const data = await source.readBytes(entry.file);
   await verifyModelBytes(name, entry, data);
-  if (cache) {
-    await cache.put(key, new Response(data.slice().buffer, { headers: { 'content-type': 'application/octet-stream' } }));
-  }
-  return { data, origin: source.kind };
+  const stored = cache
+    ? cache.put(key, new Response(data.slice().buffer, { headers: { 'content-type': 'application/octet-stream' } })).catch(() => undefined)
+    : Promise.resolve();
+  return { data, origin: source.kind, stored };
 }
 
-/** Loads spec.json, seeds.json and the three networks, verifying each network's bytes. */
-export async function loadModelSet(source: ModelSource, options: LoadOptions = {}): Promise<LoadedModelSet> {
+/** Reads spec.json and seeds.json and starts loading the three networks (startModelSet's result). */
+export async function startModelSet(source: ModelSource, options: LoadOptions = {}): Promise<ModelSetLoad> {
   const [specText, seedsText] = await Promise.all([source.readText('spec.json'), source.readText('seeds.json')]);
   const spec = parseGenerationSpec(parseJson(specText, 'spec.json'), 'spec.json');
   const seeds = parseSeedBank(parseJson(seedsText, 'seeds.json'), spec, 'seeds.json');
   const cacheName = options.cacheName === undefined ? DEFAULT_CACHE_NAME : options.cacheName;
   const cache = source.kind === 'network' ? await openCache(cacheName) : null;
   // The three networks load side by side: their fetches overlap the hashing of the others.
-  const loaded = await Promise.all(MODEL_NAMES.map((name) => loadModel(source, spec, name, cache)));
-  const bytes = {} as Record<ModelName, Uint8Array>;
-  const origins = {} as Record<ModelName, ModelOrigin>;
+  const loading = MODEL_NAMES.map((name) => loadModel(source, spec, name, cache));
+  const bytes = {} as Record<ModelName, Promise<Uint8Array>>;
   MODEL_NAMES.forEach((name, i) => {
-    bytes[name] = loaded[i].data;
-    origins[name] = loaded[i].origin;
+    bytes[name] = loading[i].then((m) => m.data);
+    // Whoever waits for one network sees its error; `set` carries the first one for the rest.
+    bytes[name].catch(() => undefined);
   });
-  return { spec, seeds, bytes, origins };
+  const set = Promise.all(loading).then((loaded): LoadedModelSet => {
+    const done = {} as Record<ModelName, Uint8Array>;
+    const origins = {} as Record<ModelName, ModelOrigin>;
+    MODEL_NAMES.forEach((name, i) => {
+      done[name] = loaded[i].data;
+      origins[name] = loaded[i].origin;
+    });
+    return { spec, seeds, bytes: done, origins };
+  });
+  set.catch(() => undefined);
+  const stored = Promise.allSettled(loading).then(async (results) => {
+    await Promise.all(results.map((r) => (r.status === 'fulfilled' ? r.value.stored : undefined)));
+  });
+  return { spec, seeds, bytes, set, stored };
+}
+
+/** Loads spec.json, seeds.json and the three networks, verifying each network's bytes (and storing them in the cache). */
+export async function loadModelSet(source: ModelSource, options: LoadOptions = {}): Promise<LoadedModelSet> {
+  const load = await startModelSet(source, options);
+  const set = await load.set;
+  await load.stored;
+  return set;
 }

@@ -189,7 +189,8 @@ export class OnnxRuntime {
   static async open(
     models: readonly {
       readonly label: string;
-      readonly bytes: Uint8Array;
+      /** The graph, or its bytes still on their way: the runtime starts meanwhile. */
+      readonly bytes: Uint8Array | Promise<Uint8Array>;
       readonly warmup: Readonly<Record<string, HostTensor>>;
       /** Checks the opened graph (names, shapes); its error is final, not a reason to fall back. */
       readonly verify: (session: ModelSession) => void;
@@ -219,7 +220,13 @@ export class OnnxRuntime {
         ort ??= await loadRuntime(backend, options.wasmThreads ?? 1);
         for (const m of models) {
           current = m.label;
-          const session = await ort.InferenceSession.create(m.bytes, sessionOptions(backend));
+          let bytes: Uint8Array;
+          try {
+            bytes = await m.bytes;
+          } catch (error) {
+            throw new ContractError(error); // a file that failed its check is final on every backend
+          }
+          const session = await ort.InferenceSession.create(bytes, sessionOptions(backend));
           markJourney(`gen:session:${m.label}`);
           const wrapped = new OrtModelSession(m.label, session, ort);
           sessions.push(wrapped);

@@ -21,9 +21,11 @@ export type PageMark =
   | 'song:first-dance-frame'
   | 'song:complete';
 
-/** Generation-worker marks (the runtime's start-up and each job). */
+/** Generation-worker marks (the runtime's start-up: `gen:model:<file>` one network verified,
+ * `gen:session:<file>` its session created; and each job). */
 export type GenerationMark =
   | 'gen:worker-start'
+  | `gen:model:${string}`
   | 'gen:models-loaded'
   | 'gen:probe-done'
   | 'gen:runtime-loaded'
