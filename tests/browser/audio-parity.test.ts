@@ -186,9 +186,10 @@ test('the analysis worker and its feature worker give analyzeSamples\' result bi
     expect(outcome, address).toMatchObject({ analysis: true, motion: true, beats: true, tempo: true, oneWorker: true });
   }
   page.off('worker', onWorker);
-  // Each analysis worker started its feature worker beside it (Chromium reports nested workers too).
+  // Each two-worker client's analysis worker started its feature worker beside it, the
+  // one-worker clients' none (Chromium reports nested workers too).
   expect(started.filter((u) => /analysis\.worker/.test(u))).toHaveLength(4);
-  expect(started.filter((u) => /features\.worker/.test(u))).toHaveLength(4);
+  expect(started.filter((u) => /features\.worker/.test(u))).toHaveLength(2);
   expect(session.problems.list).toEqual([]);
 });
 

@@ -75,11 +75,12 @@ interface FeatureJob {
 
 const featureJobs = new Map<number, FeatureJob>();
 /**
- * Started with this worker, so that a song's processing fetches nothing (started with the
- * first song instead, its script was fetched while the song was processed, and the page's
- * engine was ready no sooner: docs/JOURNEY.md). null where it cannot run.
+ * Started when the client's first message (configure) says two workers, at this worker's
+ * start, so that a song's processing fetches nothing (started with the first song instead,
+ * its script was fetched while the song was processed, and the page's engine was ready no
+ * sooner: docs/JOURNEY.md). null where it cannot run or is not wanted.
  */
-let features: Worker | null = startFeatureWorker();
+let features: Worker | null = null;
 
 function startFeatureWorker(): Worker | null {
   if (typeof Worker === 'undefined') return null; // a browser whose workers cannot start workers
@@ -112,6 +113,7 @@ function lose(worker: Worker, reason: string): void {
   featureJobs.clear();
 }
 
+/** Posts to the feature worker; typed, so that only its protocol's messages go there. */
 function sendFeatures(worker: Worker, message: FeatureRequest, transfer: Transferable[] = []): void {
   worker.postMessage(message, transfer);
 }
@@ -163,14 +165,14 @@ async function analyzeInTwoWorkers(
   }
 }
 
-async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[], oneWorker: boolean): Promise<void> {
+async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
   const controller = new AbortController();
   running.set(id, controller);
   markJourney('audio:job-start');
   try {
     const onProgress = (progress: AnalysisProgress): void => scope.postMessage({ type: 'progress', id, progress });
     const alone = (): Promise<AudioAnalysis> => analyzeSamples(channels, sampleRateHz, { signal: controller.signal, onProgress });
-    const worker = oneWorker || sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
+    const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
     const result: AudioAnalysis | AnalysisPayload = worker
       ? await analyzeInTwoWorkers(worker, id, channels, sampleRateHz, controller.signal, onProgress).catch((error: unknown): Promise<AudioAnalysis> => {
         if (error instanceof FeatureWorkerLost) return alone();
@@ -190,7 +192,9 @@ async function analyze(id: number, channels: Float32Array[], sampleRateHz: numbe
 scope.addEventListener('message', (event) => {
   const message = event.data;
   if (!isWorkerRequest(message)) return;
-  if (message.type === 'cancel') running.get(message.id)?.abort();
+  if (message.type === 'configure') {
+    if (!message.oneWorker && !features) features = startFeatureWorker();
+  } else if (message.type === 'cancel') running.get(message.id)?.abort();
   else if (message.type !== 'analyze') live(message);
-  else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings, message.oneWorker === true);
+  else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings);
 });

@@ -223,7 +223,6 @@ export class MonoFeatureStream {
       this.warnings.push(`The song is ${durationSeconds.toFixed(1)} s long, shorter than one 7 s dance window: tempo and beats are less reliable.`);
     }
     this.samples = filled ?? new Float32Array(totalSamples);
-    this.written = 0;
     if (filled) this.takePeak(filled);
     this.written = filled ? totalSamples : 0;
     this.spectra = new PowerSpectra(this.samples);

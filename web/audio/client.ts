@@ -4,7 +4,7 @@ import type { AnalysisProgress } from './analyze.ts';
 import { decodeInBrowser } from './decode-browser.ts';
 import { AudioAnalysisError, abortedError, type AudioErrorCode } from './errors.ts';
 import type { LiveAnalysisBatch } from './live-analysis.ts';
-import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest, type WorkerRequest } from './worker-protocol.ts';
+import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest, type ConfigureRequest, type WorkerRequest } from './worker-protocol.ts';
 
 export type { LiveAnalysisBatch } from './live-analysis.ts';
 
@@ -36,17 +36,16 @@ export class AudioAnalyzerClient {
   private nextId = 1;
   private disposed = false;
 
-  private readonly oneWorker: boolean;
-
   /**
    * `oneWorker`: analyse in the analysis worker alone, one stage after the other, instead of
    * with its feature worker beside it (for a page that must leave a core free, and the
-   * benchmark's comparison; the feature worker is started all the same, and idles). The
-   * results are the same either way.
+   * benchmark's comparison; the feature worker is then not started). The results are the
+   * same either way.
    */
   constructor(options: { oneWorker?: boolean } = {}) {
-    this.oneWorker = options.oneWorker ?? false;
     this.worker = new Worker(new URL('./analysis.worker.ts', import.meta.url), { type: 'module' });
+    const configure: ConfigureRequest = { type: 'configure', id: 0, oneWorker: options.oneWorker ?? false };
+    this.worker.postMessage(configure);
     this.worker.addEventListener('message', (event: MessageEvent<unknown>) => this.onMessage(event.data));
     this.worker.addEventListener('error', (event) => this.failAll('internal', `The audio analysis worker failed (${event.message || 'could not start'}). Reload the page and try again.`));
   }
@@ -66,7 +65,7 @@ export class AudioAnalyzerClient {
     return new Promise<AnalysisPayload>((resolve, reject) => {
       this.pending.set(id, { resolve, reject, onProgress: options.onProgress });
       options.signal?.addEventListener('abort', () => this.worker.postMessage({ type: 'cancel', id }), { once: true });
-      const request: AnalyzeRequest = { type: 'analyze', id, channels, sampleRateHz, decodeWarnings, oneWorker: this.oneWorker };
+      const request: AnalyzeRequest = { type: 'analyze', id, channels, sampleRateHz, decodeWarnings };
       // Transfer distinct buffers only (a mono file duplicated into two channels shares one).
       const buffers = [...new Set(channels.map((c) => c.buffer))];
       this.worker.postMessage(request, buffers as Transferable[]);

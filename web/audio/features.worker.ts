@@ -13,14 +13,13 @@ interface WorkerScope {
 }
 
 const scope = self as unknown as WorkerScope;
-const jobs = new Map<number, MonoFeatureStream>();
+/** Each song's stream, and the frame count its last progress message reported. */
+const jobs = new Map<number, { stream: MonoFeatureStream; reported: number }>();
 /** Progress is sent at most this often (in frames), so a small piece does not cost a message. */
 const PROGRESS_FRAMES = 1024;
-const lastReported = new Map<number, number>();
 
 function fail(id: number, error: unknown): void {
   jobs.delete(id);
-  lastReported.delete(id);
   scope.postMessage({ type: 'error', id, ...analysisFailure(error) });
 }
 
@@ -28,29 +27,27 @@ function handle(message: FeatureRequest): void {
   const { id } = message;
   if (message.type === 'cancel') {
     jobs.delete(id);
-    lastReported.delete(id);
     return;
   }
   try {
     if (message.type === 'start') {
       markJourney('audio:features-start');
-      jobs.set(id, new MonoFeatureStream(message.totalSamples, message.durationSeconds));
-      lastReported.set(id, 0);
+      jobs.set(id, { stream: new MonoFeatureStream(message.totalSamples, message.durationSeconds), reported: 0 });
       return;
     }
-    const stream = jobs.get(id);
-    if (!stream) return; // cancelled, or failed already
+    const job = jobs.get(id);
+    if (!job) return; // cancelled, or failed already
+    const { stream } = job;
     if (message.type === 'samples') {
       stream.append(message.samples);
       stream.computeFrames();
-      if (stream.framesComputed - (lastReported.get(id) ?? 0) >= PROGRESS_FRAMES) {
-        lastReported.set(id, stream.framesComputed);
+      if (stream.framesComputed - job.reported >= PROGRESS_FRAMES) {
+        job.reported = stream.framesComputed;
         scope.postMessage({ type: 'progress', id, progress: analysisProgress('spectrum', stream.framesComputed / stream.frameCount) });
       }
       return;
     }
     jobs.delete(id);
-    lastReported.delete(id);
     const result = stream.finish((progress) => scope.postMessage({ type: 'progress', id, progress }));
     const { payload, transfer } = analysisPayload(result);
     markJourney('audio:features-done');

@@ -13,8 +13,16 @@ export interface AnalyzeRequest {
   sampleRateHz: number;
   /** Warnings from decoding, passed through into the result. */
   decodeWarnings: string[];
-  /** Analyse without the feature worker (same result, one core). */
-  oneWorker?: boolean;
+}
+
+/**
+ * The client's first message: `oneWorker` analyses without the feature worker (same
+ * result, one core), which is then never started.
+ */
+export interface ConfigureRequest {
+  type: 'configure';
+  id: 0;
+  oneWorker: boolean;
 }
 
 export interface CancelRequest {
@@ -28,7 +36,7 @@ export type LiveRequest =
   | { type: 'live-samples'; id: number; samples: Float32Array }
   | { type: 'live-stop'; id: number };
 
-export type WorkerRequest = AnalyzeRequest | CancelRequest | LiveRequest;
+export type WorkerRequest = ConfigureRequest | AnalyzeRequest | CancelRequest | LiveRequest;
 
 /** AudioAnalysis as it crosses the thread boundary (structured clone keeps the typed arrays). */
 export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureBlock[] };
@@ -56,7 +64,7 @@ export type WorkerResponse =
 export function isWorkerRequest(value: unknown): value is WorkerRequest {
   if (typeof value !== 'object' || value === null) return false;
   const v = value as { type?: unknown; id?: unknown };
-  return (v.type === 'analyze' || v.type === 'cancel' || v.type === 'live-start' || v.type === 'live-samples' || v.type === 'live-stop') && typeof v.id === 'number';
+  return (v.type === 'configure' || v.type === 'analyze' || v.type === 'cancel' || v.type === 'live-start' || v.type === 'live-samples' || v.type === 'live-stop') && typeof v.id === 'number';
 }
 
 export function isWorkerResponse(value: unknown): value is WorkerResponse {
