@@ -3,7 +3,7 @@
 # Every stage resumes from ~/.cache/danceanyway/runs/$RUN/<stage>/ckpt.pt, so running
 # this again after a kill continues where it stopped (a finished stage is skipped).
 #
-#   bash scripts/train_all.sh                       # the shipped config (cpu-lively-bdadv), stages one after another
+#   bash scripts/train_all.sh                       # the shipped config (cpu-lively-bd32), stages one after another
 #   PARALLEL=1 bash scripts/train_all.sh            # RPS alongside BPS → traj (2 processes)
 #   CONFIG=paper RUN=paper bash scripts/train_all.sh
 #   CONFIG=tiny DATA=/tmp/synthetic OUT=/tmp/models bash scripts/train_all.sh   # a smoke run
@@ -15,7 +15,7 @@
 # loss.rps_bps_keys RPS trains on BPS's poses too and starts once BPS is done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CONFIG="${CONFIG:-cpu-lively-bdadv}"  # the shipped set's; cpu-lively-dar = the set shipped before it (same RPS and traj)
+CONFIG="${CONFIG:-cpu-lively-bd32}"  # the shipped set's; cpu-lively-bdadv and cpu-lively-dar = the sets shipped before it (same RPS and traj)
 RUN="${RUN:-$CONFIG}"
 DATA="${DATA:-$HOME/.cache/danceanyway/dataset}"
 THREADS="${THREADS:-1}"

@@ -79,6 +79,7 @@ def test_swap_bps_puts_a_bps_run_into_an_exported_set(trained: tuple[Path, Path]
     assert after["bps.onnx"] == (tmp_path / "whole" / "bps.onnx").read_bytes()
     spec, whole = (json.loads((tmp_path / x / "spec.json").read_text()) for x in ("set", "whole"))
     assert spec["models"] == whole["models"]
+    assert spec["createdAt"] >= json.loads(before["spec.json"])["createdAt"]
     assert spec["training"]["config"] == "tiny (BPS from run swapped)" and spec["training"]["epochs"]["bps"] == 1
     fixture, fixture_whole = (json.loads((tmp_path / x / "fixture.json").read_text()) for x in ("set", "whole"))
     assert fixture["models"]["bps"] == fixture_whole["models"]["bps"]

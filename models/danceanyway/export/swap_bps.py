@@ -99,7 +99,9 @@ def swap_into(folder: Path, bps: BeatPoseSynthesis, skeleton: Skeleton, epochs: 
         training["data"] = re.sub(r"; BPS on build \S+", "", training["data"])
         if build not in training["data"]:
             training["data"] += f"; BPS on build {build}"
-        training["date"] = datetime.now(timezone.utc).date().isoformat()
+        now = datetime.now(timezone.utc)
+        training["date"] = now.date().isoformat()
+        spec["createdAt"] = now.isoformat(timespec="seconds")
         fixture["models"]["bps"]["outputs"] = [A._tensor_entry(sig.outputs[0].name, expected)]
         shutil.move(str(path), folder / entry["file"])
         A.write_json(spec_path, spec)

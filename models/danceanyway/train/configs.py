@@ -13,7 +13,8 @@
 - cpu-lively-dbk: cpu-lively-dar with RPS given BPS's key poses in a quarter of its
          training windows (not shipped; MODEL_CARD.md "RPS trained on BPS's key poses").
 - cpu-lively-bdadv: cpu-lively-dar with BPS through 16 draws against a beat-pose
-         discriminator: the shipped set (MODEL_CARD.md, run `cpu-lively-badv01d16`).
+         discriminator: the set shipped on 2026-12-18 (MODEL_CARD.md, run `cpu-lively-badv01d16`).
+- cpu-lively-bd32: cpu-lively-bdadv through 32 draws: the shipped set (run `cpu-lively-badv01d32`).
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -292,6 +293,15 @@ def cpu_lively_bdadv() -> TrainConfig:
     return base.replace(name="cpu-lively-bdadv", loss=dataclasses.replace(base.loss, bps_draws=16, bps_adv_weight=0.01))
 
 
+def cpu_lively_bd32() -> TrainConfig:
+    """`cpu-lively-bdadv` with BPS through the best of 32 noise draws (run `cpu-lively-badv01d32`,
+    MODEL_CARD.md "Choosing on val"): over ten eval seeds on val, root speed 0.63 -> 0.80x the
+    data's, knee-bend range 0.63 -> 0.72x, FID_g 25.1 -> 24.6, FID_k 63.6 -> 69.3. RPS and
+    trajectory as `cpu-lively-dar`'s; the shipped set (2026-12-18, evening)."""
+    base = cpu_lively_bdadv()
+    return base.replace(name="cpu-lively-bd32", loss=dataclasses.replace(base.loss, bps_draws=32))
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -316,6 +326,7 @@ def tiny() -> TrainConfig:
 
 PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "cpu-lively-dar": cpu_lively_dar,
            "cpu-lively-dbk": cpu_lively_dbk, "cpu-lively-bdadv": cpu_lively_bdadv,
+           "cpu-lively-bd32": cpu_lively_bd32,
            "tiny": tiny}
 
 
