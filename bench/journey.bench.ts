@@ -153,7 +153,8 @@ export const cases: BenchCase[] = [
   ...cold('engine: navigation → first 3D frame', (t) => at(t, 'app:first-frame')),
   ...cold('engine: worker created → its script runs', (t) => at(t, 'gen:worker-start') - at(t, 'app:workers-created')),
   ...cold('engine: spec, seeds, 3 models fetched + verified', (t) => at(t, 'gen:models-loaded') - at(t, 'gen:worker-start')),
-  ...cold('engine: WebGPU probe', (t) => engineStep(t, 'gen:probe-done')),
+  // With sessions created as their networks arrive, the probe follows the spec and seeds' fetch.
+  ...cold('engine: spec + seeds, WebGPU probe', (t) => engineStep(t, 'gen:probe-done')),
   ...cold('engine: onnxruntime .wasm fetch', firstWasmFetchMs),
   ...cold('engine: bps session created (incl. runtime start)', (t) => engineStep(t, 'gen:session:bps.onnx')),
   ...cold('engine: bps warm-up', (t) => engineStep(t, 'gen:warmup:bps.onnx')),

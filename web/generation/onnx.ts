@@ -166,8 +166,11 @@ class OrtModelSession implements ModelSession {
   }
 }
 
-/** Wraps a model's contract violation so that `open` rethrows it instead of trying another backend. */
-class ContractError extends Error {
+/**
+ * An error no other backend would mend (a model's contract violation, a network that failed
+ * its check): `open` rethrows its cause instead of trying another backend.
+ */
+class FinalError extends Error {
   constructor(override readonly cause: unknown) {
     super(errorText(cause));
   }
@@ -224,7 +227,7 @@ export class OnnxRuntime {
           try {
             bytes = await m.bytes;
           } catch (error) {
-            throw new ContractError(error); // a file that failed its check is final on every backend
+            throw new FinalError(error); // a file that failed its check is final on every backend
           }
           const session = await ort.InferenceSession.create(bytes, sessionOptions(backend));
           markJourney(`gen:session:${m.label}`);
@@ -233,7 +236,7 @@ export class OnnxRuntime {
           try {
             m.verify(wrapped);
           } catch (error) {
-            throw new ContractError(error);
+            throw new FinalError(error);
           }
           await wrapped.run(m.warmup);
           markJourney(`gen:warmup:${m.label}`);
@@ -241,7 +244,7 @@ export class OnnxRuntime {
         return { runtime: new OnnxRuntime({ backend, fallbacks }, backend, ort), sessions };
       } catch (error) {
         await Promise.all(sessions.map((s) => s.dispose()));
-        if (error instanceof ContractError) throw error.cause;
+        if (error instanceof FinalError) throw error.cause;
         fallbacks.push({ backend, reason: `${current}: ${errorText(error)}` });
       }
     }
