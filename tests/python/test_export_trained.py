@@ -29,6 +29,14 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return root, runs
 
 
+def train_bps_variant(root: Path, runs: Path, run: str, epochs: int, seed: int) -> None:
+    """A BPS-only run of the tiny config beside the fixture's run (another seed and length)."""
+    cfg = tiny()
+    cfg.bps_optim.epochs = epochs
+    cfg.run.seed = seed
+    loop.train_stage("bps", cfg, load_dataset(root), run, runs, progress_bar=False)
+
+
 def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_path: Path) -> None:
     root, runs = trained
     args = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--out", str(tmp_path)]
@@ -46,10 +54,7 @@ def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_
 def test_bps_from_another_run(trained: tuple[Path, Path], tmp_path: Path) -> None:
     """--bps-run: BPS from a variant run, RPS and the trajectory from --run-name."""
     root, runs = trained
-    cfg = tiny()
-    cfg.bps_optim.epochs = 2
-    cfg.run.seed = 5
-    loop.train_stage("bps", cfg, load_dataset(root), "variant", runs, progress_bar=False)
+    train_bps_variant(root, runs, "variant", epochs=2, seed=5)
     base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
     export_main(base + ["--out", str(tmp_path / "a")])
     export_main(base + ["--bps-run", "variant", "--out", str(tmp_path / "b")])
@@ -64,10 +69,7 @@ def test_swap_bps_puts_a_bps_run_into_an_exported_set(trained: tuple[Path, Path]
     """export.swap_bps: the set's RPS and trajectory stay byte for byte, its BPS becomes the
     one a whole export with --bps-run writes, and a BPS that does not fit the spec is refused."""
     root, runs = trained
-    cfg = tiny()
-    cfg.bps_optim.epochs = 1
-    cfg.run.seed = 7
-    loop.train_stage("bps", cfg, load_dataset(root), "swapped", runs, progress_bar=False)
+    train_bps_variant(root, runs, "swapped", epochs=1, seed=7)
     base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
     export_main(base + ["--out", str(tmp_path / "set")])
     export_main(base + ["--bps-run", "swapped", "--out", str(tmp_path / "whole")])

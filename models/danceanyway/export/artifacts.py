@@ -118,6 +118,12 @@ def _tensor_entry(name: str, t: torch.Tensor) -> dict:
     return {"name": name, "dtype": dtype, "shape": list(t.shape), "data": data}
 
 
+def tensor_of_entry(entry: dict) -> np.ndarray:
+    """A fixture.json tensor entry (_tensor_entry's output) as an array of its dtype and shape."""
+    dtypes = {"float32": np.float32, "int64": np.int64}
+    return np.asarray(entry["data"], dtype=dtypes[entry["dtype"]]).reshape(entry["shape"])
+
+
 @dataclass
 class FixtureWindow:
     audio: torch.Tensor  # (1, T, 73) raw features

@@ -112,8 +112,9 @@ def export_onnx(module: nn.Module, signature: ModelSignature, path: Path, exampl
     check_graph(path)
 
 
-# Ops whose outputs get no inferred shape in a slimmed graph (slim_graph): onnxruntime-web's
-# WebGPU backend computes shapes and indices with them on the CPU.
+# Ops whose outputs get no inferred shape in a slimmed graph (slim_graph): with shapes on
+# these outputs onnxruntime-web's WebGPU backend missed the fixture by 0.04-0.12, without
+# them by 1.5e-6 (found by bisecting over the producing op; why, not traced).
 SHAPE_ARITHMETIC_OPS = frozenset({"Cast", "Concat", "ConstantOfShape", "Equal", "Gather", "Shape", "Slice", "Unsqueeze"})
 
 

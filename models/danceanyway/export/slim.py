@@ -23,18 +23,12 @@ from . import artifacts as A
 from .onnx_export import check_graph, slim_graph
 
 
-def _feeds(entries: list[dict]) -> dict[str, np.ndarray]:
-    dtypes = {"float32": np.float32, "int64": np.int64}
-    return {e["name"]: np.asarray(e["data"], dtype=dtypes[e["dtype"]]).reshape(e["shape"]) for e in entries}
-
-
 def fixture_error(path: Path, fixture: dict) -> float:
     """Largest |ONNX − fixture| over the model's recorded outputs."""
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     wanted = [o["name"] for o in fixture["outputs"]]
-    got = session.run(wanted, _feeds(fixture["inputs"]))
-    return max(float(np.abs(g - np.asarray(o["data"], dtype=np.float32).reshape(o["shape"])).max())
-               for g, o in zip(got, fixture["outputs"]))
+    got = session.run(wanted, {e["name"]: A.tensor_of_entry(e) for e in fixture["inputs"]})
+    return max(float(np.abs(g - A.tensor_of_entry(o)).max()) for g, o in zip(got, fixture["outputs"]))
 
 
 def _io(path: Path) -> list[tuple[str, list[int | str]]]:
@@ -76,8 +70,7 @@ def slim_set(folder: Path) -> dict[str, tuple[int, int]]:
         for name, target in staged.items():
             entry = spec["models"][name]
             entry["sha256"], entry["bytes"] = A.sha256_of(target), target.stat().st_size
-        for name, target in staged.items():
-            shutil.move(str(target), folder / spec["models"][name]["file"])
+            shutil.move(str(target), folder / entry["file"])
         A.write_json(spec_path, spec)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)

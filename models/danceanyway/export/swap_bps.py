@@ -79,9 +79,7 @@ def swap_into(folder: Path, bps: BeatPoseSynthesis, skeleton: Skeleton, epochs: 
     if [t.to_dict() for t in sig.inputs] != entry["inputs"] or [t.to_dict() for t in sig.outputs] != entry["outputs"]:
         raise SystemExit(f"{spec_path}: models.bps inputs/outputs differ from the run's BPS signature")
     by_name = {e["name"]: e for e in fixture["models"]["bps"]["inputs"]}
-    dtypes = {"float32": torch.float32, "int64": torch.int64}
-    inputs = {t.name: torch.tensor(by_name[t.name]["data"], dtype=dtypes[t.dtype]).reshape(by_name[t.name]["shape"])
-              for t in sig.inputs}
+    inputs = {t.name: torch.from_numpy(A.tensor_of_entry(by_name[t.name])) for t in sig.inputs}
     scratch = Path(tempfile.mkdtemp(prefix=f".{folder.name}-bps-", dir=folder.parent))
     try:
         path = scratch / entry["file"]
