@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from danceanyway.export.__main__ import main as export_main
-from danceanyway.export.swap_bps import main as swap_main
+from danceanyway.export.swap import main as swap_main
 from danceanyway.train import loop
 from danceanyway.train.configs import tiny
 from danceanyway.train.data import load_dataset
@@ -29,12 +29,12 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return root, runs
 
 
-def train_bps_variant(root: Path, runs: Path, run: str, epochs: int, seed: int) -> None:
-    """A BPS-only run of the tiny config beside the fixture's run (another seed and length)."""
+def train_variant(root: Path, runs: Path, run: str, epochs: int, seed: int, stage: str = "bps") -> None:
+    """A one-stage run of the tiny config beside the fixture's run (another seed and length)."""
     cfg = tiny()
-    cfg.bps_optim.epochs = epochs
+    cfg.optim(stage).epochs = epochs
     cfg.run.seed = seed
-    loop.train_stage("bps", cfg, load_dataset(root), run, runs, progress_bar=False)
+    loop.train_stage(stage, cfg, load_dataset(root), run, runs, progress_bar=False)
 
 
 def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_path: Path) -> None:
@@ -54,7 +54,7 @@ def test_unfinished_runs_export_only_when_asked(trained: tuple[Path, Path], tmp_
 def test_bps_from_another_run(trained: tuple[Path, Path], tmp_path: Path) -> None:
     """--bps-run: BPS from a variant run, RPS and the trajectory from --run-name."""
     root, runs = trained
-    train_bps_variant(root, runs, "variant", epochs=2, seed=5)
+    train_variant(root, runs, "variant", epochs=2, seed=5)
     base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
     export_main(base + ["--out", str(tmp_path / "a")])
     export_main(base + ["--bps-run", "variant", "--out", str(tmp_path / "b")])
@@ -65,31 +65,37 @@ def test_bps_from_another_run(trained: tuple[Path, Path], tmp_path: Path) -> Non
     assert b["training"]["config"] == "tiny (BPS from run variant)" and b["training"]["epochs"]["bps"] == 2
 
 
-def test_swap_bps_puts_a_bps_run_into_an_exported_set(trained: tuple[Path, Path], tmp_path: Path) -> None:
-    """export.swap_bps: the set's RPS and trajectory stay byte for byte, its BPS becomes the
-    one a whole export with --bps-run writes, and a BPS that does not fit the spec is refused."""
+@pytest.mark.parametrize("stage", ["bps", "rps"])
+def test_swap_puts_one_network_of_a_run_into_an_exported_set(trained: tuple[Path, Path], tmp_path: Path,
+                                                              stage: str) -> None:
+    """export.swap: the set's other graphs stay byte for byte, the swapped one becomes the one
+    a whole export with --bps-run / --rps-run writes, and a network that does not fit the spec
+    is refused."""
     root, runs = trained
-    train_bps_variant(root, runs, "swapped", epochs=1, seed=7)
+    other = {"bps": "rps", "rps": "bps"}[stage]
+    train_variant(root, runs, f"swapped-{stage}", epochs=1, seed=7, stage=stage)
     base = ["--run-name", "run", "--runs-dir", str(runs), "--data", str(root), "--allow-unfinished"]
     export_main(base + ["--out", str(tmp_path / "set")])
-    export_main(base + ["--bps-run", "swapped", "--out", str(tmp_path / "whole")])
+    export_main(base + [f"--{stage}-run", f"swapped-{stage}", "--out", str(tmp_path / "whole")])
     before = {p.name: p.read_bytes() for p in (tmp_path / "set").iterdir()}
-    swap_main(["--bps-run", "swapped", "--runs-dir", str(runs), str(tmp_path / "set")])
+    swap = ["--stage", stage, "--run", f"swapped-{stage}", "--runs-dir", str(runs), str(tmp_path / "set")]
+    swap_main(swap)
     after = {p.name: p.read_bytes() for p in (tmp_path / "set").iterdir()}
-    assert after["rps.onnx"] == before["rps.onnx"] and after["traj.onnx"] == before["traj.onnx"]
-    assert after["bps.onnx"] != before["bps.onnx"]
-    assert after["bps.onnx"] == (tmp_path / "whole" / "bps.onnx").read_bytes()
+    assert after[f"{other}.onnx"] == before[f"{other}.onnx"] and after["traj.onnx"] == before["traj.onnx"]
+    assert after[f"{stage}.onnx"] != before[f"{stage}.onnx"]
+    assert after[f"{stage}.onnx"] == (tmp_path / "whole" / f"{stage}.onnx").read_bytes()
     spec, whole = (json.loads((tmp_path / x / "spec.json").read_text()) for x in ("set", "whole"))
     assert spec["models"] == whole["models"]
     assert spec["createdAt"] >= json.loads(before["spec.json"])["createdAt"]
-    assert spec["training"]["config"] == "tiny (BPS from run swapped)" and spec["training"]["epochs"]["bps"] == 1
+    assert spec["training"]["config"] == f"tiny ({stage.upper()} from run swapped-{stage})"
+    assert spec["training"]["epochs"][stage] == 1
     fixture, fixture_whole = (json.loads((tmp_path / x / "fixture.json").read_text()) for x in ("set", "whole"))
-    assert fixture["models"]["bps"] == fixture_whole["models"]["bps"]
-    assert fixture["models"]["rps"] == json.loads(before["fixture.json"])["models"]["rps"]
-    spec["noise"]["bps"] += 1
+    assert fixture["models"][stage]["outputs"] == fixture_whole["models"][stage]["outputs"]
+    assert fixture["models"][other] == json.loads(before["fixture.json"])["models"][other]
+    spec["noise"][stage] += 1
     (tmp_path / "set" / "spec.json").write_text(json.dumps(spec))
-    with pytest.raises(SystemExit, match="noise.bps"):
-        swap_main(["--bps-run", "swapped", "--runs-dir", str(runs), str(tmp_path / "set")])
-    assert (tmp_path / "set" / "bps.onnx").read_bytes() == after["bps.onnx"]
-    with pytest.raises(SystemExit, match="no BPS checkpoint"):
-        swap_main(["--bps-run", "never-trained", "--runs-dir", str(runs), str(tmp_path / "set")])
+    with pytest.raises(SystemExit, match=f"noise.{stage}"):
+        swap_main(swap)
+    assert (tmp_path / "set" / f"{stage}.onnx").read_bytes() == after[f"{stage}.onnx"]
+    with pytest.raises(SystemExit, match=f"no {stage.upper()} checkpoint"):
+        swap_main(["--stage", stage, "--run", "never-trained", "--runs-dir", str(runs), str(tmp_path / "set")])
