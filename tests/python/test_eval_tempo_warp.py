@@ -57,3 +57,28 @@ def test_the_warped_dance_matches_the_bench_reference(warped_folder):
     spec.loader.exec_module(bench)
     theirs, *_ = bench.ReferenceEngine(warped_folder).generate(audio, beats / 10.0, seed=3)
     np.testing.assert_allclose(dance.positions, theirs, atol=1e-4)
+
+
+def test_the_read_modes_and_a_spec_written_before_them():
+    """features 'nearest' reads whole rows, readBack 'cubic' passes through the warped frames with
+    weights summing to 1; a tempoWarp without the two fields is the first version's (linear)."""
+    old = TW.TempoWarpSpec.from_spec({"tempoWarp": {k: v for k, v in WARP.to_spec().items()
+                                                    if k not in ("features", "readBack")}})
+    assert (old.features, old.read_back) == ("linear", "linear")
+    assert TW.TempoWarpSpec.from_spec({"tempoWarp": WARP.to_spec()}) == WARP
+    with pytest.raises(ValueError, match="readBack"):
+        TW.TempoWarpSpec(read_back="quadratic")
+    beats = np.arange(2, 200, 4)  # 150 BPM against 120: rate 1.25
+    nearest = TW.build(beats, 210, 10.0, WARP)
+    rows = np.random.default_rng(2).normal(size=(210, 3)).astype(np.float32)
+    read = TW.warp_rows(rows, nearest)
+    assert all(any(np.array_equal(r, x) for x in rows[max(0, i - 2):i + 2]) for i, r in
+               ((int(j / 1.25), r) for j, r in enumerate(read)))
+    idx, w = TW.read_back_taps(nearest)
+    assert idx.shape == (210, 4)
+    np.testing.assert_allclose(w.sum(1), 1.0, atol=1e-12)
+    whole = np.flatnonzero(nearest.tau == np.floor(nearest.tau))
+    np.testing.assert_array_equal(w[whole], np.tile([0.0, 1.0, 0.0, 0.0], (len(whole), 1)))
+    linear = TW.build(beats, 210, 10.0, TW.TempoWarpSpec(reference_bpm=120.0, features="linear", read_back="linear"))
+    assert TW.read_back_taps(linear)[0].shape == (210, 2)
+    assert not any(np.array_equal(r, x) for r in TW.warp_rows(rows, linear)[1:4] for x in rows)

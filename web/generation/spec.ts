@@ -3,7 +3,7 @@
 // name the file, the field, what was expected and what was found.
 
 import type { FootShapeSpec } from '../motion/foot-shape.ts';
-import { checkTempoWarp, type TempoWarpSpec } from './tempo-warp.ts';
+import { checkTempoWarp, TEMPO_WARP_FEATURES, TEMPO_WARP_READ_BACK, type TempoWarpFeatures, type TempoWarpReadBack, type TempoWarpSpec } from './tempo-warp.ts';
 
 export type ModelName = 'bps' | 'rps' | 'traj';
 export const MODEL_NAMES: readonly ModelName[] = Object.freeze(['bps', 'rps', 'traj']);
@@ -259,6 +259,14 @@ function readFootShape(r: FieldReader): FootShapeSpec {
   return { footAngleDeg: [least, most], minShinSoleDeg };
 }
 
+/** A string field that must be one of `allowed`; absent: `absent` (a spec written before the field). */
+function oneOf<T extends string>(r: FieldReader, key: string, allowed: readonly T[], absent: T): T {
+  if (r.raw(key) === undefined) return absent;
+  const v = r.string(key);
+  if (!(allowed as readonly string[]).includes(v)) r.fail(r.path ? `${r.path}.${key}` : key, `one of ${allowed.join(', ')}`, v);
+  return v as T;
+}
+
 function readTempoWarp(r: FieldReader): TempoWarpSpec {
   const w = {
     referenceBpm: r.number('referenceBpm', { min: 1 }),
@@ -266,6 +274,9 @@ function readTempoWarp(r: FieldReader): TempoWarpSpec {
     minRate: r.number('minRate', { min: 0 }),
     maxRate: r.number('maxRate', { min: 0 }),
     spanBeats: r.number('spanBeats', { integer: true, min: 1 }),
+    // Sets exported before these switches read two feature rows and the motion back linearly.
+    features: oneOf<TempoWarpFeatures>(r, 'features', TEMPO_WARP_FEATURES, 'linear'),
+    readBack: oneOf<TempoWarpReadBack>(r, 'readBack', TEMPO_WARP_READ_BACK, 'linear'),
   };
   try {
     return checkTempoWarp(w, r.path);

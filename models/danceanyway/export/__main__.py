@@ -42,6 +42,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--tempo-warp-bpm", type=float, default=TW.TempoWarpSpec.reference_bpm, help="its reference tempo")
     p.add_argument("--tempo-warp-exponent", type=float, default=TW.TempoWarpSpec.exponent,
                    help="its exponent (1: the dance's rate in proportion to the tempo)")
+    p.add_argument("--tempo-warp-features", choices=TW.FEATURES, default=TW.TempoWarpSpec.features,
+                   help="how the features are read at the warped instants: the nearest row, or two interpolated "
+                        "(the first version's; the networks move less on the smoothed rows)")
+    p.add_argument("--tempo-warp-read-back", choices=TW.READ_BACK, default=TW.TempoWarpSpec.read_back,
+                   help="how the motion is read back at the song's frames: Catmull-Rom through four warped frames, "
+                        "or linear between two (the first version's; it cuts the motion's corners)")
     p.add_argument("--key-stride", type=int, default=1,
                    help="write keyStride to spec.json: RPS is given every N-th key pose after the seed "
                         "(for an RPS trained with loss.rps_key_thin / rps_key_stride); 1 = every beat")
@@ -60,7 +66,8 @@ def main(argv: list[str] | None = None) -> None:
     data_root = nets.data_root if not args.no_data else None
     seeds, source = seed_bank(data_root)
     feet = foot_shape(data_root, nets.skeleton) if args.foot_shape else None
-    warp = (TW.TempoWarpSpec(reference_bpm=args.tempo_warp_bpm, exponent=args.tempo_warp_exponent).to_spec()
+    warp = (TW.TempoWarpSpec(reference_bpm=args.tempo_warp_bpm, exponent=args.tempo_warp_exponent,
+                             features=args.tempo_warp_features, read_back=args.tempo_warp_read_back).to_spec()
             if args.tempo_warp else None)
     bps_cfg = nets.bps.cfg
     fixture = fixture_window(data_root, int(getattr(bps_cfg, "key_subdivision", 1)), bps_cfg.max_beats)
@@ -76,7 +83,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"feet: foot angle {f['footAngleDeg'][0]}–{f['footAngleDeg'][1]}°, shin–sole ≥ {f['minShinSoleDeg']}° ({f['source']})")
     if "tempoWarp" in spec:
         w = spec["tempoWarp"]
-        print(f"tempo warp: reference {w['referenceBpm']} BPM, exponent {w['exponent']}, rate {w['minRate']}–{w['maxRate']}")
+        print(f"tempo warp: reference {w['referenceBpm']} BPM, exponent {w['exponent']}, rate {w['minRate']}–{w['maxRate']}, "
+              f"features {w['features']}, read back {w['readBack']}")
 
 
 if __name__ == "__main__":

@@ -61,30 +61,65 @@ describe('the warp', () => {
     expect(rate(150 - 20)).toBeCloseTo(100 / 120, 6);
   });
 
-  test('reading back the warped rows gives the song\'s rows; the frame bookkeeping agrees', () => {
+  // Both read modes: the first version's (two feature rows interpolated, linear read-back)
+  // and the default (the nearest feature row, Catmull-Rom read-back).
+  const LINEAR: TempoWarpSpec = { ...W, features: 'linear', readBack: 'linear' };
+  const modes: [string, TempoWarpSpec, number, number][] = [['linear', LINEAR, 0, 1], ['nearest + cubic', W, 1, 2]];
+
+  test.each(modes)('reading back the warped rows gives the song\'s rows; the frame bookkeeping agrees (%s)', (_name, spec, behind, ahead) => {
     const T = 300;
     const beats = steady(1, 4, 70);
-    const warp = buildTempoWarp(beats, T, 10, W);
+    const warp = buildTempoWarp(beats, T, 10, spec);
     const rows = Float32Array.from({ length: T * 2 }, (_, i) => Math.sin(0.02 * Math.floor(i / 2)) + (i % 2));
     const back = new Float32Array(T * 2);
     unwarpRows(warpRows(rows, 2, warp), back, 2, warp, 0, T);
-    // (The last frame reads a warped frame past the song's end, which holds the last row.)
-    for (let i = 0; i < (T - 1) * 2; i++) expect(Math.abs(back[i] - rows[i])).toBeLessThan(2e-4);
+    // (The last frame reads a warped frame past the song's end, which holds the last row;
+    // the nearest row is up to half a warped frame off: 0.02 × 0.5 / 1.25 here.)
+    const tolerance = spec.features === 'nearest' ? 1e-2 : 2e-4;
+    for (let i = 0; i < (T - 1) * 2; i++) expect(Math.abs(back[i] - rows[i])).toBeLessThan(tolerance);
     expect(realFramesDone(warp, warp.warpedFrames)).toBe(T);
     const done = realFramesDone(warp, 100);
-    expect(Math.floor(warp.tau[done - 1]) + 1).toBeLessThan(100);
-    expect(Math.floor(warp.tau[done]) + 1).toBeGreaterThanOrEqual(100);
+    expect(Math.floor(warp.tau[done - 1]) + ahead).toBeLessThan(100);
+    expect(Math.floor(warp.tau[done]) + ahead).toBeGreaterThanOrEqual(100);
     const range = realRangeOf(warp, 100, 150);
-    expect(Math.floor(warp.tau[range.startFrame]) + 1).toBeGreaterThanOrEqual(100);
-    expect(Math.floor(warp.tau[range.startFrame + range.frameCount - 1])).toBeLessThan(150);
+    expect(Math.floor(warp.tau[range.startFrame]) + ahead).toBeGreaterThanOrEqual(100);
+    expect(Math.floor(warp.tau[range.startFrame - 1]) + ahead).toBeLessThan(100);
+    expect(Math.floor(warp.tau[range.startFrame + range.frameCount - 1]) - behind).toBeLessThan(150);
+    expect(Math.floor(warp.tau[range.startFrame + range.frameCount]) - behind).toBeGreaterThanOrEqual(150);
   });
 
-  test('the Python twin computes the same warp', () => {
+  test('the nearest feature row keeps an onset\'s height; the cubic read-back keeps the motion\'s speed', () => {
+    const T = 200;
+    const warp = (spec: TempoWarpSpec) => buildTempoWarp(steady(1, 5, 40), T, 10, spec); // 120 BPM at 110: r 1.09
+    const onset = new Float32Array(T);
+    for (let t = 10; t < T; t += 7) onset[t] = 1;
+    const peaks = (spec: TempoWarpSpec): number => {
+      const w = warpRows(onset, 1, warp(spec));
+      return w.reduce((a, v) => a + (v > 0.99 ? 1 : 0), 0) / w.reduce((a, v) => a + (v > 1e-6 ? 1 : 0), 0);
+    };
+    const slow = { ...W, referenceBpm: 110 };
+    expect(peaks({ ...slow, features: 'nearest' })).toBe(1); // every onset row is read whole
+    expect(peaks({ ...slow, features: 'linear' })).toBeLessThan(0.5); // most are split between two warped frames
+    // A zigzag motion (a joint that reverses every warped frame) read back: linear cuts each
+    // corner, Catmull-Rom follows the curve through the frames.
+    const wp = warp({ ...slow, readBack: 'cubic' });
+    const zig = Float32Array.from({ length: wp.warpedFrames }, (_, j) => Math.sin(j * 1.3));
+    const speed = (spec: TempoWarpSpec): number => {
+      const back = new Float32Array(T);
+      unwarpRows(zig, back, 1, warp(spec), 0, T);
+      let s = 0;
+      for (let n = 1; n < T; n++) s += Math.abs(back[n] - back[n - 1]);
+      return s;
+    };
+    expect(speed({ ...slow, readBack: 'cubic' })).toBeGreaterThan(1.05 * speed({ ...slow, readBack: 'linear' }));
+  });
+
+  test.each(modes)('the Python twin computes the same warp (%s)', (_name, spec) => {
     const beats = [...Array.from(steady(3, 6, 20)), ...Array.from(steady(130, 3.7, 40)), 290, 293];
     const T = 300;
     const rows = Float32Array.from({ length: T * 3 }, (_, i) => Math.cos(0.07 * i));
     const dir = mkdtempSync(path.join(tmpdir(), 'dance-warp-'));
-    writeFileSync(path.join(dir, 'in.json'), JSON.stringify({ beats, T, spec: W, rows: Array.from(rows) }));
+    writeFileSync(path.join(dir, 'in.json'), JSON.stringify({ beats, T, spec, rows: Array.from(rows) }));
     const script = [
       'import json, sys, numpy as np',
       `sys.path.insert(0, ${JSON.stringify(path.join(repoRoot, 'models'))})`,
@@ -98,7 +133,7 @@ describe('the warp', () => {
       '  "warped": warped.reshape(-1).tolist(), "back": TW.unwarp_rows(warped, warp).reshape(-1).tolist()}))',
     ].join('\n');
     const py = JSON.parse(execFileSync(requirePython(), ['-c', script], { encoding: 'utf8' })) as { tau: number[]; frames: number; beats: number[]; warped: number[]; back: number[] };
-    const warp = buildTempoWarp(Int32Array.from(beats), T, 10, W);
+    const warp = buildTempoWarp(Int32Array.from(beats), T, 10, spec);
     expect(py.frames).toBe(warp.warpedFrames);
     for (let n = 0; n < T; n++) expect(Math.abs(py.tau[n] - warp.tau[n])).toBeLessThan(1e-9);
     expect(py.beats).toEqual(Array.from(warpBeatFrames(Int32Array.from(beats), warp)));
