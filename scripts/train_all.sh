@@ -21,6 +21,9 @@ DATA="${DATA:-$HOME/.cache/danceanyway/dataset}"
 THREADS="${THREADS:-1}"
 PY="${PY:-.venv/bin/python}"
 OUT="${OUT:-public/models}"
+# The engine's switches the shipped set carries in spec.json (export --help): the tempo warp at
+# the train split's median tempo. ENGINE_SWITCHES= exports the networks alone.
+ENGINE_SWITCHES="${ENGINE_SWITCHES---tempo-warp}"
 export PYTHONPATH="$PWD/models${PYTHONPATH:+:$PYTHONPATH}"
 
 # SIGTERM/SIGINT to this script reach the training processes, which checkpoint and exit.
@@ -52,7 +55,7 @@ else
   stage rps
   stage traj
 fi
-"$PY" -m danceanyway.export --run-name "$RUN" --data "$DATA" --out "$OUT"
+"$PY" -m danceanyway.export --run-name "$RUN" --data "$DATA" --out "$OUT" $ENGINE_SWITCHES
 echo "train_all: exported run $RUN to $OUT"
 
 # TRAJ_AR=1: the paper's autoregressive trajectory decoder too, for the model card's comparison.
@@ -70,7 +73,7 @@ if [ "${ABLATIONS:-0}" = "1" ]; then
   done
   wait
   for variant in no-bps no-rtc no-rand; do
-    "$PY" -m danceanyway.export --run-name "$RUN" --rps-run "$RUN-$variant" --data "$DATA" \
+    "$PY" -m danceanyway.export --run-name "$RUN" --rps-run "$RUN-$variant" --data "$DATA" $ENGINE_SWITCHES \
       --out "models/eval/ablations/$variant"
   done
 fi

@@ -136,7 +136,6 @@ describe('choreographing a dance beat by beat', () => {
   test('choosing another pose rewrites only its window and the next; undo and redo with the keyboard are exact', async () => {
     const { page } = session;
     const line = await edited(page, () => page.click('button[aria-label="Another draw 2"]'));
-    expect(line).toMatch(/^Another draw 2\. Regenerated (9|10) s of the dance in \d+ ms\.$/);
     expect(await page.getAttribute('button[aria-label="Another draw 2"]', 'aria-pressed')).toBe('true');
     after = await exportedFrames(page);
     const diff = changed(before, after);
@@ -144,6 +143,9 @@ describe('choreographing a dance beat by beat', () => {
     // (of the tempo-warped grid when the spec has one: tests/helpers/warp-grid.ts).
     const json = JSON.parse((await download(page, 'button[data-export="json"]')).bytes.toString('utf8')) as { beats: number[]; positions: Frames };
     const [from, to] = new WarpGrid(json.beats, json.positions.length).editSpan(120);
+    // The line names the seconds regenerated: those two windows (10 s on the song's grid).
+    const seconds = Number(/^Another draw 2\. Regenerated (\d+) s of the dance in \d+ ms\.$/.exec(line)?.[1]);
+    expect(Math.abs(seconds - (to - from) / 10)).toBeLessThanOrEqual(1);
     expect(diff.length).toBeGreaterThan(10);
     expect(Math.min(...diff)).toBeGreaterThanOrEqual(from);
     expect(Math.max(...diff)).toBeLessThan(to);

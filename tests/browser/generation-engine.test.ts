@@ -12,6 +12,7 @@ import { GenerationEngine, type SongFeatures } from '../../web/generation/engine
 import { loadModelSet } from '../../web/generation/model-store.ts';
 import { folderModelSource } from '../../web/generation/node-source.ts';
 import { python, syntheticSong, writeFeatureFolder } from '../unit/generation/fixtures.ts';
+import { WarpGrid } from '../helpers/warp-grid.ts';
 
 const modelDir = path.join(repoRoot, 'public/models');
 
@@ -143,8 +144,11 @@ test('a 3-minute song streams window by window with no long task on the page, an
   // Cancelling stops the worker within a window: the next (1-window) job does not wait for the song.
   expect(run.cancelToNextDoneMs).toBeGreaterThan(0);
   expect(run.cancelToNextDoneMs).toBeLessThan(run.totalMs / 4);
-  expect(run.windowsSeen).toBe(36);
-  expect(run.frameCountAtFirst).toBe(70);
+  // 36 windows on the song's own grid; more when the shipped spec warps a 120 BPM song
+  // faster (tests/helpers/warp-grid.ts).
+  const grid = new WarpGrid(Array.from(song.beatTimesSeconds), 1800);
+  expect(run.windowsSeen).toBe(grid.windowCount());
+  expect(run.frameCountAtFirst).toBe(grid.framesAfterFirstWindow());
   expect(run.firstWindowMs).toBeLessThan(run.totalMs / 4);
   expect(run.longTasks).toEqual([]);
   // The last frame is written: finite, and no coordinate left at 0 but the lowest foot

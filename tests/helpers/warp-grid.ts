@@ -4,8 +4,8 @@
 // edit or a join ask here instead of assuming the plain grid.
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
-import { buildTempoWarp, warpBeatFrames, type TempoWarp, type TempoWarpSpec } from '../../web/generation/tempo-warp.ts';
-import { beatFramesOf } from '../../web/generation/window.ts';
+import { buildTempoWarp, realFramesDone, realRangeOf, warpBeatFrames, type TempoWarp, type TempoWarpSpec } from '../../web/generation/tempo-warp.ts';
+import { beatFramesOf, windowCount } from '../../web/generation/window.ts';
 import { ownerWindow } from '../../web/generation/edits.ts';
 import { repoRoot } from './browser.ts';
 
@@ -18,7 +18,7 @@ export class WarpGrid {
   private readonly moved = new Map<number, number>();
 
   /** `beatsSeconds`: the dance's beats (its JSON export's `beats`); `frames`: its frame count. */
-  constructor(beatsSeconds: readonly number[], frames: number) {
+  constructor(beatsSeconds: readonly number[], private readonly frames: number) {
     const beats = beatFramesOf(beatsSeconds, spec.fps, frames);
     const w = spec.tempoWarp ? buildTempoWarp(beats, frames, spec.fps, spec.tempoWarp) : null;
     const moved = w ? warpBeatFrames(beats, w) : beats;
@@ -39,6 +39,20 @@ export class WarpGrid {
     const k = ownerWindow(this.moved.get(beatFrame) ?? beatFrame, spec);
     const first = k * spec.hopFrames + spec.seedFrames;
     const end = (k + 1) * spec.hopFrames + spec.windowFrames;
-    return this.warp ? [this.real(first) - 1, this.real(end) + 1] : [first, end];
+    if (!this.warp) return [first, end];
+    // The real frames the warp's read-back takes from those frames, and one on each side
+    // (the real-grid hold of an edited stretch is bent back by the frame after it).
+    const r = realRangeOf(this.warp, first, end);
+    return [r.startFrame - 1, r.startFrame + r.frameCount + 1];
+  }
+
+  /** Windows the engine runs for the whole song (of the warped grid when there is one). */
+  windowCount(): number {
+    return windowCount(this.warp ? this.warp.warpedFrames : this.frames, spec);
+  }
+
+  /** Real frames of the dance once its first window is done. */
+  framesAfterFirstWindow(): number {
+    return this.warp ? realFramesDone(this.warp, spec.windowFrames) : Math.min(spec.windowFrames, this.frames);
   }
 }

@@ -43,7 +43,7 @@ export const TEMPO_WARP_FEATURES: readonly TempoWarpFeatures[] = ['nearest', 'li
 export const TEMPO_WARP_READ_BACK: readonly TempoWarpReadBack[] = ['cubic', 'linear'];
 
 export const DEFAULT_TEMPO_WARP: Readonly<TempoWarpSpec> = Object.freeze({
-  referenceBpm: 110,
+  referenceBpm: 87.5, // the train split's median tempo (MODEL_CARD.md "Tempo warp")
   exponent: 1,
   minRate: 0.7,
   maxRate: 1.5,

@@ -25,7 +25,7 @@ READ_BACK = ("cubic", "linear")
 
 @dataclass(frozen=True)
 class TempoWarpSpec:
-    reference_bpm: float = 110.0
+    reference_bpm: float = 87.5  # the train split's median tempo (MODEL_CARD.md "Tempo warp")
     exponent: float = 1.0
     min_rate: float = 0.7
     max_rate: float = 1.5

@@ -14,9 +14,8 @@ from danceanyway.train.configs import PRESETS
 from danceanyway.train.data import DEFAULT_DATASET
 from danceanyway.train.loop import DEFAULT_RUNS
 
-from danceanyway.eval import tempo_warp as TW
-
 from .pipeline import export_set, fixture_window, foot_shape, load_trained, seed_bank, untrained
+from .switches import add_tempo_warp_args, tempo_warp_of
 
 REPO_MODELS = Path(__file__).resolve().parents[3] / "public" / "models"
 
@@ -36,18 +35,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--foot-shape", action="store_true",
                    help="write the train split's foot ranges to spec.json (footShape): the engine then keeps "
                         "every foot in the capture's shape (eval/foot_shape.py); without it the feet are as predicted")
-    p.add_argument("--tempo-warp", action="store_true",
-                   help="write tempoWarp to spec.json: the engine runs the networks at a reference tempo and plays "
-                        "the motion at the song's (web/generation/tempo-warp.ts, eval/tempo_warp.py)")
-    p.add_argument("--tempo-warp-bpm", type=float, default=TW.TempoWarpSpec.reference_bpm, help="its reference tempo")
-    p.add_argument("--tempo-warp-exponent", type=float, default=TW.TempoWarpSpec.exponent,
-                   help="its exponent (1: the dance's rate in proportion to the tempo)")
-    p.add_argument("--tempo-warp-features", choices=TW.FEATURES, default=TW.TempoWarpSpec.features,
-                   help="how the features are read at the warped instants: the nearest row, or two interpolated "
-                        "(the first version's; the networks move less on the smoothed rows)")
-    p.add_argument("--tempo-warp-read-back", choices=TW.READ_BACK, default=TW.TempoWarpSpec.read_back,
-                   help="how the motion is read back at the song's frames: Catmull-Rom through four warped frames, "
-                        "or linear between two (the first version's; it cuts the motion's corners)")
+    add_tempo_warp_args(p)
     p.add_argument("--key-stride", type=int, default=1,
                    help="write keyStride to spec.json: RPS is given every N-th key pose after the seed "
                         "(for an RPS trained with loss.rps_key_thin / rps_key_stride); 1 = every beat")
@@ -66,9 +54,7 @@ def main(argv: list[str] | None = None) -> None:
     data_root = nets.data_root if not args.no_data else None
     seeds, source = seed_bank(data_root)
     feet = foot_shape(data_root, nets.skeleton) if args.foot_shape else None
-    warp = (TW.TempoWarpSpec(reference_bpm=args.tempo_warp_bpm, exponent=args.tempo_warp_exponent,
-                             features=args.tempo_warp_features, read_back=args.tempo_warp_read_back).to_spec()
-            if args.tempo_warp else None)
+    warp = tempo_warp_of(args)
     bps_cfg = nets.bps.cfg
     fixture = fixture_window(data_root, int(getattr(bps_cfg, "key_subdivision", 1)), bps_cfg.max_beats)
     if args.key_stride < 1:

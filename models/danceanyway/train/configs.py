@@ -8,13 +8,16 @@
 - cpu-lively: cpu-moving with the moment term per 1 s stretch and stronger,
          and BPS's beat-to-beat change matched to the data's (shipped until 2026-12-18).
 - cpu-lively-dar: cpu-lively with RPS's mode-seeking and speed-profile terms and an
-         augmented discriminator with R1 at 5× the weight; the shipped RPS
+         augmented discriminator with R1 at 5× the weight (the shipped RPS until 2026-12-18, night)
          (MODEL_CARD.md "A discriminator that helps").
 - cpu-lively-dbk: cpu-lively-dar with RPS given BPS's key poses in a quarter of its
          training windows (not shipped; MODEL_CARD.md "RPS trained on BPS's key poses").
 - cpu-lively-bdadv: cpu-lively-dar with BPS through 16 draws against a beat-pose
          discriminator: the set shipped on 2026-12-18 (MODEL_CARD.md, run `cpu-lively-badv01d16`).
-- cpu-lively-bd32: cpu-lively-bdadv through 32 draws: the shipped set (run `cpu-lively-badv01d32`).
+- cpu-lively-bd32: cpu-lively-bdadv through 32 draws (run `cpu-lively-badv01d32`): the shipped
+         networks (with the engine's tempo warp, spec.json tempoWarp).
+- cpu-lively-m05: cpu-lively-bd32 with RPS's moment term at 0.5 (RPS run `cpu-lively-bd32-m05`;
+         better on val, worse on test: not shipped, MODEL_CARD.md "Choosing on val").
 - tiny:  a few-thousand-parameter version for CI tests (seconds).
 """
 from __future__ import annotations
@@ -302,6 +305,16 @@ def cpu_lively_bd32() -> TrainConfig:
     return base.replace(name="cpu-lively-bd32", loss=dataclasses.replace(base.loss, bps_draws=32))
 
 
+def cpu_lively_m05() -> TrainConfig:
+    """`cpu-lively-bd32` with RPS's per-second moment term at 0.5 (was 0.2; run
+    `cpu-lively-bd32-m05`, MODEL_CARD.md "Choosing on val"): with the tempo warp, over ten eval
+    seeds on val FID_k 67.8 -> 56.0, knee-bend range 0.80 -> 0.90x the data's, Div_g 4.08 -> 5.18
+    (data 6.64); FID_g 24.2 -> 27.4; but on test FID_k 74.1 -> 86.4 and root speed 0.79 -> 0.71x:
+    not shipped. Kept to reproduce and build on; BPS and trajectory as `cpu-lively-bd32`'s."""
+    base = cpu_lively_bd32()
+    return base.replace(name="cpu-lively-m05", loss=dataclasses.replace(base.loss, moment_weight=0.5))
+
+
 def tiny() -> TrainConfig:
     pose = PoseEncoderConfig(joint_channels=(8,), part_channels=8, out_dim=8, batch_norm=True)
     audio_b = AudioEncoderConfig(mfcc_dim=8, chroma_dim=4, hidden=8)
@@ -326,7 +339,7 @@ def tiny() -> TrainConfig:
 
 PRESETS = {"paper": paper, "cpu": cpu, "cpu-moving": cpu_moving, "cpu-lively": cpu_lively, "cpu-lively-dar": cpu_lively_dar,
            "cpu-lively-dbk": cpu_lively_dbk, "cpu-lively-bdadv": cpu_lively_bdadv,
-           "cpu-lively-bd32": cpu_lively_bd32,
+           "cpu-lively-bd32": cpu_lively_bd32, "cpu-lively-m05": cpu_lively_m05,
            "tiny": tiny}
 
 
