@@ -1,6 +1,7 @@
 import { defineConfig } from 'vitest/config';
 import { fileURLToPath } from 'node:url';
 import { precachePlugin } from './web/offline/precache-plugin.ts';
+import { precompressedPlugin } from './web/build/precompressed-plugin.ts';
 
 const fromRoot = (relative: string): string => fileURLToPath(new URL(relative, import.meta.url));
 
@@ -17,8 +18,9 @@ export default defineConfig({
     // The app, the iframe embed page and the embed docs (the library: vite.lib.config.ts).
     rollupOptions: { input: { index: fromRoot('web/index.html'), embed: fromRoot('web/embed.html'), docs: fromRoot('web/docs.html') } },
   },
-  // dist/sw.js: precaches the build, the models and the demo song for offline use.
-  plugins: [precachePlugin({ serviceWorkerEntry: fromRoot('web/offline/sw.ts'), publicDir: fromRoot('public') })],
+  // dist/sw.js: precaches the build, the models and the demo song for offline use; the .wasm
+  // and .onnx files are gzipped once here and sent as they are by `vite preview`.
+  plugins: [precachePlugin({ serviceWorkerEntry: fromRoot('web/offline/sw.ts'), publicDir: fromRoot('public') }), precompressedPlugin()],
   worker: { format: 'es' },
   // Every browser dependency is pre-bundled at start-up (and every page scanned), so a first
   // page load on a fresh clone never discovers one late and reloads mid-test (Vite's 504
