@@ -11,6 +11,7 @@ Formats (ARCHITECTURE.md "Models (ONNX, opset ≥ 17) and spec JSON"):
 """
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 from dataclasses import dataclass
@@ -47,13 +48,13 @@ def sha256_of(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _feature_norm(net: torch.nn.Module) -> FeatureNorm:
+def feature_norm(net: torch.nn.Module) -> FeatureNorm:
     return next(m for m in net.modules() if isinstance(m, FeatureNorm))
 
 
 def check_same_feature_stats(bps: torch.nn.Module, rps: torch.nn.Module) -> None:
     """The spec carries one feature normalization: BPS and RPS must share it."""
-    a, b = _feature_norm(bps), _feature_norm(rps)
+    a, b = feature_norm(bps), feature_norm(rps)
     if not (torch.equal(a.mean, b.mean) and torch.equal(a.std, b.std)):
         gap = float((a.mean - b.mean).abs().max())
         raise ValueError("spec: BPS and RPS were trained with different feature statistics (mean differs by up "
@@ -65,7 +66,7 @@ def build_spec(
     files: dict[str, Path], sigs: dict[str, ModelSignature], training: TrainingInfo,
 ) -> dict:
     check_same_feature_stats(bps, rps)
-    norm = _feature_norm(bps)
+    norm = feature_norm(bps)
     models = {}
     for name, path in files.items():
         models[name] = {
@@ -112,14 +113,14 @@ def seeds_json(seeds: list[SeedClip], source: str) -> dict:
     }
 
 
-def _tensor_entry(name: str, t: torch.Tensor) -> dict:
+def tensor_entry(name: str, t: torch.Tensor) -> dict:
     dtype = "int64" if t.dtype == torch.int64 else "float32"
     data = t.reshape(-1).tolist() if dtype == "int64" else [float(f"{x:.9g}") for x in t.reshape(-1).tolist()]
     return {"name": name, "dtype": dtype, "shape": list(t.shape), "data": data}
 
 
 def tensor_of_entry(entry: dict) -> np.ndarray:
-    """A fixture.json tensor entry (_tensor_entry's output) as an array of its dtype and shape."""
+    """A fixture.json tensor entry (tensor_entry's output) as an array of its dtype and shape."""
     dtypes = {"float32": np.float32, "int64": np.int64}
     return np.asarray(entry["data"], dtype=dtypes[entry["dtype"]]).reshape(entry["shape"])
 
@@ -165,10 +166,18 @@ def fixture_inputs(
 def fixture_json(inputs: dict[str, dict[str, torch.Tensor]], outputs: dict[str, dict[str, torch.Tensor]], tolerance: float) -> dict:
     return {
         "version": SPEC_VERSION, "tolerance": tolerance,
-        "models": {name: {"inputs": [_tensor_entry(k, v) for k, v in inputs[name].items()],
-                          "outputs": [_tensor_entry(k, v) for k, v in outputs[name].items()]} for name in inputs},
+        "models": {name: {"inputs": [tensor_entry(k, v) for k, v in inputs[name].items()],
+                          "outputs": [tensor_entry(k, v) for k, v in outputs[name].items()]} for name in inputs},
     }
 
 
 def write_json(path: Path, content: dict) -> None:
     path.write_text(json.dumps(content, separators=(",", ":")) + "\n")
+
+
+def set_cli(prog: str, doc: str | None) -> argparse.ArgumentParser:
+    """The parser of a command that works on exported sets in place (slim, swap, switches):
+    its module doc as the help, and the sets' folders as the positional arguments."""
+    p = argparse.ArgumentParser(prog=prog, description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("folders", type=Path, nargs="+", help="exported sets (public/models, models/eval/ablations/*)")
+    return p

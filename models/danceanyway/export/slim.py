@@ -9,7 +9,6 @@ in the set changes; a set already slimmed is left byte for byte as it was.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 import tempfile
@@ -78,9 +77,7 @@ def slim_set(folder: Path) -> dict[str, tuple[int, int]]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(prog="python -m danceanyway.export.slim", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("folders", type=Path, nargs="+", help="exported sets (public/models, models/eval/ablations/*)")
+    p = A.set_cli("python -m danceanyway.export.slim", __doc__)
     args = p.parse_args(argv)
     for folder in args.folders:
         for name, (before, after) in slim_set(folder).items():

@@ -14,7 +14,6 @@ does the same from scratch.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import re
 import shutil
@@ -68,7 +67,7 @@ def check_fits(folder: Path, spec: dict, got: Loaded) -> None:
             "parents": (list(sd["parents"]), list(spec["parents"])),
             "boneLengths": (list(sd["boneLengths"]), list(spec["boneLengths"]))}
     if got.stage in ("bps", "rps"):
-        norm = A._feature_norm(got.net)
+        norm = A.feature_norm(got.net)
         fits["feature.mean"] = ([round(float(x), 6) for x in norm.mean], spec["feature"]["mean"])
         fits["feature.std"] = ([round(float(x), 6) for x in norm.std], spec["feature"]["std"])
         fits[f"noise.{got.stage}"] = (c.noise_dim, spec["noise"][got.stage])
@@ -118,7 +117,7 @@ def swap_into(folder: Path, got: Loaded, run: str) -> float:
         now = datetime.now(timezone.utc)
         training["date"] = now.date().isoformat()
         spec["createdAt"] = now.isoformat(timespec="seconds")
-        fixture["models"][stage]["outputs"] = [A._tensor_entry(sig.outputs[0].name, expected)]
+        fixture["models"][stage]["outputs"] = [A.tensor_entry(sig.outputs[0].name, expected)]
         shutil.move(str(path), folder / entry["file"])
         A.write_json(spec_path, spec)
         A.write_json(fixture_path, fixture)
@@ -128,12 +127,10 @@ def swap_into(folder: Path, got: Loaded, run: str) -> float:
 
 
 def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(prog="python -m danceanyway.export.swap", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = A.set_cli("python -m danceanyway.export.swap", __doc__)
     p.add_argument("--stage", required=True, choices=sorted(NETS))
     p.add_argument("--run", required=True, help="the training run whose network of that stage goes in")
     p.add_argument("--runs-dir", type=Path, default=DEFAULT_RUNS)
-    p.add_argument("folders", type=Path, nargs="+", help="exported sets (public/models, models/eval/ablations/no-rtc, …)")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     got = load_stage(args.runs_dir, args.run, args.stage)

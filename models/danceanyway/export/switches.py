@@ -58,11 +58,9 @@ def set_tempo_warp(folder: Path, warp: dict | None) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    p = argparse.ArgumentParser(prog="python -m danceanyway.export.switches", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = A.set_cli("python -m danceanyway.export.switches", __doc__)
     add_tempo_warp_args(p)
     p.add_argument("--no-tempo-warp", action="store_true", help="remove tempoWarp: the networks run at the song's tempo")
-    p.add_argument("folders", type=Path, nargs="+", help="exported sets (public/models, models/eval/ablations/no-rtc, …)")
     args = p.parse_args(argv)
     if args.tempo_warp == args.no_tempo_warp:
         p.error("give one of --tempo-warp and --no-tempo-warp")
