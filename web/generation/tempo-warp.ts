@@ -171,8 +171,12 @@ export function warpRows(rows: Float32Array, D: number, warp: TempoWarp): Float3
     const f = n + 1 < realFrames ? (j - tau[n]) / (tau[n + 1] - tau[n]) : 0;
     const a = n * D;
     const b = Math.min(n + 1, realFrames - 1) * D;
-    if (warp.features === 'nearest') out.set(rows.subarray(f >= 0.5 ? b : a, (f >= 0.5 ? b : a) + D), j * D);
-    else for (let d = 0; d < D; d++) out[j * D + d] = (1 - f) * rows[a + d] + f * rows[b + d];
+    if (warp.features === 'nearest') {
+      const from = f >= 0.5 ? b : a;
+      out.set(rows.subarray(from, from + D), j * D);
+    } else {
+      for (let d = 0; d < D; d++) out[j * D + d] = (1 - f) * rows[a + d] + f * rows[b + d];
+    }
   }
   return out;
 }
