@@ -218,8 +218,9 @@ def main(argv: list[str] | None = None) -> None:
     model = DanceModel(args.models, threads=2)
     report["songs"] = song_report(model, open_dataset(args.data).load_split(args.split))
     run = args.run or model.spec.get("training", {}).get("config")  # train_all.sh: RUN defaults to CONFIG
-    if run and (args.runs_dir / run / "bps" / "ckpt.pt").is_file():
-        report["checkpoints"] = checkpoint_report(args.runs_dir, args.bps_run or run, args.rps_run or run, run, args.data)
+    stages = {"bps": args.bps_run or run, "rps": args.rps_run or run, "traj": run}
+    if run and all((args.runs_dir / r / s / "ckpt.pt").is_file() for s, r in stages.items()):
+        report["checkpoints"] = checkpoint_report(args.runs_dir, stages["bps"], stages["rps"], run, args.data)
     else:
         report["checkpoints"] = None  # no training runs on this machine: run scripts/train_all.sh first
     text = json.dumps(report, indent=1)
