@@ -5,7 +5,7 @@
 // cores as the page it serves: on this 2-core machine a cold visit paid about a second of the
 // server's CPU (zlib's default level: 0.66 s for the 14 MB runtime, 0.31 s for the 8.7 MB of
 // networks) while the engine started (docs/JOURNEY.md "Compressed once, at build"). A static host does what this does with the
-// files it finds beside them (nginx gzip_static, most CDNs): dist/ carries `<file>.gz` next
+// files it finds beside them (nginx's gzip_static, for one): dist/ carries `<file>.gz` next
 // to each, byte for byte the gzip of the file; a host without that sends the file itself.
 import { createReadStream, existsSync, statSync } from 'node:fs';
 import { readdir, readFile, writeFile } from 'node:fs/promises';

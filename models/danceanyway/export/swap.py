@@ -18,6 +18,7 @@ import json
 import re
 import shutil
 import tempfile
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -34,13 +35,15 @@ from .pipeline import TOLERANCE, ort_run
 NETS = {"bps": BeatPoseSynthesis, "rps": RepletionGenerator, "traj": TrajectoryPredictor}
 
 
+@dataclass(frozen=True)
 class Loaded:
     """A run's finished network of one stage (eval mode) and what the spec must agree with."""
-
-    def __init__(self, stage: str, net: torch.nn.Module, skeleton: Skeleton, key_subdivision: int,
-                 epochs: int, build: str) -> None:
-        self.stage, self.net, self.skeleton = stage, net, skeleton
-        self.key_subdivision, self.epochs, self.build = key_subdivision, epochs, build
+    stage: str
+    net: torch.nn.Module
+    skeleton: Skeleton
+    key_subdivision: int
+    epochs: int
+    build: str
 
 
 def load_stage(runs: Path, run: str, stage: str) -> Loaded:

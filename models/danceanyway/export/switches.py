@@ -42,8 +42,8 @@ def tempo_warp_of(args: argparse.Namespace) -> dict | None:
                             features=args.tempo_warp_features, read_back=args.tempo_warp_read_back).to_spec()
 
 
-def set_tempo_warp(folder: Path, warp: dict | None) -> dict:
-    """Writes (or, with None, removes) the set's tempoWarp; returns the spec."""
+def set_tempo_warp(folder: Path, warp: dict | None) -> None:
+    """Writes (or, with None, removes) the set's tempoWarp."""
     path = folder / "spec.json"
     if not path.exists():
         raise SystemExit(f"switches: no exported set at {folder} (spec.json missing)")
@@ -54,7 +54,6 @@ def set_tempo_warp(folder: Path, warp: dict | None) -> dict:
         spec["tempoWarp"] = warp
     spec["createdAt"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     A.write_json(path, spec)
-    return spec
 
 
 def main(argv: list[str] | None = None) -> None:
