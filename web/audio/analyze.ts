@@ -28,7 +28,7 @@ import { OnsetStrength } from './onset.ts';
 import { motionFrameCount, poolToMotionGrid } from './pool.ts';
 import { StreamingResampler, downmixToMono } from './resample.ts';
 import { PowerSpectra } from './spectrum.ts';
-import { estimateTempo } from './tempo.ts';
+import { TempogramStream } from './tempo.ts';
 import { tempoSegments } from './tempo-segments.ts';
 import { trackBeats } from './beats.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
@@ -204,6 +204,7 @@ export class MonoFeatureStream {
   private readonly chroma: Float32Array;
   private readonly meyda = new MeydaFeatures();
   private readonly onset: OnsetStrength;
+  private readonly tempogram: TempogramStream;
   private readonly powerA = new Float64Array(SPECTRUM_BINS);
   private readonly powerB = new Float64Array(SPECTRUM_BINS);
 
@@ -230,6 +231,7 @@ export class MonoFeatureStream {
     this.analysis = new Float32Array(this.frameCount * FEATURE_DIM);
     this.chroma = new Float32Array(this.frameCount * CHROMA_BINS);
     this.onset = new OnsetStrength(this.frameCount);
+    this.tempogram = new TempogramStream(this.frameCount);
   }
 
   /** Frames whose spectra and features are done (of frameCount). */
@@ -271,6 +273,8 @@ export class MonoFeatureStream {
       }
       i = Math.min(frames, i + 2);
     }
+    // The onset envelope and its tempogram go along (finish redoes what a louder bin later changes).
+    if (i > from) this.tempogram.advance(onset.median, onset.envelopesComputed);
     this.framesDone = i;
     return i - from;
   }
@@ -295,7 +299,7 @@ export class MonoFeatureStream {
     let segments = [{ startFrame: 0, bpm: 0 }];
     let beatFrames: Int32Array = new Int32Array(0);
     if (!silent) {
-      const estimate = estimateTempo(envelopes.median);
+      const estimate = this.tempogram.finish(envelopes.median, envelopes.changed);
       tempoBpm = estimate.globalBpm;
       segments = tempoSegments(estimate, frames);
       report('beats', 0);

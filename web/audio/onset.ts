@@ -100,19 +100,39 @@ export function evenMedian(values: Float64Array): number {
   return 0.5 * (values[k] + upper);
 }
 
-/** Accumulates the mel power spectrogram frame by frame, then derives the onset envelopes. */
+/**
+ * The onset envelopes of a song whose frames arrive in order. Each frame's mel power goes
+ * to dB at once, and each envelope value is computed as soon as its two mel frames are in,
+ * with the floor (80 dB below the loudest bin) known so far; `finish` redoes only the
+ * values a louder bin later changes: those that read a bin below the song's final floor
+ * (a value whose bins are all above it was computed with no bin clamped, as the whole-song
+ * computation does). So the envelopes are the whole-song computation's, bit for bit
+ * (tests/unit/audio/onset-tempo-stream.test.ts), and most of the work is done while the
+ * song is still being read.
+ */
 export class OnsetStrength {
   readonly frameCount: number;
   /** The mel filters flattened: band b's weights are weights[offsets[b] .. offsets[b+1]) over bins from starts[b]. */
   private readonly starts: Int32Array;
   private readonly offsets: Int32Array;
   private readonly weights: Float64Array;
-  /** (frames, 128) mel power, later turned into dB in place. */
+  /** (frames, 128) mel power in dB, before the floor. */
   private readonly melDb: Float32Array;
+  /** Each mel frame's quietest band, dB. */
+  private readonly quietestDb: Float32Array;
+  private maxDb = -Infinity;
+  private framesAdded = 0;
+  private envelopesDone = 0;
+  private readonly flux = new Float64Array(ONSET_MEL_BANDS);
+  readonly mean: Float32Array;
+  readonly median: Float32Array;
 
   constructor(frameCount: number) {
     this.frameCount = frameCount;
     this.melDb = new Float32Array(frameCount * ONSET_MEL_BANDS);
+    this.quietestDb = new Float32Array(frameCount);
+    this.mean = new Float32Array(frameCount);
+    this.median = new Float32Array(frameCount);
     const rows = librosaMelFilters();
     this.starts = Int32Array.from(rows, (r) => r.start);
     this.offsets = new Int32Array(rows.length + 1);
@@ -121,9 +141,30 @@ export class OnsetStrength {
     rows.forEach((r, b) => this.weights.set(r.weights, this.offsets[b]));
   }
 
-  /** Adds frame `index`'s power spectrum (SPECTRUM_BINS,). */
+  /** Envelope values computed so far (final unless `finish` redoes them), frames [0, n). */
+  get envelopesComputed(): number {
+    return this.envelopesDone;
+  }
+
+  /** Adds frame `index`'s power spectrum (SPECTRUM_BINS,); frames come in order, 0, 1, 2, … */
   addFrame(index: number, power: Float64Array): void {
-    this.melPower(power, this.melDb, index * ONSET_MEL_BANDS);
+    if (index !== this.framesAdded) throw new RangeError(`onset: frame ${index} added after ${this.framesAdded} frames`);
+    const db = this.melDb;
+    const offset = index * ONSET_MEL_BANDS;
+    // Stored as float32 first (the mel power), then its dB stored as float32: the whole-song order.
+    this.melPower(power, db, offset);
+    let quietest = Infinity;
+    for (let i = offset; i < offset + ONSET_MEL_BANDS; i++) {
+      const v = 10 * Math.log10(Math.max(AMIN, db[i]));
+      db[i] = v;
+      if (v > this.maxDb) this.maxDb = v;
+      if (db[i] < quietest) quietest = db[i];
+    }
+    this.quietestDb[index] = quietest;
+    this.framesAdded++;
+    // Envelope value t reads mel frames t − 3 and t − 2.
+    const floorDb = this.maxDb - TOP_DB;
+    while (this.envelopesDone < this.frameCount && this.envelopesDone - ONSET_SHIFT + ONSET_LAG < this.framesAdded) this.envelope(this.envelopesDone++, floorDb);
   }
 
   /** Writes the 128 mel-band powers of one power spectrum into `target` at `offset`. */
@@ -137,36 +178,44 @@ export class OnsetStrength {
     }
   }
 
-  /** After every frame is added: (frames,) envelopes aggregated by mean and by median. */
-  finish(): { mean: Float32Array; median: Float32Array } {
+  /** out[t] = aggregate(max(0, S[t − shift + lag] − S[t − shift])), S the dB clamped to `floorDb`. */
+  private envelope(t: number, floorDb: number): void {
+    if (t < ONSET_SHIFT) return; // zero, as the arrays start
     const db = this.melDb;
-    let maxDb = -Infinity;
-    for (let i = 0; i < db.length; i++) {
-      const v = 10 * Math.log10(Math.max(AMIN, db[i]));
-      db[i] = v;
-      if (v > maxDb) maxDb = v;
+    const flux = this.flux;
+    const floor32 = Math.fround(floorDb);
+    const current = (t - ONSET_SHIFT + ONSET_LAG) * ONSET_MEL_BANDS;
+    const previous = (t - ONSET_SHIFT) * ONSET_MEL_BANDS;
+    let sum = 0;
+    for (let b = 0; b < ONSET_MEL_BANDS; b++) {
+      const a = db[current + b];
+      const p = db[previous + b];
+      const d = (a < floorDb ? floor32 : a) - (p < floorDb ? floor32 : p);
+      const positive = d > 0 ? d : 0;
+      flux[b] = positive;
+      sum += positive;
     }
-    const floorDb = maxDb - TOP_DB;
-    for (let i = 0; i < db.length; i++) if (db[i] < floorDb) db[i] = floorDb;
+    this.mean[t] = sum / ONSET_MEL_BANDS;
+    this.median[t] = evenMedian(flux);
+  }
 
-    const frames = this.frameCount;
-    const mean = new Float32Array(frames);
-    const median = new Float32Array(frames);
-    const flux = new Float64Array(ONSET_MEL_BANDS);
-    for (let t = ONSET_SHIFT; t < frames; t++) {
-      // out[t] = aggregate(max(0, S[t − shift + lag] − S[t − shift]))
-      const current = (t - ONSET_SHIFT + ONSET_LAG) * ONSET_MEL_BANDS;
-      const previous = (t - ONSET_SHIFT) * ONSET_MEL_BANDS;
-      let sum = 0;
-      for (let b = 0; b < ONSET_MEL_BANDS; b++) {
-        const d = db[current + b] - db[previous + b];
-        const positive = d > 0 ? d : 0;
-        flux[b] = positive;
-        sum += positive;
-      }
-      mean[t] = sum / ONSET_MEL_BANDS;
-      median[t] = evenMedian(flux);
+  /**
+   * After every frame is added: the (frames,) envelopes aggregated by mean and by median,
+   * and the frames whose median `finish` changed (so a tempogram computed from the values
+   * before can redo what read them).
+   */
+  finish(): { mean: Float32Array; median: Float32Array; changed: number[] } {
+    if (this.framesAdded !== this.frameCount) throw new Error(`onset: finish after ${this.framesAdded} of ${this.frameCount} frames`);
+    const floorDb = this.maxDb - TOP_DB;
+    const changed: number[] = [];
+    for (let t = ONSET_SHIFT; t < this.frameCount; t++) {
+      const quietest = Math.min(this.quietestDb[t - ONSET_SHIFT], this.quietestDb[t - ONSET_SHIFT + ONSET_LAG]);
+      if (t < this.envelopesDone && !(quietest < floorDb)) continue;
+      const before = this.median[t];
+      this.envelope(t, floorDb);
+      if (t < this.envelopesDone && !Object.is(before, this.median[t])) changed.push(t);
     }
-    return { mean, median };
+    this.envelopesDone = this.frameCount;
+    return { mean: this.mean, median: this.median, changed };
   }
 }

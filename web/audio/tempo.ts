@@ -81,35 +81,58 @@ export interface TempoEstimate {
   localProfiles: Float32Array;
 }
 
-export function estimateTempo(onset: Float32Array): TempoEstimate {
-  const n = onset.length;
-  const win = TEMPOGRAM_FRAMES;
-  const half = Math.floor(win / 2);
-  // np.pad(mode="linear_ramp", end_values=0) by win/2 on both sides.
-  const padded = new Float64Array(n + 2 * half);
-  const first = n > 0 ? onset[0] : 0;
-  const last = n > 0 ? onset[n - 1] : 0;
-  for (let i = 0; i < half; i++) {
-    padded[i] = (first * i) / half;
-    padded[n + half + i] = (last * (half - 1 - i)) / half;
+/**
+ * The tempogram of an envelope whose values arrive in order: each column (every
+ * TEMPOGRAM_STRIDE frames, 8 s of envelope around it) is computed as soon as its values
+ * are in (`advance`), the ones that read the end padding in `finish`, which also redoes the
+ * columns that read a value changed since (OnsetStrength.finish's `changed`) and sums the
+ * columns in order: the same numbers as computing it all from the finished envelope.
+ */
+export class TempogramStream {
+  private readonly n: number;
+  private readonly half = Math.floor(TEMPOGRAM_FRAMES / 2);
+  private readonly window = new Float64Array(TEMPOGRAM_FRAMES);
+  private readonly fft = new FFT(AC_FFT_SIZE);
+  private readonly frame = new Float64Array(AC_FFT_SIZE);
+  private readonly spectrum = new Float64Array(2 * AC_FFT_SIZE);
+  private readonly power = new Float64Array(AC_FFT_SIZE);
+  private readonly acOut = new Float64Array(2 * AC_FFT_SIZE);
+  /** (columns, TEMPOGRAM_FRAMES): each column's normalized profile. */
+  private readonly profiles: Float64Array;
+  private readonly columns: number;
+  private columnsDone = 0;
+
+  /** `n`: the envelope's length (frames). */
+  constructor(n: number) {
+    this.n = n;
+    this.columns = Math.ceil(n / TEMPOGRAM_STRIDE);
+    this.profiles = new Float64Array(this.columns * TEMPOGRAM_FRAMES);
+    for (let i = 0; i < TEMPOGRAM_FRAMES; i++) this.window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * i) / TEMPOGRAM_FRAMES); // periodic Hann
   }
-  for (let i = 0; i < n; i++) padded[half + i] = onset[i];
 
-  const window = new Float64Array(win);
-  for (let i = 0; i < win; i++) window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * i) / win); // periodic Hann
-  const fft = new FFT(AC_FFT_SIZE);
-  const frame = new Float64Array(AC_FFT_SIZE);
-  const spectrum = new Float64Array(2 * AC_FFT_SIZE);
-  const power = new Float64Array(AC_FFT_SIZE);
-  const acOut = new Float64Array(2 * AC_FFT_SIZE);
-  const profile = new Float64Array(win);
-  const meanProfile = new Float64Array(win);
-  const localLags = new Float32Array(Math.ceil(n / LOCAL_TEMPO_DECIMATION));
-  const localProfiles = new Float32Array(localLags.length * win);
+  /** Computes the columns that read only values [0, available) of `onset` (and not its end). */
+  advance(onset: Float32Array, available: number): void {
+    // Column c reads envelope values up to c·stride + half − 1; one past the end pads with the last value.
+    while (this.columnsDone < this.columns) {
+      const last = this.columnsDone * TEMPOGRAM_STRIDE + this.half - 1;
+      if (last >= available || last >= this.n - 1) return;
+      this.column(onset, this.columnsDone++);
+    }
+  }
 
-  let profiles = 0;
-  for (let t = 0; t < n; t += TEMPOGRAM_STRIDE) {
-    for (let i = 0; i < win; i++) frame[i] = padded[t + i] * window[i];
+  /** np.pad(onset, win/2, mode="linear_ramp", end_values=0) at padded index i. */
+  private padded(onset: Float32Array, i: number): number {
+    const { n, half } = this;
+    if (i < half) return ((n > 0 ? onset[0] : 0) * i) / half;
+    if (i >= n + half) return ((n > 0 ? onset[n - 1] : 0) * (half - 1 - (i - n - half))) / half;
+    return onset[i - half];
+  }
+
+  private column(onset: Float32Array, c: number): void {
+    const win = TEMPOGRAM_FRAMES;
+    const t = c * TEMPOGRAM_STRIDE;
+    const { frame, window, fft, spectrum, power, acOut } = this;
+    for (let i = 0; i < win; i++) frame[i] = this.padded(onset, t + i) * window[i];
     fft.realTransform(spectrum, frame);
     for (let k = 0; k <= AC_FFT_SIZE / 2; k++) {
       const re = spectrum[2 * k];
@@ -119,6 +142,7 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
     for (let k = AC_FFT_SIZE / 2 + 1; k < AC_FFT_SIZE; k++) power[k] = power[AC_FFT_SIZE - k];
     // The power spectrum is real and even, so its inverse DFT is its forward DFT / N.
     fft.realTransform(acOut, power);
+    const profile = this.profiles.subarray(c * win, (c + 1) * win);
     let max = 0;
     for (let lag = 0; lag < win; lag++) {
       const v = acOut[2 * lag] / AC_FFT_SIZE;
@@ -127,21 +151,44 @@ export function estimateTempo(onset: Float32Array): TempoEstimate {
       if (a > max) max = a;
     }
     const scale = max > 1.1754943508222875e-38 ? 1 / max : 1;
-    for (let lag = 0; lag < win; lag++) {
-      profile[lag] *= scale;
-      meanProfile[lag] += profile[lag];
-    }
-    profiles++;
-    if (t % LOCAL_TEMPO_DECIMATION === 0) {
-      const point = t / LOCAL_TEMPO_DECIMATION;
-      localLags[point] = refineLag(profile, bestLag(profile));
-      for (let lag = 0; lag < win; lag++) localProfiles[point * win + lag] = profile[lag];
-    }
+    for (let lag = 0; lag < win; lag++) profile[lag] *= scale;
   }
-  let any = false;
-  for (let i = 0; i < n && !any; i++) any = onset[i] !== 0;
-  if (!any) return { globalBpm: 0, localLags, localProfiles };
-  for (let lag = 0; lag < win; lag++) meanProfile[lag] /= profiles;
-  return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags, localProfiles };
+
+  /** With every value of `onset` final: redoes the columns that read one of `changed` (ascending), computes the rest. */
+  finish(onset: Float32Array, changed: readonly number[] = []): TempoEstimate {
+    const { n, half, columns } = this;
+    const win = TEMPOGRAM_FRAMES;
+    // Column c reads values c·stride − half .. c·stride + half − 1.
+    const redo = new Uint8Array(this.columnsDone);
+    for (const f of changed) {
+      const from = Math.max(0, Math.ceil((f - half + 1) / TEMPOGRAM_STRIDE));
+      const to = Math.min(this.columnsDone - 1, Math.floor((f + half) / TEMPOGRAM_STRIDE));
+      redo.fill(1, from, to + 1);
+    }
+    for (let c = 0; c < redo.length; c++) if (redo[c]) this.column(onset, c);
+    while (this.columnsDone < columns) this.column(onset, this.columnsDone++);
+    const meanProfile = new Float64Array(win);
+    const localLags = new Float32Array(Math.ceil(n / LOCAL_TEMPO_DECIMATION));
+    const localProfiles = new Float32Array(localLags.length * win);
+    for (let c = 0; c < columns; c++) {
+      const profile = this.profiles.subarray(c * win, (c + 1) * win);
+      for (let lag = 0; lag < win; lag++) meanProfile[lag] += profile[lag];
+      const t = c * TEMPOGRAM_STRIDE;
+      if (t % LOCAL_TEMPO_DECIMATION === 0) {
+        const point = t / LOCAL_TEMPO_DECIMATION;
+        localLags[point] = refineLag(profile, bestLag(profile));
+        localProfiles.set(profile, point * win);
+      }
+    }
+    let any = false;
+    for (let i = 0; i < n && !any; i++) any = onset[i] !== 0;
+    if (!any) return { globalBpm: 0, localLags, localProfiles };
+    for (let lag = 0; lag < win; lag++) meanProfile[lag] /= columns;
+    return { globalBpm: lagToBpm(refineLag(meanProfile, bestLag(meanProfile))), localLags, localProfiles };
+  }
 }
 
+/** The tempo of a whole envelope at once (TempogramStream given it all). */
+export function estimateTempo(onset: Float32Array): TempoEstimate {
+  return new TempogramStream(onset.length).finish(onset);
+}
