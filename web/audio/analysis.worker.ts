@@ -5,15 +5,18 @@
 // where a worker cannot start a worker (or it fails), this worker runs analyzeSamples (the
 // code the Node CLI runs) alone. Both ways give bit-identical results.
 import {
+  RESAMPLE_CHUNK,
   analysisSampleCount,
   analyzeSamples,
   checkAnalysisInput,
+  checkAnalysisShape,
   resampleToAnalysisRate,
   type AnalysisProgress,
   type AudioAnalysis,
 } from './analyze.ts';
 import { ANALYSIS_SAMPLE_RATE_HZ } from './constants.ts';
-import { AudioAnalysisError, abortedError, isAudioAnalysisError } from './errors.ts';
+import { AudioAnalysisError, abortedError, corruptError, isAudioAnalysisError } from './errors.ts';
+import { StreamingResampler, downmixToMono } from './resample.ts';
 import { LiveAnalysis } from './live-analysis.ts';
 import {
   analysisFailure,
@@ -23,6 +26,7 @@ import {
   type AnalysisPayload,
   type FeatureRequest,
   type LiveRequest,
+  type StreamRequest,
   type WorkerResponse,
 } from './worker-protocol.ts';
 import { markJourney } from '../util/journey-marks.ts';
@@ -118,6 +122,69 @@ function sendFeatures(worker: Worker, message: FeatureRequest, transfer: Transfe
   worker.postMessage(message, transfer);
 }
 
+/**
+ * One song's features computed by the feature worker from the 22050 Hz pieces `send` gets
+ * (in order, `totalSamples` in all), then `end`. Its failure (bad samples, a lost worker)
+ * aborts `streaming` at once; an abort of `signal` cancels it.
+ */
+class FeatureFeed {
+  readonly streaming = new AbortController();
+  private failure: Error | null = null;
+  private readonly done: Promise<AnalysisPayload>;
+  private readonly cancel: () => void;
+
+  constructor(
+    private readonly worker: Worker,
+    private readonly id: number,
+    totalSamples: number,
+    durationSeconds: number,
+    private readonly signal: AbortSignal,
+    onProgress: (progress: AnalysisProgress) => void,
+  ) {
+    this.done = new Promise<AnalysisPayload>((resolve, reject) => {
+      featureJobs.set(id, { resolve, reject, onProgress });
+    });
+    this.done.catch((error: Error) => {
+      this.failure = error;
+      this.streaming.abort();
+    });
+    this.cancel = (): void => {
+      this.streaming.abort();
+      if (!featureJobs.has(id)) return;
+      featureJobs.get(id)?.reject(abortedError());
+      featureJobs.delete(id);
+      sendFeatures(worker, { type: 'cancel', id });
+    };
+    signal.addEventListener('abort', this.cancel, { once: true });
+    sendFeatures(worker, { type: 'start', id, totalSamples, durationSeconds });
+  }
+
+  send(samples: Float32Array): void {
+    if (samples.length === 0 || this.streaming.signal.aborted) return;
+    const whole = samples.byteOffset === 0 && samples.byteLength === samples.buffer.byteLength;
+    sendFeatures(this.worker, { type: 'samples', id: this.id, samples }, whole ? [samples.buffer as ArrayBuffer] : []);
+  }
+
+  /** The features' last frames and the whole-song steps; an abort meanwhile still cancels. */
+  async end(): Promise<AnalysisPayload> {
+    try {
+      if (this.streaming.signal.aborted) throw this.failure ?? abortedError();
+      sendFeatures(this.worker, { type: 'end', id: this.id });
+      return await this.done;
+    } finally {
+      this.signal.removeEventListener('abort', this.cancel);
+    }
+  }
+
+  /** What went wrong while feeding: the feature worker's own error first. */
+  fail(error: unknown): Error {
+    this.signal.removeEventListener('abort', this.cancel);
+    if (this.failure) return this.failure;
+    this.cancel();
+    return error instanceof Error ? error : new Error(String(error));
+  }
+}
+
 /** Resamples here while the feature worker computes the features of what it has so far. */
 async function analyzeInTwoWorkers(
   worker: Worker,
@@ -129,40 +196,106 @@ async function analyzeInTwoWorkers(
 ): Promise<AnalysisPayload> {
   const durationSeconds = checkAnalysisInput(channels, sampleRateHz);
   if (signal.aborted) throw abortedError();
-  const streaming = new AbortController();
-  let failure: Error | null = null;
-  const done = new Promise<AnalysisPayload>((resolve, reject) => {
-    featureJobs.set(id, { resolve, reject, onProgress });
-  });
-  // The feature worker's error (bad samples, lost worker) stops the resampling at once.
-  done.catch((error: Error) => {
-    failure = error;
-    streaming.abort();
-  });
-  const cancel = (): void => {
-    streaming.abort();
-    if (!featureJobs.has(id)) return;
-    featureJobs.get(id)?.reject(abortedError());
-    featureJobs.delete(id);
-    sendFeatures(worker, { type: 'cancel', id });
-  };
-  signal.addEventListener('abort', cancel, { once: true });
+  const feed = new FeatureFeed(worker, id, analysisSampleCount(channels[0].length, sampleRateHz), durationSeconds, signal, onProgress);
   try {
-    sendFeatures(worker, { type: 'start', id, totalSamples: analysisSampleCount(channels[0].length, sampleRateHz), durationSeconds });
-    await resampleToAnalysisRate(channels, sampleRateHz, { signal: streaming.signal }, () => undefined, (samples) => {
-      const whole = samples.byteOffset === 0 && samples.byteLength === samples.buffer.byteLength;
-      sendFeatures(worker, { type: 'samples', id, samples }, whole ? [samples.buffer as ArrayBuffer] : []);
-    });
-    sendFeatures(worker, { type: 'end', id });
-    // The features' last frames and the whole-song steps; an abort meanwhile still cancels.
-    return await done;
+    await resampleToAnalysisRate(channels, sampleRateHz, { signal: feed.streaming.signal }, () => undefined, (samples) => feed.send(samples));
   } catch (error) {
-    if (failure) throw failure;
-    cancel();
-    throw error;
-  } finally {
-    signal.removeEventListener('abort', cancel);
+    throw feed.fail(error);
   }
+  return feed.end();
+}
+
+/**
+ * A song that arrives in pieces while it is being decoded (stream-open, stream-samples,
+ * stream-close): each piece is downmixed, resampled and fed to the feature worker at once.
+ * The mono downmix is kept, so that where the feature worker is lost (or was never there,
+ * or the song is at 22050 Hz already) analyzeSamples runs on it at the close: the same
+ * result as analyzeSamples on the whole decoded channels, in every case.
+ */
+class StreamJob {
+  readonly controller = new AbortController();
+  private readonly mono: Float32Array;
+  private written = 0;
+  private readonly resampler: StreamingResampler | null;
+  private feed: FeatureFeed | null;
+  private readonly onProgress: (progress: AnalysisProgress) => void;
+
+  constructor(
+    readonly id: number,
+    private readonly sampleRateHz: number,
+    private readonly channelCount: number,
+    private readonly totalSamples: number,
+  ) {
+    const durationSeconds = checkAnalysisShape(channelCount, totalSamples, sampleRateHz);
+    this.mono = new Float32Array(totalSamples);
+    this.onProgress = (progress) => scope.postMessage({ type: 'progress', id, progress });
+    const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
+    this.feed = worker ? new FeatureFeed(worker, id, analysisSampleCount(totalSamples, sampleRateHz), durationSeconds, this.controller.signal, this.onProgress) : null;
+    this.resampler = this.feed ? new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ) : null;
+  }
+
+  push(channels: Float32Array[]): void {
+    if (channels.length !== this.channelCount) throw corruptError('audio', new Error(`a piece of ${channels.length} channels in a ${this.channelCount}-channel song`));
+    const length = channels[0].length;
+    if (channels.some((c) => c.length !== length)) throw corruptError('audio', new Error('channels differ in length'));
+    if (this.written + length > this.totalSamples) throw corruptError('audio', new Error(`more than the ${this.totalSamples} samples announced`));
+    const mono = this.mono.subarray(this.written, this.written + length);
+    mono.set(downmixToMono(channels));
+    this.written += length;
+    const feed = this.feed;
+    if (!feed || !this.resampler || feed.streaming.signal.aborted) return;
+    // In the resampler's own chunk size, so that the feature worker starts on the first one meanwhile.
+    for (let start = 0; start < length; start += RESAMPLE_CHUNK) feed.send(this.resampler.push(mono.subarray(start, Math.min(length, start + RESAMPLE_CHUNK))));
+  }
+
+  async close(): Promise<AudioAnalysis | AnalysisPayload> {
+    if (this.written !== this.totalSamples) throw corruptError('audio', new Error(`${this.written} of the ${this.totalSamples} samples announced`));
+    const alone = (): Promise<AudioAnalysis> => analyzeSamples(this.mono, this.sampleRateHz, { signal: this.controller.signal, onProgress: this.onProgress });
+    const feed = this.feed;
+    if (!feed || !this.resampler) return alone();
+    try {
+      feed.send(this.resampler.flush());
+      return await feed.end();
+    } catch (error) {
+      const failure = feed.fail(error);
+      if (failure instanceof FeatureWorkerLost) return alone();
+      throw failure;
+    }
+  }
+}
+
+const streams = new Map<number, StreamJob>();
+
+function stream(message: StreamRequest): void {
+  const { id } = message;
+  try {
+    if (message.type === 'stream-open') {
+      markJourney('audio:job-start');
+      const job = new StreamJob(id, message.sampleRateHz, message.channelCount, message.totalSamples);
+      streams.set(id, job);
+      running.set(id, job.controller);
+      return;
+    }
+    const job = streams.get(id);
+    if (!job) return; // cancelled or failed: what is still on its way is dropped
+    if (message.type === 'stream-samples') return job.push(message.channels);
+    streams.delete(id);
+    void job.close().then(
+      (result) => post(id, result, message.decodeWarnings),
+      (error: unknown) => scope.postMessage({ type: 'error', id, ...analysisFailure(error) }),
+    ).finally(() => running.delete(id));
+  } catch (error) {
+    streams.get(id)?.controller.abort();
+    streams.delete(id);
+    running.delete(id);
+    scope.postMessage({ type: 'error', id, ...analysisFailure(error) });
+  }
+}
+
+function post(id: number, result: AudioAnalysis | AnalysisPayload, decodeWarnings: string[]): void {
+  const { payload, transfer } = analysisPayload(result, decodeWarnings);
+  markJourney('audio:job-done');
+  scope.postMessage({ type: 'result', id, result: payload }, transfer);
 }
 
 async function analyze(id: number, channels: Float32Array[], sampleRateHz: number, decodeWarnings: string[]): Promise<void> {
@@ -179,9 +312,7 @@ async function analyze(id: number, channels: Float32Array[], sampleRateHz: numbe
         throw error;
       })
       : await alone();
-    const { payload, transfer } = analysisPayload(result, decodeWarnings);
-    markJourney('audio:job-done');
-    scope.postMessage({ type: 'result', id, result: payload }, transfer);
+    post(id, result, decodeWarnings);
   } catch (error) {
     scope.postMessage({ type: 'error', id, ...analysisFailure(error) });
   } finally {
@@ -194,7 +325,10 @@ scope.addEventListener('message', (event) => {
   if (!isWorkerRequest(message)) return;
   if (message.type === 'configure') {
     if (!message.oneWorker && !features) features = startFeatureWorker();
-  } else if (message.type === 'cancel') running.get(message.id)?.abort();
+  } else if (message.type === 'cancel') {
+    running.get(message.id)?.abort();
+    streams.delete(message.id);
+  } else if (message.type === 'stream-open' || message.type === 'stream-samples' || message.type === 'stream-close') stream(message);
   else if (message.type !== 'analyze') live(message);
   else void analyze(message.id, message.channels, message.sampleRateHz, message.decodeWarnings);
 });

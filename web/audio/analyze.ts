@@ -75,18 +75,25 @@ export interface AudioAnalysis {
 /** Peak below which a song counts as silent (−80 dBFS): no tempo, no beats. */
 const SILENCE_PEAK = 1e-4;
 /** Chunks for resampling and frames between progress reports / abort checks. */
-const RESAMPLE_CHUNK = 1 << 18;
+export const RESAMPLE_CHUNK = 1 << 18;
 const FRAMES_PER_SLICE = 2048;
 
 
 /** Checks a song against the analysis' limits; returns its duration, seconds. Throws AudioAnalysisError. */
 export function checkAnalysisInput(channels: readonly Float32Array[], sampleRateHz: number): number {
+  const length = channels[0]?.length ?? 0;
+  return checkAnalysisShape(channels.length, length, sampleRateHz, () => {
+    if (channels.some((c) => c.length !== length)) throw corruptError('audio', new Error('channels differ in length'));
+  });
+}
+
+/** checkAnalysisInput for a song known by its shape alone (samples per channel), before its samples are in. */
+export function checkAnalysisShape(channelCount: number, length: number, sampleRateHz: number, checkLengths = (): void => undefined): number {
   if (!(Number.isInteger(sampleRateHz) && sampleRateHz >= AUDIO_LIMITS.minSampleRateHz && sampleRateHz <= AUDIO_LIMITS.maxSampleRateHz)) {
     throw sampleRateError(sampleRateHz);
   }
-  if (channels.length < 1 || channels.length > AUDIO_LIMITS.maxChannels) throw channelsError(channels.length);
-  const length = channels[0].length;
-  if (channels.some((c) => c.length !== length)) throw corruptError('audio', new Error('channels differ in length'));
+  if (channelCount < 1 || channelCount > AUDIO_LIMITS.maxChannels) throw channelsError(channelCount);
+  checkLengths();
   const durationSeconds = length / sampleRateHz;
   if (durationSeconds < AUDIO_LIMITS.minDurationSeconds) throw tooShortError(durationSeconds);
   if (durationSeconds > AUDIO_LIMITS.maxDurationSeconds) throw tooLongError(durationSeconds);

@@ -1,7 +1,7 @@
 // The UI thread's handle on audio analysis: decodes with the browser, sends the samples
 // to the analysis worker, resolves with the features. Create once, dispose() when done.
 import type { AnalysisProgress } from './analyze.ts';
-import { decodeInBrowser } from './decode-browser.ts';
+import { decodeInBrowser, decodePartsInBrowser, inspectForDecode, type InspectedFile } from './decode-browser.ts';
 import { AudioAnalysisError, abortedError, type AudioErrorCode } from './errors.ts';
 import type { LiveAnalysisBatch } from './live-analysis.ts';
 import { isWorkerResponse, type AnalysisPayload, type AnalyzeRequest, type ConfigureRequest, type WorkerRequest } from './worker-protocol.ts';
@@ -16,7 +16,7 @@ export interface LiveAnalysisHandle {
 }
 
 export type { AnalysisPayload } from './worker-protocol.ts';
-export { decodeInBrowser } from './decode-browser.ts';
+export { decodeInBrowser, inspectForDecode } from './decode-browser.ts';
 
 export interface ClientAnalyzeOptions {
   onProgress?: (progress: AnalysisProgress) => void;
@@ -53,8 +53,66 @@ export class AudioAnalyzerClient {
   /** Decodes a file (or its bytes) and analyses it. Rejects with AudioAnalysisError. */
   async analyzeFile(file: Blob | ArrayBuffer, name: string, options: ClientAnalyzeOptions = {}): Promise<AnalysisPayload> {
     const bytes = file instanceof ArrayBuffer ? file : await file.arrayBuffer();
-    const decoded = await decodeInBrowser(bytes, name);
+    const inspected = inspectForDecode(bytes, name);
+    const streamed = await this.analyzeWhileDecoding(bytes, name, inspected, () => undefined, options);
+    if (streamed) return streamed.analysis;
+    const decoded = await decodeInBrowser(bytes, name, inspected);
     return this.analyzeChannels(decoded.channels, decoded.sampleRateHz, options, decoded.warnings);
+  }
+
+  /**
+   * An MP3 that can be decoded in parts (inspected.parts) analysed while it decodes: each
+   * part's samples go to the worker (and to `onPiece`, e.g. a playback buffer) as soon as
+   * the part is decoded. Resolves once decoding is done, with the analysis still under way;
+   * null where the file must be decoded whole instead (no parts, or they did not join up).
+   * The result is the same as decodeInBrowser + analyzeChannels.
+   */
+  async analyzeWhileDecoding(
+    bytes: ArrayBuffer,
+    name: string,
+    inspected: InspectedFile,
+    onPiece: (channels: readonly Float32Array<ArrayBuffer>[], offset: number) => void,
+    options: ClientAnalyzeOptions = {},
+  ): Promise<{ analysis: Promise<AnalysisPayload> } | null> {
+    const plan = inspected.parts;
+    if (!plan) return null;
+    if (this.disposed) throw new Error('AudioAnalyzerClient is disposed');
+    options.signal?.throwIfAborted();
+    const id = this.nextId++;
+    const analysis = new Promise<AnalysisPayload>((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, onProgress: options.onProgress });
+    });
+    // The worker may refuse the song while it is still decoding, before anyone awaits this.
+    analysis.catch(() => undefined);
+    const cancel = (): void => this.worker.postMessage({ type: 'cancel', id } satisfies WorkerRequest);
+    options.signal?.addEventListener('abort', cancel, { once: true });
+    this.worker.postMessage({ type: 'stream-open', id, sampleRateHz: plan.sampleRateHz, channelCount: plan.channelCount, totalSamples: plan.totalSamples } satisfies WorkerRequest);
+    let warnings: string[] | null;
+    try {
+      warnings = await decodePartsInBrowser(bytes, name, inspected, (channels, offset) => {
+        onPiece(channels, offset);
+        const buffers = [...new Set(channels.map((c) => c.buffer))];
+        this.worker.postMessage({ type: 'stream-samples', id, channels } satisfies WorkerRequest, buffers as Transferable[]);
+      }, options.signal);
+    } catch (error) {
+      this.dropStream(id, cancel, options.signal);
+      throw error;
+    }
+    if (!warnings) {
+      this.dropStream(id, cancel, options.signal);
+      return null;
+    }
+    this.worker.postMessage({ type: 'stream-close', id, decodeWarnings: warnings } satisfies WorkerRequest);
+    const settled = (): void => options.signal?.removeEventListener('abort', cancel);
+    analysis.then(settled, settled);
+    return { analysis };
+  }
+
+  /** A stream given up: the worker drops it, and its result is awaited by no one. */
+  private dropStream(id: number, cancel: () => void, signal: AbortSignal | undefined): void {
+    signal?.removeEventListener('abort', cancel);
+    this.pending.delete(id);
+    cancel();
   }
 
   /** Analyses channels already decoded; the arrays are transferred (unusable afterwards). */

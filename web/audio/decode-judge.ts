@@ -114,3 +114,45 @@ export function burstWarnings(name: string, silencedSamples: number, rateHz: num
   const seconds = silencedSamples / rateHz;
   return [`"${name}" is partly damaged: ${seconds < 0.1 ? 'a moment' : `${seconds.toFixed(1)} s`} of it decoded to noise far louder than any audio and was silenced; the rest was analysed.`];
 }
+
+/**
+ * silenceDecoderBursts for a signal that arrives in pieces (an MP3 decoded in parts): the
+ * same blocks, counted from the signal's start, so the same samples are silenced. `push`
+ * returns what is judged so far (whole blocks, in new arrays of its own), `flush` the rest.
+ */
+export class BurstGate {
+  private carry: Float32Array<ArrayBuffer>[] = [];
+  private silencedSamples = 0;
+
+  get silenced(): number {
+    return this.silencedSamples;
+  }
+
+  /** Samples per channel held back until the next piece completes their block. */
+  get pending(): number {
+    return this.carry[0]?.length ?? 0;
+  }
+
+  push(channels: readonly Float32Array[]): Float32Array<ArrayBuffer>[] {
+    const carried = this.carry[0]?.length ?? 0;
+    const length = carried + (channels[0]?.length ?? 0);
+    const ready = length - (length % BURST_BLOCK);
+    const joined = channels.map((c, i) => {
+      const out = new Float32Array(length);
+      if (carried > 0) out.set(this.carry[i]);
+      out.set(c, carried);
+      return out;
+    });
+    this.carry = joined.map((c) => c.slice(ready));
+    const out = joined.map((c) => c.subarray(0, ready));
+    this.silencedSamples += silenceDecoderBursts(out);
+    return out;
+  }
+
+  flush(): Float32Array<ArrayBuffer>[] {
+    const out = this.carry;
+    this.carry = [];
+    this.silencedSamples += silenceDecoderBursts(out);
+    return out;
+  }
+}

@@ -32,7 +32,7 @@ const RATES: Record<number, readonly number[]> = { 3: [44100, 48000, 32000], 2: 
 /** Longest Layer III frame (MPEG-1, 320 kbit/s at 32 kHz, padded) plus the next header. */
 const MP3_LOOKAHEAD = 1441 + 4;
 
-interface Mp3Header {
+export interface Mp3Header {
   /** The bits every frame of one stream shares (version, layer, sample rate). */
   readonly key: number;
   readonly lengthBytes: number;
@@ -40,7 +40,7 @@ interface Mp3Header {
   readonly rateHz: number;
 }
 
-function mp3Header(b: Uint8Array, i: number): Mp3Header | null {
+export function mp3Header(b: Uint8Array, i: number): Mp3Header | null {
   if (b[i] !== 0xff || (b[i + 1] & 0xe0) !== 0xe0) return null;
   const version = (b[i + 1] >> 3) & 3;
   const layer = (b[i + 1] >> 1) & 3;
@@ -55,7 +55,7 @@ function mp3Header(b: Uint8Array, i: number): Mp3Header | null {
   return { key: (b[i + 1] << 8) | (b[i + 2] & 0x0c), lengthBytes, samples: v1 ? 1152 : 576, rateHz };
 }
 
-function id3v2Bytes(b: Uint8Array): number {
+export function id3v2Bytes(b: Uint8Array): number {
   if (b.length < 10 || b[0] !== 0x49 || b[1] !== 0x44 || b[2] !== 0x33) return 0;
   // A real tag: version 2.2–2.4, and 7-bit ("synchsafe") size bytes.
   if (b[3] < 2 || b[3] > 4 || b[4] === 0xff || (b[6] | b[7] | b[8] | b[9]) & 0x80) return 0;

@@ -25,6 +25,16 @@ export interface ConfigureRequest {
   oneWorker: boolean;
 }
 
+/**
+ * A song whose decoding is still going on (an MP3 decoded in parts, decode-browser.ts): the
+ * samples come in order as each part is decoded, `totalSamples` per channel in all, then
+ * `stream-close` with the decode's warnings. The result is analyzeSamples' on the whole.
+ */
+export type StreamRequest =
+  | { type: 'stream-open'; id: number; sampleRateHz: number; channelCount: number; totalSamples: number }
+  | { type: 'stream-samples'; id: number; channels: Float32Array[] }
+  | { type: 'stream-close'; id: number; decodeWarnings: string[] };
+
 export interface CancelRequest {
   type: 'cancel';
   id: number;
@@ -36,7 +46,7 @@ export type LiveRequest =
   | { type: 'live-samples'; id: number; samples: Float32Array }
   | { type: 'live-stop'; id: number };
 
-export type WorkerRequest = ConfigureRequest | AnalyzeRequest | CancelRequest | LiveRequest;
+export type WorkerRequest = ConfigureRequest | AnalyzeRequest | StreamRequest | CancelRequest | LiveRequest;
 
 /** AudioAnalysis as it crosses the thread boundary (structured clone keeps the typed arrays). */
 export type AnalysisPayload = Omit<AudioAnalysis, 'layout'> & { layout: FeatureBlock[] };
@@ -64,7 +74,7 @@ export type WorkerResponse =
 export function isWorkerRequest(value: unknown): value is WorkerRequest {
   if (typeof value !== 'object' || value === null) return false;
   const v = value as { type?: unknown; id?: unknown };
-  return (v.type === 'configure' || v.type === 'analyze' || v.type === 'cancel' || v.type === 'live-start' || v.type === 'live-samples' || v.type === 'live-stop') && typeof v.id === 'number';
+  return (v.type === 'configure' || v.type === 'analyze' || v.type === 'stream-open' || v.type === 'stream-samples' || v.type === 'stream-close' || v.type === 'cancel' || v.type === 'live-start' || v.type === 'live-samples' || v.type === 'live-stop') && typeof v.id === 'number';
 }
 
 export function isWorkerResponse(value: unknown): value is WorkerResponse {
