@@ -151,6 +151,8 @@ export interface JourneyOptions {
   readonly dropAtOnce: boolean;
   /** Songs one after another on the same page (the second is the warm case). */
   readonly songs: number;
+  /** Milliseconds between engine ready and the first song (a person picking a file); default 0. */
+  readonly pickMs?: number;
 }
 
 /** One cold visit in a fresh browser (empty cache, no service worker yet). */
@@ -163,6 +165,7 @@ export async function runJourney(app: BuiltApp, songFile: string, options: Journ
     await page.goto(app.url, { waitUntil: options.dropAtOnce ? 'domcontentloaded' : 'load', timeout: 300_000 });
     // Generous limits: on the shared 2-core machine under load a cold start took over a minute.
     if (!options.dropAtOnce) await waitForMark(page, 'engine:ready', 1, 600_000);
+    if (!options.dropAtOnce && (options.pickMs ?? 0) > 0) await page.waitForTimeout(options.pickMs ?? 0);
     for (let song = 1; song <= options.songs; song++) {
       await page.waitForSelector('#song-input', { state: 'attached' });
       const before = await markCount(page, 'song:complete');

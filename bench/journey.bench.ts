@@ -13,6 +13,8 @@ import { renderingFacts, runJourney, startBuiltApp, writeSong, type BuiltApp, ty
 const SONG_SECONDS = 180;
 const RUNS = Math.max(1, Number(process.env.JOURNEY_RUNS ?? 5));
 const DROP_AT_ONCE_RUNS = Math.max(1, Math.ceil(RUNS / 2));
+/** Milliseconds a cold visit waits after engine ready before giving the song (a person picking it); default 0. */
+const PICK_MS = Math.max(0, Number(process.env.JOURNEY_PICK_MS ?? 0));
 /** A git ref to measure beside the working tree, visit for visit, e.g. JOURNEY_BASELINE=HEAD~3. */
 const BASELINE_REF = process.env.JOURNEY_BASELINE?.trim() || null;
 
@@ -51,7 +53,7 @@ function journeys(kind: Kind): Promise<Record<Build, JourneyTimeline[]>> {
       facts ??= await renderingFacts(apps.current!);
       const out: Record<Build, JourneyTimeline[]> = { current: [], baseline: [] };
       const runs = kind === 'cold' ? RUNS : DROP_AT_ONCE_RUNS;
-      const options = kind === 'cold' ? { dropAtOnce: false, songs: 2 } : { dropAtOnce: true, songs: 1 };
+      const options = kind === 'cold' ? { dropAtOnce: false, songs: 2, pickMs: PICK_MS } : { dropAtOnce: true, songs: 1 };
       for (let i = 0; i < runs; i++) {
         for (const which of ['current', 'baseline'] as const) {
           const built = apps[which];
@@ -177,6 +179,7 @@ export async function notes(): Promise<Record<string, unknown>> {
     songFormat: 'mp3 48 kHz stereo 192 kb/s',
     coldRuns: RUNS,
     dropAtOnceRuns: DROP_AT_ONCE_RUNS,
+    pickMsBeforeFirstSong: PICK_MS,
     baseline: BASELINE_REF,
     loadAverage1mPerVisit: loadAverages,
     rendering: facts,
