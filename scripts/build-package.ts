@@ -6,6 +6,7 @@
 //   generation.worker.js    the networks' worker, onnxruntime-web inside
 //   analysis.worker.js      the audio analysis worker
 //   features.worker.js      its feature worker (started by analysis.worker.js)
+//   traj.worker.js          the trajectory network's worker (started by generation.worker.js)
 //   ort-wasm-simd-threaded.jsep.wasm   onnxruntime's WebAssembly with WebGPU (and WASM)
 //   ort-wasm-simd-threaded.wasm        onnxruntime's plain WASM build (no WebGPU adapter)
 //   models/                 spec.json, seeds.json and the three networks
@@ -40,12 +41,14 @@ const WORKERS = Object.freeze({
   'generation.worker': 'web/generation/generation.worker.ts',
   'analysis.worker': 'web/audio/analysis.worker.ts',
   'features.worker': 'web/audio/features.worker.ts',
+  'traj.worker': 'web/generation/traj.worker.ts',
 });
 /** The bundle that starts each worker (the feature worker is the analysis worker's own). */
 const STARTED_BY: Readonly<Record<keyof typeof WORKERS, string>> = Object.freeze({
   'generation.worker': 'dance-anyway.js',
   'analysis.worker': 'dance-anyway.js',
   'features.worker': 'analysis.worker.js',
+  'traj.worker': 'generation.worker.js',
 });
 const WORKER_URL = /new URL\((['"])\.\/([\w-]+\.worker)\.ts\1, import\.meta\.url\)/g;
 /** Modules the page loads by URL (Vite's `./x.ts?worker&url`): source → file in the package. */

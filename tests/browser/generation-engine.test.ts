@@ -194,3 +194,38 @@ test('a corrupt model file is refused with a message naming the file', async () 
     await session.page.unroute('**/models/traj.onnx');
   }
 });
+
+test('with the trajectory worker (startHelpers) a song\'s dance is the same, bit for bit, and the worker did run', async () => {
+  const song = syntheticSong(600, 120);
+  const result = await session.evaluate(
+    async ({ motion, beats, duration }) => {
+      const { DanceGenerator } = (window as unknown as { danceClient: ClientModule }).danceClient;
+      const features = (): { durationSeconds: number; beatTimesSeconds: Float64Array; motion: Float32Array } => ({ durationSeconds: duration, beatTimesSeconds: Float64Array.from(beats), motion: Float32Array.from(motion) });
+      const alone = await DanceGenerator.create({ modelsUrl: '/models/', cacheName: null });
+      const helped = await DanceGenerator.create({ modelsUrl: '/models/', cacheName: null });
+      (window as unknown as { generators: unknown[] }).generators = [alone, helped];
+      const a = await alone.generate(features(), { seed: 7 }).done;
+      helped.startHelpers({ load: true });
+      // The trajectory worker compiles its runtime on this idle page.
+      await new Promise((resolve) => setTimeout(resolve, 4000));
+      const trajMs: number[] = [];
+      const b = await helped.generate(features(), { seed: 7, onWindow: (w) => trajMs.push(w.timings.trajMs) }).done;
+      let differing = 0;
+      for (let i = 0; i < a.positions.length; i++) if (!Object.is(a.positions[i], b.positions[i])) differing++;
+      return { frames: [a.frameCount, b.frameCount], length: [a.positions.length, b.positions.length], differing, windows: trajMs.length };
+    },
+    { motion: Array.from(song.motion), beats: Array.from(song.beatTimesSeconds), duration: song.durationSeconds },
+  );
+  expect(result.frames[0]).toBeGreaterThan(500);
+  expect(result.frames[1]).toBe(result.frames[0]);
+  expect(result.length[1]).toBe(result.length[0]);
+  expect(result.differing).toBe(0);
+  expect(result.windows).toBeGreaterThan(5);
+  // Started by the generation worker: a worker of the page's own, from its own origin.
+  const workers = session.page.workers().map((w) => w.url());
+  await session.page.evaluate(async () => {
+    for (const g of (window as unknown as { generators: { dispose(): Promise<void> }[] }).generators) await g.dispose();
+  });
+  expect(workers.some((u) => /traj\.worker/.test(u)), workers.join(', ')).toBe(true);
+  expect(session.problems.list).toEqual([]);
+}, 240_000);

@@ -69,6 +69,7 @@ describe('the npm package', () => {
         'ort-wasm-simd-threaded.jsep.wasm',
         'ort-wasm-simd-threaded.wasm',
         'package.json',
+        'traj.worker.js',
         ...networks,
       ].sort(),
     );

@@ -318,6 +318,18 @@ export class DanceGenerator {
   }
 
   /**
+   * Starts the trajectory network's own worker (on WASM), so that later dances run each
+   * window's trajectory there while the next window's poses run here: a 3-minute song's
+   * windows in about two thirds of the time, the same dance. It loads the runtime again
+   * (a fetch and a compile), so call it when no song is being processed: the fetch happens
+   * then, the compile after the next dance's first window, or at once with `load` (for a
+   * page that is idle). Idempotent.
+   */
+  startHelpers(options: { load?: boolean } = {}): void {
+    if (!this.disposed) this.worker.postMessage({ type: 'start-helpers', load: options.load ?? false } satisfies ToWorker);
+  }
+
+  /**
    * Cancels every job, releases the worker's ONNX sessions, then ends the worker. If the
    * worker does not answer within `timeoutMs` it is terminated anyway.
    */

@@ -18,8 +18,8 @@ import type { SeedEntry } from './seeds.ts';
 import { checkEdits, dequantizePose, ownerWindow, type BeatEdit, type DanceEdits } from './edits.ts';
 import { mirrorBoneMap, mirrorPose } from './mirror.ts';
 import { normalizeBones, windowCount } from './window.ts';
-import type { WindowRunner, WindowStart, WindowState } from './window-runner.ts';
-import type { WindowResult } from './engine.ts';
+import type { PosedWindow, WindowRunner, WindowStart, WindowState } from './window-runner.ts';
+import type { RemoteTrajectory, WindowResult, WindowTimings } from './engine.ts';
 
 /** Frames [startFrame, startFrame + frameCount) of the dance that an edit rewrote. */
 export interface FrameRange {
@@ -75,6 +75,7 @@ export class EditableDance {
     readonly motion: DanceMotion,
     readonly seed: number,
     private readonly seedEntry: SeedEntry,
+    private readonly remoteTrajectory?: RemoteTrajectory,
   ) {
     const g = runner.g;
     this.windowCount = windowCount(runner.totalFrames, g);
@@ -104,10 +105,14 @@ export class EditableDance {
    */
   async *generate(edits: DanceEdits = [], signal?: AbortSignal): AsyncGenerator<WindowResult> {
     const s = this.runner.spec;
-    const J3 = s.joints.length * 3;
     const stream = new GaussianNoise(this.seed);
     this.edits = edits;
     const runs = this.planRuns(edits);
+    if (runs.size === 0 && this.remoteTrajectory) {
+      yield* this.generateOverlapped(this.remoteTrajectory, stream, signal);
+      this.runs = runs;
+      return;
+    }
     const runEnds = new Map([...runs.values()].map((r) => [r.to, r]));
     const inRun = (k: number): boolean => [...runs.values()].some((r) => k >= r.from && k <= r.to);
     let pendingFrom = 0;
@@ -120,17 +125,77 @@ export class EditableDance {
       const run = runEnds.get(k);
       if (run) await this.computeRun(run);
       if (!inRun(k) || run) {
-        for (let j = run ? run.from : k; j <= k; j++) this.writeWindow(j);
-        const end = this.keptRange(k);
-        const startFrame = pendingFrom;
-        const frameCount = end.startFrame + end.frameCount - startFrame;
-        pendingFrom = startFrame + frameCount;
-        this.motion.frameCount = pendingFrom;
-        this.motion.complete = k === this.windowCount - 1;
-        yield { index: k, windowCount: this.windowCount, startFrame, frameCount, positions: this.motion.positions.subarray(startFrame * J3, pendingFrom * J3), timings };
+        const result = this.emitThrough(run ? run.from : k, k, pendingFrom, timings);
+        pendingFrom = result.startFrame + result.frameCount;
+        yield result;
       }
     }
     this.runs = runs;
+  }
+
+  /**
+   * `generate` without edits, each window's trajectory run by `remote` (while it is ready)
+   * as this worker runs the next window's BPS and RPS: the windows, their noise draws and
+   * their results are those of the loop above, in the same order; only the trajectory of
+   * window k and the poses of window k + 1 overlap in time. Window k is yielded once it is
+   * placed, after window k + 1's poses.
+   */
+  private async *generateOverlapped(remote: RemoteTrajectory, stream: GaussianNoise, signal?: AbortSignal): AsyncGenerator<WindowResult> {
+    const s = this.runner.spec;
+    const P = this.runner.boneCount * 3;
+    const T = s.windowFrames;
+    let pendingFrom = 0;
+    // Window k placed: its state joins the base and its frames are yielded.
+    const finish = (k: number, state: WindowState, timings: WindowTimings): WindowResult => {
+      this.base.push(state);
+      const result = this.emitThrough(k, k, pendingFrom, timings);
+      pendingFrom = result.startFrame + result.frameCount;
+      return result;
+    };
+    let waiting: { k: number; posed: PosedWindow; trajectory: Promise<{ rootDisp: Float32Array; ms: number } | null> } | null = null;
+    // Window k's trajectory from the remote run, or (it failed: a lost worker) run here now.
+    const placeWaiting = async (w: NonNullable<typeof waiting>): Promise<WindowResult> => {
+      const t = performance.now();
+      const remoteRun = await w.trajectory;
+      const rootDisp = remoteRun?.rootDisp ?? (await this.runner.trajectory(w.posed.poses));
+      const { state, timings } = this.runner.placeWindow(w.posed, this.startOf(w.k, (j) => this.base[j]), rootDisp, remoteRun?.ms ?? performance.now() - t);
+      return finish(w.k, state, timings);
+    };
+    let seedPoses = this.seedEntry.poses;
+    for (let k = 0; k < this.windowCount; k++) {
+      signal?.throwIfAborted();
+      this.noise.push(stream.snapshot());
+      const noise = { bps: stream.fill(new Float32Array(s.maxBeats * s.noise.bps)), rps: stream.fill(new Float32Array(s.windowFrames * s.noise.rps)) };
+      const posed = await this.runner.posesOf(k, seedPoses, noise);
+      seedPoses = posed.poses.subarray((T - s.seedFrames) * P);
+      if (waiting) {
+        yield await placeWaiting(waiting);
+        waiting = null;
+        signal?.throwIfAborted();
+      }
+      if (remote.ready) {
+        // A copy goes (transferred): the poses stay this window's state.
+        waiting = { k, posed, trajectory: remote.run(posed.poses.slice()).catch(() => null) };
+      } else {
+        const t = performance.now();
+        const rootDisp = await this.runner.trajectory(posed.poses);
+        const { state, timings } = this.runner.placeWindow(posed, this.startOf(k, (j) => this.base[j]), rootDisp, performance.now() - t);
+        yield finish(k, state, timings);
+      }
+    }
+    if (waiting) yield await placeWaiting(waiting);
+  }
+
+  /** Windows from..k written into the motion; its frames from `pendingFrom` to k's last kept one as a result. */
+  private emitThrough(from: number, k: number, pendingFrom: number, timings: WindowTimings): WindowResult {
+    const J3 = this.runner.spec.joints.length * 3;
+    for (let j = from; j <= k; j++) this.writeWindow(j);
+    const end = this.keptRange(k);
+    const frameCount = end.startFrame + end.frameCount - pendingFrom;
+    const endFrame = pendingFrom + frameCount;
+    this.motion.frameCount = endFrame;
+    this.motion.complete = k === this.windowCount - 1;
+    return { index: k, windowCount: this.windowCount, startFrame: pendingFrom, frameCount, positions: this.motion.positions.subarray(pendingFrom * J3, endFrame * J3), timings };
   }
 
   /** Applies a whole new edit list; regenerates only the runs that changed. */

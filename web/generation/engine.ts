@@ -34,6 +34,18 @@ export interface GenerateOptions {
   /** Beat edits (edits.ts), checked against the song; default none. */
   readonly edits?: unknown;
   readonly signal?: AbortSignal;
+  /**
+   * The trajectory network elsewhere (another worker, traj.worker.ts): while it is ready,
+   * a window's trajectory runs there while this engine runs the next window's BPS and RPS.
+   * The same dance either way (the same runtime build and graph).
+   */
+  readonly trajectory?: RemoteTrajectory;
+}
+
+/** The trajectory network run elsewhere: root displacements (T × 3) of a window's poses (T × bones × 3). */
+export interface RemoteTrajectory {
+  readonly ready: boolean;
+  run(poses: Float32Array): Promise<{ rootDisp: Float32Array; ms: number }>;
 }
 
 export interface WindowTimings {
@@ -161,13 +173,13 @@ export class GenerationEngine {
       if (!warp.identity && warpedBeats.length === beatFrames.length) {
         const warped: SongFeatures = { durationSeconds: warp.warpedFrames / s.fps, beatTimesSeconds: Float32Array.from(warpedBeats, (f) => f / s.fps), motion: warpRows(features.motion, D, warp) };
         const runner = new WindowRunner(s, this.sessions, this.fk, warped, warpedBeats, silence);
-        const inner = new EditableDance(runner, this.createMotion(warped), seed, seedEntry);
+        const inner = new EditableDance(runner, this.createMotion(warped), seed, seedEntry, options.trajectory);
         return new TempoWarpedDance(inner, motion, warp, beatFrames, warpedBeats, s, s.boneChildren.length * 3);
       }
       // r = 1 throughout (a song at the reference tempo), or two beats on one warped frame: no warp.
     }
     const runner = new WindowRunner(s, this.sessions, this.fk, features, beatFrames, silence);
-    return new EditableDance(runner, motion, seed, seedEntry);
+    return new EditableDance(runner, motion, seed, seedEntry, options.trajectory);
   }
 
   /**

@@ -2,13 +2,13 @@
 // dances window by window, posting each window's positions as soon as it exists. All
 // network runs happen here, so the page's main thread never runs a long task for them.
 /// <reference lib="webworker" />
-import { GenerationEngine } from './engine.ts';
+import { GenerationEngine, type RemoteTrajectory } from './engine.ts';
 import { fixtureDifferences, parseFixture } from './fixture.ts';
 import { httpModelSource, startModelSet } from './model-store.ts';
 import { silenceFeatures } from './silence.ts';
 import { LiveDanceSession } from './live-session.ts';
 import { MODEL_NAMES } from './spec.ts';
-import { mapBeatPoses, type FromWorker, type ToWorker } from './protocol.ts';
+import { mapBeatPoses, type FromTrajectoryWorker, type FromWorker, type ToTrajectoryWorker, type ToWorker } from './protocol.ts';
 import type { DanceEditing } from './warped-dance.ts';
 import { isEditsError, type DanceEdits } from './edits.ts';
 import { nextMacrotask } from '../util/macrotask.ts';
@@ -65,6 +65,120 @@ async function open(message: Extract<ToWorker, { type: 'open' }>): Promise<void>
     modelVersion: e.spec.version,
     loadMs: performance.now() - t0,
   });
+  trajectoryBytes = models.bytes.traj;
+}
+
+/**
+ * The trajectory network in a worker of its own (traj.worker.ts). The page asks for it
+ * ('start-helpers') when it is not processing a song: the worker's script loads and the
+ * runtime's .wasm is fetched again (from the browser's cache) then, since a song's
+ * processing must make no request; the runtime is compiled and the session made only
+ * after a dance's first window (`load`), on the core the generation leaves idle, so that
+ * the start takes nothing from a song's decoding and analysis. From when it is ready on,
+ * it runs each window's trajectory while this worker runs the next window's poses. Until
+ * then, or if it fails, the trajectory runs here as before: the same dance either way. Not
+ * used on WebGPU (another backend's numbers) nor where a worker cannot start a worker.
+ */
+class TrajectoryWorker implements RemoteTrajectory {
+  private readonly worker: Worker;
+  private wasm: ArrayBuffer | null = null;
+  private loading = false;
+  private loadOnFetch = false;
+  private isReady = false;
+  private lost = false;
+  private nextId = 1;
+  private readonly pending = new Map<number, { resolve(r: { rootDisp: Float32Array; ms: number }): void; reject(e: Error): void }>();
+
+  constructor(private readonly graph: Uint8Array, private readonly dims: readonly number[], wasmUrl: string) {
+    this.worker = new Worker(new URL('./traj.worker.ts', import.meta.url), { type: 'module' });
+    this.worker.onmessage = (event: MessageEvent<FromTrajectoryWorker>) => {
+      const m = event.data;
+      if (m.type === 'ready') this.isReady = !this.lost;
+      else if (m.type === 'failed') this.lose(m.message);
+      else {
+        const p = this.pending.get(m.id);
+        this.pending.delete(m.id);
+        if (m.type === 'result') p?.resolve({ rootDisp: m.rootDisp, ms: m.ms });
+        else p?.reject(new Error(m.message));
+      }
+    };
+    this.worker.onerror = (event) => {
+      event.preventDefault();
+      this.lose(event.message || 'could not start');
+    };
+    fetch(wasmUrl).then((r) => (r.ok ? r.arrayBuffer() : Promise.reject(new Error(`HTTP ${r.status}`)))).then(
+      (wasm) => {
+        this.wasm = wasm;
+        if (this.loadOnFetch) this.load(IDLE_WARM_UP_RUNS);
+      },
+      (error: unknown) => this.lose(`the runtime's .wasm could not be fetched (${error instanceof Error ? error.message : String(error)})`),
+    );
+  }
+
+  get ready(): boolean {
+    return this.isReady;
+  }
+
+  /** load() on an idle page, as soon as the .wasm is in: warmed up longer. */
+  loadWhenFetched(): void {
+    this.loadOnFetch = true;
+    this.load(IDLE_WARM_UP_RUNS);
+  }
+
+  /** Compiles the runtime and opens the session there, once (when the .wasm is in). */
+  load(warmUpRuns = 1): void {
+    if (this.loading || this.lost || !this.wasm) return;
+    this.loading = true;
+    const wasm = this.wasm;
+    this.wasm = null;
+    this.worker.postMessage({ type: 'open', bytes: this.graph, dims: this.dims, wasm, warmUpRuns } satisfies ToTrajectoryWorker, [wasm]);
+  }
+
+  run(poses: Float32Array): Promise<{ rootDisp: Float32Array; ms: number }> {
+    if (!this.isReady) return Promise.reject(new Error('trajectory worker not ready'));
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ type: 'run', id, poses } satisfies ToTrajectoryWorker, [poses.buffer]);
+    });
+  }
+
+  dispose(): void {
+    this.lose('closed');
+  }
+
+  private lose(reason: string): void {
+    this.lost = true;
+    this.isReady = false;
+    this.worker.terminate();
+    for (const p of this.pending.values()) p.reject(new Error(`trajectory worker: ${reason}`));
+    this.pending.clear();
+  }
+}
+
+/** Trajectory runs on an idle page before the worker says it is ready (about 0.2 s). */
+const IDLE_WARM_UP_RUNS = 16;
+
+let trajectoryWorker: TrajectoryWorker | null = null;
+/** The verified trajectory graph, once the engine is open. */
+let trajectoryBytes: Uint8Array | null = null;
+
+/** The runtime's .wasm as this worker fetched it (resource timing), or null. */
+function fetchedWasmUrl(): string | null {
+  const entries = typeof performance.getEntriesByType === 'function' ? performance.getEntriesByType('resource') : [];
+  return entries.map((e) => e.name).find((name) => /\.wasm(\?|$)/.test(name)) ?? null;
+}
+
+/** Starts the trajectory worker where it can run (WASM, workers that start workers); once. */
+function startTrajectoryWorker(e: GenerationEngine, bytes: Uint8Array): void {
+  if (trajectoryWorker || e.backend.backend !== 'wasm' || typeof Worker === 'undefined') return;
+  const wasmUrl = fetchedWasmUrl();
+  if (!wasmUrl) return;
+  try {
+    trajectoryWorker = new TrajectoryWorker(bytes, [1, e.spec.windowFrames, e.spec.boneChildren.length, 3], wasmUrl);
+  } catch {
+    trajectoryWorker = null;
+  }
 }
 
 async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promise<void> {
@@ -77,7 +191,8 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
   try {
     const features = { durationSeconds: message.durationSeconds, beatTimesSeconds: message.beatTimesSeconds, motion: message.motion };
     const motion = e.createMotion(features);
-    const options = { seed: message.seed, seedIndex: message.seedIndex, silenceFeatures: await silence, signal: controller.signal };
+    const trajectory = trajectoryWorker ?? undefined;
+    const options = { seed: message.seed, seedIndex: message.seedIndex, silenceFeatures: await silence, signal: controller.signal, trajectory };
     const dance = e.openDance(features, motion, options);
     let edits: DanceEdits = [];
     let editsError: string | null = null;
@@ -91,6 +206,8 @@ async function generate(message: Extract<ToWorker, { type: 'generate' }>): Promi
     for await (const w of dance.generate(edits, controller.signal)) {
       const positions = w.positions.slice();
       if (w.index === 0) markJourney('gen:first-window');
+      // After the first window: the song's decoding and analysis are over, a core is free.
+      if (w.index === 0) trajectoryWorker?.load();
       post({ type: 'window', jobId: message.jobId, index: w.index, windowCount: w.windowCount, startFrame: w.startFrame, frameCount: w.frameCount, positions, timings: w.timings }, [positions.buffer]);
       await yieldToMessages();
     }
@@ -164,6 +281,12 @@ self.onmessage = (event: MessageEvent<ToWorker>): void => {
     case 'generate':
       enqueue(() => generate(message), fail);
       break;
+    case 'start-helpers':
+      void engine?.then((e) => {
+        if (trajectoryBytes) startTrajectoryWorker(e, trajectoryBytes);
+        if (message.load) trajectoryWorker?.loadWhenFetched();
+      }, () => undefined);
+      break;
     case 'cancel': {
       const job = jobs.get(message.jobId);
       if (job) job.abort();
@@ -200,6 +323,8 @@ self.onmessage = (event: MessageEvent<ToWorker>): void => {
       dances.clear();
       // After the running job stops: release the sessions, then say so.
       enqueue(async () => {
+        trajectoryWorker?.dispose();
+        trajectoryWorker = null;
         await (await engine)?.dispose();
         engine = null;
         post({ type: 'closed' });

@@ -82,14 +82,15 @@ const underNode = (): boolean => typeof process !== 'undefined' && Boolean(proce
  * The runtime build for `backend`, set up: the JSEP bundle for WebGPU (it runs WASM too, so
  * a WebGPU failure falls back on it), the plain WASM bundle otherwise.
  */
-async function loadRuntime(backend: BackendName, wasmThreads: number): Promise<OrtModule> {
+async function loadRuntime(backend: BackendName, wasmThreads: number, mark = true, wasmBinary?: ArrayBuffer): Promise<OrtModule> {
   const build: OrtBuild = backend === 'webgpu' ? 'jsep' : 'plain';
   // Under Node 'onnxruntime-web' is the package's Node build; its /wasm export is the browser's.
   const runtime = build === 'jsep' || underNode() ? await import('onnxruntime-web') : await import('onnxruntime-web/wasm');
-  markJourney('gen:runtime-loaded');
+  if (mark) markJourney('gen:runtime-loaded');
   runtime.env.wasm.numThreads = wasmThreads;
   const wasmUrl = ORT_WASM_URLS[build];
-  if (wasmUrl) runtime.env.wasm.wasmPaths = { wasm: wasmUrl };
+  if (wasmBinary) runtime.env.wasm.wasmBinary = wasmBinary;
+  else if (wasmUrl) runtime.env.wasm.wasmPaths = { wasm: wasmUrl };
   runtime.env.logLevel = 'error';
   return runtime;
 }
@@ -174,6 +175,22 @@ class FinalError extends Error {
   constructor(override readonly cause: unknown) {
     super(errorText(cause));
   }
+}
+
+/** The plain WASM bundle imported ahead (its script fetched and run now; nothing compiled). */
+export function preloadWasmRuntime(): Promise<unknown> {
+  return underNode() ? import('onnxruntime-web') : import('onnxruntime-web/wasm');
+}
+
+/**
+ * One network on the WASM backend with the engine's own build and session options, for a
+ * helper worker (traj.worker.ts): the same numbers as the engine's session of the same
+ * graph. No fallback and no journey marks (the engine's own are the start-up's). With
+ * `wasmBinary` (the runtime's .wasm, fetched before) it fetches nothing.
+ */
+export async function openWasmSession(label: string, bytes: Uint8Array, wasmBinary?: ArrayBuffer): Promise<ModelSession> {
+  const ort = await loadRuntime('wasm', 1, false, wasmBinary);
+  return new OrtModelSession(label, await ort.InferenceSession.create(bytes, sessionOptions('wasm')), ort);
 }
 
 /** An onnxruntime-web instance bound to one backend. */

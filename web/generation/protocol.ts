@@ -32,6 +32,11 @@ export type ToWorker =
     }
   /** Stops a job, or frees a finished editable dance. */
   | { readonly type: 'cancel'; readonly jobId: number }
+  /**
+   * Start the trajectory worker (traj.worker.ts): the page is not processing a song. With
+   * `load`, compile its runtime now too (the page is idle), not after the next first window.
+   */
+  | { readonly type: 'start-helpers'; readonly load: boolean }
   | { readonly type: 'edit'; readonly jobId: number; readonly requestId: number; readonly edits: DanceEdits }
   | { readonly type: 'alternatives'; readonly jobId: number; readonly requestId: number; readonly beatFrame: number; readonly drawSeeds: readonly number[] }
   | { readonly type: 'live-open'; readonly jobId: number; readonly seed: number; readonly seedIndex?: number }
@@ -124,3 +129,15 @@ export type FromWorker =
   | { readonly type: 'closed' }
   | { readonly type: 'fixture'; readonly requestId: number; readonly differences: Record<string, number>; readonly tolerance: number }
   | { readonly type: 'error'; readonly jobId?: number; readonly requestId?: number; readonly message: string };
+
+/** The generation worker to its trajectory worker (traj.worker.ts). */
+export type ToTrajectoryWorker =
+  /** `warmUpRuns`: runs before 'ready' (more on an idle page: the engine's code tiers up then, not in the dance). */
+  | { readonly type: 'open'; readonly bytes: Uint8Array; readonly dims: readonly number[]; readonly wasm: ArrayBuffer; readonly warmUpRuns: number }
+  | { readonly type: 'run'; readonly id: number; readonly poses: Float32Array };
+
+export type FromTrajectoryWorker =
+  | { readonly type: 'ready' }
+  | { readonly type: 'failed'; readonly message: string }
+  | { readonly type: 'result'; readonly id: number; readonly rootDisp: Float32Array; readonly ms: number }
+  | { readonly type: 'run-failed'; readonly id: number; readonly message: string };

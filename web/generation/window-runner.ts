@@ -39,6 +39,20 @@ export interface WindowStart {
   readonly lastFrame?: Float32Array;
 }
 
+/** A window's poses before its trajectory (WindowPipeline.poseWindow), and what placing it needs. */
+export interface PosedWindow {
+  /** (T × bones × 3) normalized RPS output, the feet shaped. */
+  readonly poses: Float32Array;
+  readonly first: boolean;
+  readonly kept: number;
+  readonly hold?: WindowState;
+  readonly ownBeatPoses: Float32Array;
+  /** When BPS began, RPS began, and RPS (with what follows it) ended. */
+  readonly t0: number;
+  readonly t1: number;
+  readonly t2: number;
+}
+
 /** Replaces beat token poses (K × bones × 3, in place) after BPS ran on the window. */
 export type BeatPoseEdit = (beatPoses: Float32Array, beats: readonly number[], start: WindowStart) => Promise<void>;
 
@@ -155,11 +169,28 @@ export class WindowPipeline {
     first: boolean, kept: number, hold?: WindowState, ownBeatPoses: Float32Array = beatPoses,
     pinFrames: readonly number[] = [],
   ): Promise<{ state: WindowState; timings: WindowTimings }> {
+    const posed = await this.poseWindow(t0, beats, beatPoses, start.seedPoses, rpsNoise, first, kept, hold, ownBeatPoses, pinFrames);
+    const rootDisp = await this.trajectory(posed.poses);
+    return this.placeWindow(posed, start, rootDisp, performance.now() - posed.t2);
+  }
+
+  /** The trajectory network on a window's poses (T × bones × 3): its root displacements (T × 3). */
+  async trajectory(poses: Float32Array): Promise<Float32Array> {
+    const { root_disp: rootDisp } = await this.sessions.traj.run({ poses: { data: poses, dims: [1, this.spec.windowFrames, this.boneCount, 3] } });
+    return rootDisp;
+  }
+
+  /** RPS after BPS, the pins and the feet: the window's poses before its trajectory. */
+  protected async poseWindow(
+    t0: number, beats: readonly number[], beatPoses: Float32Array, seedPoses: Float32Array, rpsNoise: Float32Array,
+    first: boolean, kept: number, hold?: WindowState, ownBeatPoses: Float32Array = beatPoses,
+    pinFrames: readonly number[] = [],
+  ): Promise<PosedWindow> {
     const s = this.spec;
     const T = s.windowFrames;
     const Ts = s.seedFrames;
     const P = this.boneCount * 3;
-    fillRepletionInput(start.seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask, s.keyStride ?? 1, pinFrames);
+    fillRepletionInput(seedPoses, beats, beatPoses, this.boneCount, this.g, this.X, this.mask, s.keyStride ?? 1, pinFrames);
     const holdFrom = T - Ts;
     if (hold) {
       this.X.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
@@ -172,17 +203,26 @@ export class WindowPipeline {
       pose_mask: { data: this.mask, dims: [1, T] },
       noise: { data: rpsNoise, dims: [1, T, s.noise.rps] },
     });
-    this.fallback.set(start.seedPoses.subarray((Ts - 1) * P));
+    this.fallback.set(seedPoses.subarray((Ts - 1) * P));
     normalizeBones(poses, this.fallback);
     // The first window keeps its seed frames (RPS's own output there): a pin may bend them;
     // later windows bend only their own frames, never the held tail.
     if (pinFrames.length > 0) pinKeyPoses(poses, beats, beatPoses, pinFrames, this.boneCount, first ? 0 : Ts, hold ? holdFrom : T);
     if (this.footBones && this.spec.footShape) shapeFeet(poses, this.boneCount, this.footBones, this.spec.footShape);
     if (hold) poses.set(hold.poses.subarray(holdFrom * P), holdFrom * P);
-    const t2 = performance.now();
-    const { root_disp: rootDisp } = await this.sessions.traj.run({ poses: { data: poses, dims: [1, T, this.boneCount, 3] } });
-    const t3 = performance.now();
+    return { poses, first, kept, hold, ownBeatPoses, t0, t1, t2: performance.now() };
+  }
 
+  /**
+   * The window's root path from its trajectory (`rootDisp`, T × 3) and its kept frames on
+   * the floor, continuing `start` (the frame before, and its root); `trajMs` as measured.
+   */
+  placeWindow(posed: PosedWindow, start: WindowStart, rootDisp: Float32Array, trajMs: number): { state: WindowState; timings: WindowTimings } {
+    const s = this.spec;
+    const T = s.windowFrames;
+    const Ts = s.seedFrames;
+    const { poses, first, kept, hold, ownBeatPoses, t0, t1, t2 } = posed;
+    const holdFrom = T - Ts;
     // The first window keeps all its frames; later windows keep those after their seed.
     const root = new Float32Array(T * 3);
     const firstKept = first ? 0 : Ts;
@@ -194,7 +234,7 @@ export class WindowPipeline {
     if (hold) this.meetHeldTail(positions, hold, firstKept, holdFrom);
     return {
       state: { poses, positions, lastRoot: hold ? hold.lastRoot : root.subarray((T - 1) * 3), beatPoses: ownBeatPoses },
-      timings: { bpsMs: t1 - t0, rpsMs: t2 - t1, trajMs: t3 - t2 },
+      timings: { bpsMs: t1 - t0, rpsMs: t2 - t1, trajMs },
     };
   }
 
@@ -307,6 +347,21 @@ export class WindowRunner extends WindowPipeline {
     const first = k === 0 ? 0 : s.seedFrames;
     const kept = Math.min(s.windowFrames - first, this.totalFrames - (k * s.hopFrames + first));
     return this.complete(t0, beats, beatPoses, start, noise.rps, k === 0, kept, options.holdTail, ownBeatPoses, options.pinFrames);
+  }
+
+  /**
+   * Window k's poses alone (BPS and RPS from `seedPoses`, no edit): its trajectory and floor
+   * come after (`trajectory`, `placeWindow`), so that another worker can run the trajectory
+   * while this one runs the next window's poses (edited-dance.ts).
+   */
+  async posesOf(k: number, seedPoses: Float32Array, noise: { bps: Float32Array; rps: Float32Array }): Promise<PosedWindow> {
+    const s = this.spec;
+    const beats = this.beats(k);
+    const t0 = performance.now();
+    const beatPoses = await this.beatPoses(k, seedPoses, noise.bps);
+    const first = k === 0 ? 0 : s.seedFrames;
+    const kept = Math.min(s.windowFrames - first, this.totalFrames - (k * s.hopFrames + first));
+    return this.poseWindow(t0, beats, beatPoses, seedPoses, noise.rps, k === 0, kept);
   }
 
   private fillAudio(k: number): void {

@@ -20,6 +20,9 @@ import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { markJourney } from '../util/journey-marks.ts';
 
+/** An idle page (no song given) this long after the engine is up compiles the trajectory worker's runtime. */
+const HELPERS_IDLE_MS = 1500;
+
 export interface AppServices {
   readonly analyzer: SongAnalyzer;
   readonly generator: DanceGenerationService;
@@ -124,6 +127,16 @@ export class App {
     if (!share.demoSong) this.updateUrl();
     startEngine(this.services.analyzer, this.services.generator, this.alert);
     prepareDancerOnceReady(this.services.generator, this.services.stage, () => Boolean(this.song?.motion));
+    // The trajectory worker starts once the engine is up if no song is in the works by then
+    // (otherwise after that dance): its script and .wasm load now, its compile after the next
+    // first window, or sooner if the page is still idle after HELPERS_IDLE_MS.
+    Promise.all([this.services.analyzer.prepare(), this.services.generator.prepare()]).then(() => {
+      if (this.song) return;
+      this.services.generator.startHelpers?.();
+      setTimeout(() => {
+        if (!this.song) this.services.generator.startHelpers?.({ load: true });
+      }, HELPERS_IDLE_MS);
+    }, () => undefined);
     this.frameRequest = requestAnimationFrame(this.frame);
     if (share.demoSong) void this.loadSong({ kind: 'demo' });
   }
@@ -285,6 +298,7 @@ export class App {
     this.services.stage.setMotion(motion);
     this.needsRender = true;
     markJourney('song:complete');
+    this.services.generator.startHelpers?.();
     this.progress.hide();
     this.exports.setAvailable(true);
     this.editor.attach({ motion, editing, seed, songName: song.name });

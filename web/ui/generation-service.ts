@@ -23,6 +23,10 @@ export class WorkerGenerationService implements DanceGenerationService {
       : { backend: 'wasm', fallbackReason: webgpu ? webgpu.reason : 'not requested' };
   }
 
+  startHelpers(options: { load?: boolean } = {}): void {
+    void this.generator?.then((g) => g.startHelpers(options), () => undefined);
+  }
+
   async skeleton(): Promise<SkeletonDefinition> {
     await this.prepare();
     return (await this.generator!).skeleton;

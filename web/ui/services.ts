@@ -74,6 +74,11 @@ export interface DanceGenerationService {
    */
   start(analysis: SongAnalysis, seed: number, signal: AbortSignal, onProgress: (progress: GenerationProgress) => void, options?: DanceStartOptions):
     Promise<{ motion: DanceMotion; finished: Promise<void>; editing: DanceEditing }>;
+  /**
+   * Starts what makes later dances faster (the trajectory network's own worker); call it
+   * while no song is being processed (it loads the runtime again). Idempotent.
+   */
+  startHelpers?(options?: { load?: boolean }): void;
   dispose(): void;
 }
 
