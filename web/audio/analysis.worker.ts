@@ -216,8 +216,8 @@ class StreamJob {
   readonly controller = new AbortController();
   private readonly mono: Float32Array;
   private written = 0;
-  private readonly resampler: StreamingResampler | null;
-  private feed: FeatureFeed | null;
+  /** The feature worker's feed and the resampler that fills it; null: analyzeSamples alone at the close. */
+  private readonly pipe: { readonly feed: FeatureFeed; readonly resampler: StreamingResampler } | null;
   private readonly onProgress: (progress: AnalysisProgress) => void;
 
   constructor(
@@ -230,8 +230,9 @@ class StreamJob {
     this.mono = new Float32Array(totalSamples);
     this.onProgress = (progress) => scope.postMessage({ type: 'progress', id, progress });
     const worker = sampleRateHz === ANALYSIS_SAMPLE_RATE_HZ ? null : features;
-    this.feed = worker ? new FeatureFeed(worker, id, analysisSampleCount(totalSamples, sampleRateHz), durationSeconds, this.controller.signal, this.onProgress) : null;
-    this.resampler = this.feed ? new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ) : null;
+    this.pipe = worker
+      ? { feed: new FeatureFeed(worker, id, analysisSampleCount(totalSamples, sampleRateHz), durationSeconds, this.controller.signal, this.onProgress), resampler: new StreamingResampler(sampleRateHz, ANALYSIS_SAMPLE_RATE_HZ) }
+      : null;
   }
 
   push(channels: Float32Array[]): void {
@@ -242,19 +243,19 @@ class StreamJob {
     const mono = this.mono.subarray(this.written, this.written + length);
     mono.set(downmixToMono(channels));
     this.written += length;
-    const feed = this.feed;
-    if (!feed || !this.resampler || feed.streaming.signal.aborted) return;
+    if (!this.pipe || this.pipe.feed.streaming.signal.aborted) return;
+    const { feed, resampler } = this.pipe;
     // In the resampler's own chunk size, so that the feature worker starts on the first one meanwhile.
-    for (let start = 0; start < length; start += RESAMPLE_CHUNK) feed.send(this.resampler.push(mono.subarray(start, Math.min(length, start + RESAMPLE_CHUNK))));
+    for (let start = 0; start < length; start += RESAMPLE_CHUNK) feed.send(resampler.push(mono.subarray(start, Math.min(length, start + RESAMPLE_CHUNK))));
   }
 
   async close(): Promise<AudioAnalysis | AnalysisPayload> {
     if (this.written !== this.totalSamples) throw corruptError('audio', new Error(`${this.written} of the ${this.totalSamples} samples announced`));
     const alone = (): Promise<AudioAnalysis> => analyzeSamples(this.mono, this.sampleRateHz, { signal: this.controller.signal, onProgress: this.onProgress });
-    const feed = this.feed;
-    if (!feed || !this.resampler) return alone();
+    if (!this.pipe) return alone();
+    const { feed, resampler } = this.pipe;
     try {
-      feed.send(this.resampler.flush());
+      feed.send(resampler.flush());
       return await feed.end();
     } catch (error) {
       const failure = feed.fail(error);

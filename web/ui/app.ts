@@ -13,15 +13,12 @@ import { ProgressCard } from './progress-card.ts';
 import { SongPanel } from './song-panel.ts';
 import { decodeAndAnalyse, type SongSource } from './song-pipeline.ts';
 import type { DanceGenerationService, DanceStage, SongAnalysis, SongAnalyzer } from './services.ts';
-import { prepareDancerOnceReady, startEngine } from './engine-status.ts';
+import { prepareDancerOnceReady, startEngine, startHelpersWhenIdle } from './engine-status.ts';
 import { ViewPanel } from './view-panel.ts';
 import { Timeline } from './timeline.ts';
 import { Transport } from './transport.ts';
 import { randomSeed, readShareState, writeShareState } from './url-state.ts';
 import { markJourney } from '../util/journey-marks.ts';
-
-/** An idle page (no song given) this long after the engine is up compiles the trajectory worker's runtime. */
-const HELPERS_IDLE_MS = 1500;
 
 export interface AppServices {
   readonly analyzer: SongAnalyzer;
@@ -125,18 +122,9 @@ export class App {
     // The seed goes into the address now, not mid-song: a changed URL makes the browser
     // fetch the page icon again, and processing a song must make no request at all.
     if (!share.demoSong) this.updateUrl();
-    startEngine(this.services.analyzer, this.services.generator, this.alert);
+    const engineReady = startEngine(this.services.analyzer, this.services.generator, this.alert);
     prepareDancerOnceReady(this.services.generator, this.services.stage, () => Boolean(this.song?.motion));
-    // The trajectory worker starts once the engine is up if no song is in the works by then
-    // (otherwise after that dance): its script and .wasm load now, its compile after the next
-    // first window, or sooner if the page is still idle after HELPERS_IDLE_MS.
-    Promise.all([this.services.analyzer.prepare(), this.services.generator.prepare()]).then(() => {
-      if (this.song) return;
-      this.services.generator.startHelpers?.();
-      setTimeout(() => {
-        if (!this.song) this.services.generator.startHelpers?.({ load: true });
-      }, HELPERS_IDLE_MS);
-    }, () => undefined);
+    startHelpersWhenIdle(engineReady, this.services.generator, () => Boolean(this.song));
     this.frameRequest = requestAnimationFrame(this.frame);
     if (share.demoSong) void this.loadSong({ kind: 'demo' });
   }
@@ -298,6 +286,7 @@ export class App {
     this.services.stage.setMotion(motion);
     this.needsRender = true;
     markJourney('song:complete');
+    // Helpers not started at engine ready because this song was in the works (engine-status.ts).
     this.services.generator.startHelpers?.();
     this.progress.hide();
     this.exports.setAvailable(true);

@@ -21,12 +21,18 @@ function warmUpSignal(): Float32Array {
   return samples;
 }
 
+/** A streamed analysis' progress: the last fraction, and whom to tell once analyze() is called. */
+interface StreamProgress {
+  onProgress: ((fraction: number) => void) | null;
+  last: number;
+}
+
 export class WorkerSongAnalyzer implements SongAnalyzer {
   private readonly client = new AudioAnalyzerClient();
   /** Decoded channels per buffer (handed to the worker, which takes ownership). */
   private readonly decoded = new WeakMap<AudioBuffer, { channels: Float32Array[]; sampleRateHz: number; warnings: string[] }>();
   /** Songs analysed while they decoded (MP3s in parts): the analysis under way, and its progress so far. */
-  private readonly streamed = new WeakMap<AudioBuffer, { analysis: Promise<AnalysisPayload>; progress: { onProgress: ((fraction: number) => void) | null; last: number } }>();
+  private readonly streamed = new WeakMap<AudioBuffer, { analysis: Promise<AnalysisPayload>; progress: StreamProgress }>();
   private warmUp: Promise<void> | null = null;
 
   prepare(): Promise<void> {
@@ -42,7 +48,7 @@ export class WorkerSongAnalyzer implements SongAnalyzer {
     if (plan) {
       // An MP3 in parts: the worker analyses each as it is decoded, and it is copied into the playback buffer.
       const buffer = new AudioBuffer({ length: plan.totalSamples, numberOfChannels: plan.channelCount, sampleRate: plan.sampleRateHz });
-      const progress: { onProgress: ((fraction: number) => void) | null; last: number } = { onProgress: null, last: 0 };
+      const progress: StreamProgress = { onProgress: null, last: 0 };
       const streamed = await this.client.analyzeWhileDecoding(bytes, fileName, inspected, (channels, offset) => {
         channels.forEach((channel, c) => buffer.copyToChannel(channel, c, offset));
       }, {

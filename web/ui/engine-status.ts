@@ -5,19 +5,25 @@ import { byId } from './elements.ts';
 import type { BackendInfo, DanceGenerationService, DanceStage, SongAnalyzer } from './services.ts';
 import { markJourney } from '../util/journey-marks.ts';
 
-/** Sets `body[data-engine]` to starting → ready | error (tests and styles read it). */
-export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationService, alert: AlertRegion): void {
+/**
+ * Sets `body[data-engine]` to starting → ready | error (tests and styles read it); resolves
+ * once both are ready (after the `engine:ready` mark), rejects if either fails.
+ */
+export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationService, alert: AlertRegion): Promise<void> {
   const badge = byId('backend-badge', HTMLSpanElement);
   const detail = byId('backend-detail', HTMLParagraphElement);
   document.body.dataset.engine = 'starting';
   const analyzerReady = analyzer.prepare();
   const generatorReady = generator.prepare();
-  Promise.all([analyzerReady, generatorReady]).then(
+  const ready = Promise.all([analyzerReady, generatorReady]).then(
     () => {
       markJourney('engine:ready');
       document.body.dataset.engine = 'ready';
     },
-    () => { document.body.dataset.engine = 'error'; },
+    (error: unknown) => {
+      document.body.dataset.engine = 'error';
+      throw error;
+    },
   );
   analyzerReady.catch((error: unknown) => alert.show(`The song analyser could not start: ${describeError(error)}`));
   generatorReady.then(
@@ -44,6 +50,26 @@ export function startEngine(analyzer: SongAnalyzer, generator: DanceGenerationSe
       alert.show(`The dance engine could not start: ${describeError(error)}`);
     },
   );
+  return ready;
+}
+
+/** An idle page (no song given) this long after the engine is up compiles the trajectory worker's runtime. */
+const HELPERS_IDLE_MS = 1500;
+
+/**
+ * Once the engine is up (`ready`), and if no song is in the works (`busy`), starts the
+ * generator's helpers (the trajectory worker, docs/JOURNEY.md): its script and .wasm load
+ * now, its compile after the next dance's first window, or now if the page is still idle
+ * after HELPERS_IDLE_MS. With a song in the works the page starts them after that dance.
+ */
+export function startHelpersWhenIdle(ready: Promise<void>, generator: DanceGenerationService, busy: () => boolean): void {
+  ready.then(() => {
+    if (busy()) return;
+    generator.startHelpers?.();
+    setTimeout(() => {
+      if (!busy()) generator.startHelpers?.({ load: true });
+    }, HELPERS_IDLE_MS);
+  }, () => undefined);
 }
 
 /**
